@@ -1,0 +1,284 @@
+"""The thesis' motors: speeds, modes, thresholds, forces and noise the thesis measured or
+simulated (Fig.3.8, Fig.5.6–5.7, Table 3.1, Table 5.4, Fig.6.6–6.7, Fig.6.13, Fig.2.10).
+
+References are the thesis' numbers. Where today's presets miss them the check keeps the thesis'
+value and tolerance and states the measured cause as ``departure``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numpy as np
+
+from ..config import load_preset, preset_names
+from ..signals import make_signal
+from ..simulate import simulate
+from . import Measured, check
+
+# Fig.6.13 runs "a same SPA" at 800 Hz (Fig.6.9), 150 V. The chapter-6 motor on its housing is
+# the preset SPA-noise where it exists; SPA35XS (the chapter-5 motor) otherwise.
+FIG_6_13_FREQUENCY = 800.0  # [Hz]
+FIG_6_13_VOLTAGE = 150.0  # [V]
+FIG_6_13_X2_LEVEL = 80.0  # [dBA] the x² level, used as the calibration (Fig.6.13)
+PERIODS = 20
+
+
+def _fig_6_13_motor(signal: str):
+    name = "SPA-noise" if "SPA-noise" in preset_names() else "SPA35XS"
+    motor = load_preset(name)
+    return motor.with_drive(make_signal(signal, frequency=FIG_6_13_FREQUENCY,
+                                        amplitude=FIG_6_13_VOLTAGE))
+
+
+@functools.lru_cache(maxsize=None)
+def _fig_6_13_run(signal: str) -> dict:
+    """Speed, blocked force and uncalibrated dBA of one Fig.6.13 signal."""
+    from ..experiments.loadcurve import MOVING_SHARE, load_curve, stroke
+    from ..noise import relative_estimate
+
+    motor = _fig_6_13_motor(signal)
+    estimate = relative_estimate(motor)
+    speed = estimate.mean_speed
+    # A drive that does not move the slider forward at no load (the load curve's own criterion)
+    # pushes no load forward: 0 N.
+    moves = speed * motor.drive.period > MOVING_SHARE * stroke(motor)
+    force = load_curve(motor).blocked_force if moves else 0.0
+    return {"motor": motor.name, "speed": speed, "force": force, "dba": estimate.dba}
+
+
+def _fig_6_13_detail(signal: str) -> str:
+    run = _fig_6_13_run(signal)
+    return (f"{run['motor']} at {FIG_6_13_FREQUENCY:g} Hz, {FIG_6_13_VOLTAGE:g} V: speed "
+            f"{run['speed'] * 1e3:.3g} mm/s, blocked force {run['force']:.3g} N")
+
+
+# -- Fig.3.8 and Table 3.1: the tribometer ------------------------------------------------------
+@check("fig3.8-tribometer-speed", quantity="SPA-tribometer no-load speed (x², 1 kHz, 5 N)",
+       source="thesis Fig.3.8 (lumped sizing; measured 18–21 mm/s, §3.1.1.4)", reference=20e-3,
+       unit="mm/s", rel_tol=0.25)
+def _():
+    return simulate(load_preset("SPA-tribometer"), periods=12).metrics()["mean_speed"]
+
+
+@check("table3.1-analogy-antiresonance", quantity="SPA-tribometer f_a through the "
+       "electromechanical analogy (Table 5.3)", source="thesis Table 3.1", reference=770.0,
+       unit="Hz", rel_tol=0.02,
+       departure="the preset's mass (OM + MM 48 g) and stiffness (APA60S in series with the "
+                 "hinge, 1.2e6 N/m) give f_r ≈ 799 Hz and, with C0 and N = k·δ/V_max, "
+                 "f_a ≈ 1022 Hz: Cm/C0 of the preset is 0.63 where Table 3.1 has 0.11 (a force "
+                 "factor ≈ 2.4× too large: the free stroke and C0 are not one consistent set yet)")
+def _():
+    from ..electrical import bvd_from_motor
+
+    bvd = bvd_from_motor(load_preset("SPA-tribometer"))
+    return Measured(bvd.antiresonance_frequency,
+                    detail=f"f_r {bvd.resonance_frequency:.4g} Hz, Cm/C0 "
+                           f"{bvd.motional_capacitance / bvd.clamped_capacitance:.3g}")
+
+
+@check("table5.4-tribometer-notch-mode", quantity="tribometer FEM geometry: notch-bending mode "
+       "(the lower of the two CEMPF-kept modes)", source="thesis Table 5.4 (361 Hz)",
+       reference=361.0, unit="Hz", rel_tol=0.05, quick=False,
+       departure="the shipped tribometer geometry's notch-bending mode is at 501 Hz: its notch "
+                 "hinge is (501/361)² ≈ 1.9× too stiff against its inertia; the thesis does not "
+                 "give the notch dimensions the geometry assumes")
+def _():
+    from ..fem.geometries import load_geometry
+    from ..structure.modal import cempf
+
+    model = load_geometry("tribometer").modal_model(8)
+    kept = set(cempf(model).retained(0.6))
+    frequencies = sorted(mode.frequency for mode in model.modes if mode.number in kept)
+    return Measured(frequencies[0], detail="CEMPF-kept modes (60 %): "
+                    + ", ".join(f"{f:.4g} Hz" for f in frequencies))
+
+
+# -- Fig.5.6 and Fig.5.7: SPA35XS ---------------------------------------------------------------
+@functools.lru_cache(maxsize=None)
+def _spa35xs_default():
+    return simulate(load_preset("SPA35XS"), periods=PERIODS)
+
+
+@check("fig5.6-free-oscillation", quantity="SPA35XS free oscillation of the oscillating mass",
+       source="thesis Fig.5.6 (≈ 2400 Hz, measure and simulation)", reference=2400.0, unit="Hz",
+       rel_tol=0.05)
+def _():
+    result = _spa35xs_default()
+
+    def plot(ax):
+        dataset = result.dataset
+        keep = dataset["time"].values >= dataset["time"].values[-1] - 3 * dataset.attrs["period"]
+        t_ms = dataset["time"].values[keep] * 1e3
+        ax.plot(t_ms, dataset["oscillating_displacement"].values[keep] * 1e6, label="OM")
+        ax.plot(t_ms, dataset["moving_displacement"].values[keep] * 1e6, label="MM")
+        ax.set_xlabel("time [ms]")
+        ax.set_ylabel("displacement [µm]")
+        ax.legend()
+        ax.grid(alpha=0.3)
+
+    return Measured(result.metrics()["free_oscillation_frequency"], plot=plot)
+
+
+@check("fig5.6-speed", quantity="SPA35XS speed with its Fig.5.6 drive (x² + dead time, 2 kHz)",
+       source="thesis Fig.5.6 (1.4 mm/s)", reference=1.4e-3, unit="mm/s", rel_tol=0.30,
+       departure="the preset gives 9.9 mm/s, 7× Fig.5.6: its free stroke (40 µm) and dead time "
+                 "(0.5 ms) are assumptions the thesis does not state; each step advances "
+                 "≈ 10 µm where Fig.5.6 shows ≈ 1.4 µm")
+def _():
+    return _spa35xs_default().metrics()["mean_speed"]
+
+
+def _stuck_mode(index: int) -> float:
+    from ..compile import linear_part, stuck_modes
+
+    motor = load_preset("SPA35XS")
+    return float(stuck_modes(motor, linear_part(motor))[0][index])
+
+
+@check("fig5.7-first-actuation-mode", quantity="SPA35XS linearised (stuck) first mode",
+       source="thesis Fig.5.7 (lumped model 2400 Hz; laser 2367 Hz)", reference=2400.0,
+       unit="Hz", rel_tol=0.05)
+def _():
+    return _stuck_mode(0)
+
+
+@check("fig5.7-second-actuation-mode", quantity="SPA35XS linearised (stuck) second mode",
+       source="thesis Fig.5.7 (lumped model 5742 Hz; laser 5515 Hz)", reference=5742.0,
+       unit="Hz", rel_tol=0.05)
+def _():
+    return _stuck_mode(1)
+
+
+# -- Fig.6.6 and Fig.6.7: LSPA35XS on a stiff and a soft link -----------------------------------
+@check("fig6.6-lspa35xs-stiff-link", quantity="LSPA35XS speed, 1e7 N/m actuator-base link",
+       source="thesis Fig.6.6 (17 mm/s)", reference=17e-3, unit="mm/s", rel_tol=0.30)
+def _():
+    return simulate(load_preset("LSPA35XS"), periods=PERIODS).metrics()["mean_speed"]
+
+
+@check("fig6.7-lspa35xs-soft-link", quantity="LSPA35XS speed, 1e3 N/m actuator-base link",
+       source="thesis Fig.6.7 (6 mm/s)", reference=6e-3, unit="mm/s", rel_tol=0.30, quick=False)
+def _():
+    stiff = load_preset("LSPA35XS")
+    # Q = 5 on the 1 g casing on 1e3 N/m; the 160 Hz casing mode takes ~70 periods to settle.
+    soft = stiff.replace(structure=dataclasses.replace(
+        stiff.structure, ground_stiffness=1e3, ground_damping=np.sqrt(1e3 * 1e-3) / 5))
+    return simulate(soft, periods=100).metrics()["mean_speed"]
+
+
+# -- Fig.2.10: threshold voltage ------------------------------------------------------------------
+@check("fig2.10-threshold-voltage", quantity="SPA35XS threshold voltage, x² at 300 Hz "
+       "(below the first resonance)", source="thesis Fig.2.10 (≈ 30 V)", reference=30.0,
+       unit="V", rel_tol=0.30, quick=False)
+def _():
+    from ..experiments.speedmap import speed_map
+
+    motor = load_preset("SPA35XS")
+    motor = motor.with_drive(make_signal("x2", frequency=300.0, amplitude=150.0))
+    voltages = np.arange(5.0, 151.0, 5.0)
+    dataset = speed_map(motor, [300.0], voltages, directions=(1,), workers=1, progress=False)
+    speed = dataset["mean_speed"].values[0, 0]
+    threshold = float(dataset["threshold_voltage"].values[0, 0])
+
+    def plot(ax):
+        ax.plot(voltages, speed * 1e3, "o-", label="model, 300 Hz")
+        ax.axvline(30.0, ls="--", color="0.4", label="Fig.2.10 threshold ≈ 30 V")
+        ax.axvline(threshold, ls=":", color="tab:red", label=f"model threshold {threshold:.3g} V")
+        ax.set_xlabel("voltage [V]")
+        ax.set_ylabel("speed [mm/s]")
+        ax.legend()
+        ax.grid(alpha=0.3)
+
+    return Measured(threshold, plot=plot)
+
+
+# -- Fig.6.13: x², QST-2f and QST-3f at 800 Hz ----------------------------------------------------
+FIG_6_13_CAUSE = ("at 800 Hz the SPA35XS preset's stuck mode is 2.3 kHz (Fig.2.10's motor "
+                  "resonates near 500 Hz): ")
+
+
+@check("fig6.13-x2-speed", quantity="x² speed at 800 Hz", source="thesis Fig.6.13 (7.5 mm/s)",
+       reference=7.5e-3, unit="mm/s", rel_tol=0.30)
+def _():
+    return Measured(_fig_6_13_run("x2")["speed"], detail=_fig_6_13_detail("x2"))
+
+
+@check("fig6.13-qst2-speed", quantity="QST-2f speed at 800 Hz",
+       source="thesis Fig.6.13 (1.5 mm/s)", reference=1.5e-3, unit="mm/s", rel_tol=0.30,
+       departure=FIG_6_13_CAUSE + "QST-2f's two smooth harmonics never reach the friction limit, "
+                 "the slider stays stuck (≈ 0 mm/s)")
+def _():
+    return Measured(_fig_6_13_run("qst2")["speed"], detail=_fig_6_13_detail("qst2"))
+
+
+@check("fig6.13-qst3-speed", quantity="QST-3f speed at 800 Hz",
+       source="thesis Fig.6.13 (7.5 mm/s)", reference=7.5e-3, unit="mm/s", rel_tol=0.30,
+       departure=FIG_6_13_CAUSE + "QST-3f's third harmonic (2.4 kHz) sits on that mode and drives "
+                 "the slider backwards (≈ −10 mm/s)")
+def _():
+    return Measured(_fig_6_13_run("qst3")["speed"], detail=_fig_6_13_detail("qst3"))
+
+
+@check("fig6.13-x2-blocked-force", quantity="x² blocked force at 800 Hz (hanging mode)",
+       source="thesis Fig.6.13 (2 N)", reference=2.0, unit="N", rel_tol=0.50,
+       departure=FIG_6_13_CAUSE + "the load curve stalls at ≈ 0.3 N, 15 % of the 2 N the "
+                 "thesis measured with the same 5 N preload")
+def _():
+    return Measured(_fig_6_13_run("x2")["force"], detail=_fig_6_13_detail("x2"))
+
+
+@check("fig6.13-qst2-blocked-force", quantity="QST-2f blocked force at 800 Hz",
+       source="thesis Fig.6.13 (0.5 N)", reference=0.5, unit="N", rel_tol=0.50,
+       departure=FIG_6_13_CAUSE + "QST-2f does not move the slider at no load, so it pushes no "
+                 "load (0 N)")
+def _():
+    return Measured(_fig_6_13_run("qst2")["force"], detail=_fig_6_13_detail("qst2"))
+
+
+@check("fig6.13-qst3-blocked-force", quantity="QST-3f blocked force at 800 Hz",
+       source="thesis Fig.6.13 (1 N)", reference=1.0, unit="N", rel_tol=0.50,
+       departure=FIG_6_13_CAUSE + "QST-3f moves the slider backwards, so it pushes no load "
+                 "forwards (0 N)")
+def _():
+    return Measured(_fig_6_13_run("qst3")["force"], detail=_fig_6_13_detail("qst3"))
+
+
+def _calibrated_level(signal: str) -> float:
+    """The signal's dBA with x² set to Fig.6.13's 80 dBA (same motor, same rigid housing)."""
+    return FIG_6_13_X2_LEVEL + _fig_6_13_run(signal)["dba"] - _fig_6_13_run("x2")["dba"]
+
+
+@check("fig6.13-qst2-level", quantity="QST-2f sound level, x² calibrated to 80 dBA",
+       source="thesis Fig.6.13 (61 dBA)", reference=61.0, unit="dBA", abs_tol=4.0)
+def _():
+    return _calibrated_level("qst2")
+
+
+@check("fig6.13-qst3-level", quantity="QST-3f sound level, x² calibrated to 80 dBA",
+       source="thesis Fig.6.13 (64 dBA)", reference=64.0, unit="dBA", abs_tol=4.0,
+       departure=FIG_6_13_CAUSE + "QST-3f's third harmonic excites it and the motor slips "
+                 "backwards, so QST-3f is only ≈ 5 dB below x² (75 dBA) instead of 16 dB")
+def _():
+    return _calibrated_level("qst3")
+
+
+# -- hybrid model: the modal form of a chain is the chain (§5.1.2) -------------------------------
+@check("s5.1.2-hybrid-equals-lumped", quantity="SPA35XS on its own chain's modes (two-way, rigid "
+       "casing): relative speed difference to the lumped chain",
+       source="exact modal form of a linear chain (thesis §5.1.2, Eq.5.10)", reference=0.0,
+       unit="", abs_tol=5e-3)
+def _():
+    from ..compile import automatic_step, linear_part
+    from ..structure.lumped import LumpedStructure
+    from ..structure.modal_structure import ModalStructure, lumped_modal_model
+
+    motor = load_preset("SPA35XS")
+    motor = motor.replace(structure=LumpedStructure(motor.structure.oscillating_mass))
+    model = lumped_modal_model(motor.structure, motor.actuator.stiffness, motor.actuator.damping)
+    twin = motor.replace(structure=ModalStructure(model, "two-way"))
+    step = automatic_step(motor, linear_part(motor))
+    lumped = simulate(motor, 10, step).metrics()["mean_speed"]
+    modal = simulate(twin, 10, step).metrics()["mean_speed"]
+    return modal / lumped - 1
