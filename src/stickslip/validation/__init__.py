@@ -96,9 +96,10 @@ def check(id: str, *, quantity: str, source: str, reference: float, unit: str,
             raise ConfigError(f"check {id}: {name} must be >= 0, got {value!r}")
 
     def register(compute):
-        if id in REGISTRY:
-            raise ConfigError(f"check {id} is registered twice")
         topic = compute.__module__.rsplit(".", 1)[-1]
+        if id in REGISTRY:
+            raise ConfigError(f"check {id} is registered twice (validation/{REGISTRY[id].topic}.py "
+                              f"and validation/{topic}.py)")
         REGISTRY[id] = Check(id, quantity, source, float(reference), unit, compute, rel_tol,
                              abs_tol, quick, departure, topic)
         return compute

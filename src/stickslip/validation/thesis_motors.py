@@ -55,7 +55,7 @@ def _fig_6_13_detail(signal: str) -> str:
 
 
 # -- Fig.3.8 and Table 3.1: the tribometer ------------------------------------------------------
-@check("fig3.8-tribometer-speed", quantity="SPA-tribometer no-load speed (x², 1 kHz, 5 N)",
+@check("fig3.8-tribometer-no-load-speed", quantity="SPA-tribometer no-load speed (x², 1 kHz, 5 N)",
        source="thesis Fig.3.8 (lumped sizing; measured 18–21 mm/s, §3.1.1.4)", reference=20e-3,
        unit="mm/s", rel_tol=0.25)
 def _():
@@ -199,50 +199,37 @@ FIG_6_13_CAUSE = ("at 800 Hz the SPA35XS preset's stuck mode is 2.3 kHz (Fig.2.1
                   "resonates near 500 Hz): ")
 
 
-@check("fig6.13-x2-speed", quantity="x² speed at 800 Hz", source="thesis Fig.6.13 (7.5 mm/s)",
-       reference=7.5e-3, unit="mm/s", rel_tol=0.30)
-def _():
-    return Measured(_fig_6_13_run("x2")["speed"], detail=_fig_6_13_detail("x2"))
+# signal: (name, speed [m/s], blocked force [N], speed departure, force departure)
+FIG_6_13 = {
+    "x2": ("x²", 7.5e-3, 2.0, "",
+           "the load curve stalls at ≈ 0.3 N, 15 % of the thesis' 2 N"),
+    "qst2": ("QST-2f", 1.5e-3, 0.5,
+             "QST-2f (harmonics at 800 and 1600 Hz, both below that mode) leaves the slider "
+             "stuck (≈ 0 mm/s)",
+             "QST-2f does not move the slider at no load, so it pushes no load (0 N)"),
+    "qst3": ("QST-3f", 7.5e-3, 1.0,
+             "QST-3f, whose third harmonic (2.4 kHz) is within 5 % of that mode, drives the "
+             "slider backwards (≈ −10 mm/s)",
+             "QST-3f moves the slider backwards, so it pushes no load forwards (0 N)"),
+}
 
 
-@check("fig6.13-qst2-speed", quantity="QST-2f speed at 800 Hz",
-       source="thesis Fig.6.13 (1.5 mm/s)", reference=1.5e-3, unit="mm/s", rel_tol=0.30,
-       departure=FIG_6_13_CAUSE + "QST-2f's two smooth harmonics never reach the friction limit, "
-                 "the slider stays stuck (≈ 0 mm/s)")
-def _():
-    return Measured(_fig_6_13_run("qst2")["speed"], detail=_fig_6_13_detail("qst2"))
+def _register_fig_6_13(signal, name, speed, force, speed_departure, force_departure):
+    def measured(key):
+        return lambda: Measured(_fig_6_13_run(signal)[key], detail=_fig_6_13_detail(signal))
+
+    check(f"fig6.13-{signal}-speed", quantity=f"{name} speed at 800 Hz",
+          source=f"thesis Fig.6.13 ({speed * 1e3:g} mm/s)", reference=speed, unit="mm/s",
+          rel_tol=0.30, departure=speed_departure and FIG_6_13_CAUSE + speed_departure,
+          )(measured("speed"))
+    check(f"fig6.13-{signal}-blocked-force", quantity=f"{name} blocked force at 800 Hz "
+          "(hanging mode)", source=f"thesis Fig.6.13 ({force:g} N)", reference=force, unit="N",
+          rel_tol=0.50, departure=force_departure and FIG_6_13_CAUSE + force_departure,
+          )(measured("force"))
 
 
-@check("fig6.13-qst3-speed", quantity="QST-3f speed at 800 Hz",
-       source="thesis Fig.6.13 (7.5 mm/s)", reference=7.5e-3, unit="mm/s", rel_tol=0.30,
-       departure=FIG_6_13_CAUSE + "QST-3f's third harmonic (2.4 kHz) sits on that mode and drives "
-                 "the slider backwards (≈ −10 mm/s)")
-def _():
-    return Measured(_fig_6_13_run("qst3")["speed"], detail=_fig_6_13_detail("qst3"))
-
-
-@check("fig6.13-x2-blocked-force", quantity="x² blocked force at 800 Hz (hanging mode)",
-       source="thesis Fig.6.13 (2 N)", reference=2.0, unit="N", rel_tol=0.50,
-       departure=FIG_6_13_CAUSE + "the load curve stalls at ≈ 0.3 N, 15 % of the 2 N the "
-                 "thesis measured with the same 5 N preload")
-def _():
-    return Measured(_fig_6_13_run("x2")["force"], detail=_fig_6_13_detail("x2"))
-
-
-@check("fig6.13-qst2-blocked-force", quantity="QST-2f blocked force at 800 Hz",
-       source="thesis Fig.6.13 (0.5 N)", reference=0.5, unit="N", rel_tol=0.50,
-       departure=FIG_6_13_CAUSE + "QST-2f does not move the slider at no load, so it pushes no "
-                 "load (0 N)")
-def _():
-    return Measured(_fig_6_13_run("qst2")["force"], detail=_fig_6_13_detail("qst2"))
-
-
-@check("fig6.13-qst3-blocked-force", quantity="QST-3f blocked force at 800 Hz",
-       source="thesis Fig.6.13 (1 N)", reference=1.0, unit="N", rel_tol=0.50,
-       departure=FIG_6_13_CAUSE + "QST-3f moves the slider backwards, so it pushes no load "
-                 "forwards (0 N)")
-def _():
-    return Measured(_fig_6_13_run("qst3")["force"], detail=_fig_6_13_detail("qst3"))
+for _signal, _row in FIG_6_13.items():
+    _register_fig_6_13(_signal, *_row)
 
 
 def _calibrated_level(signal: str) -> float:
@@ -258,8 +245,8 @@ def _():
 
 @check("fig6.13-qst3-level", quantity="QST-3f sound level, x² calibrated to 80 dBA",
        source="thesis Fig.6.13 (64 dBA)", reference=64.0, unit="dBA", abs_tol=4.0,
-       departure=FIG_6_13_CAUSE + "QST-3f's third harmonic excites it and the motor slips "
-                 "backwards, so QST-3f is only ≈ 5 dB below x² (75 dBA) instead of 16 dB")
+       departure=FIG_6_13_CAUSE + "QST-3f's third harmonic (2.4 kHz) is within 5 % of it; "
+                 "QST-3f is only ≈ 5 dB below x² (75 dBA) instead of 16 dB, and runs backwards")
 def _():
     return _calibrated_level("qst3")
 
