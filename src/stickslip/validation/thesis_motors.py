@@ -269,3 +269,50 @@ def _():
     lumped = simulate(motor, 10, step).metrics()["mean_speed"]
     modal = simulate(twin, 10, step).metrics()["mean_speed"]
     return modal / lumped - 1
+
+
+# -- Fig.2.10 and Eq.1.12: speed against frequency and voltage -----------------------------------
+def _spa35xs_speed(frequency: float, voltage: float) -> float:
+    motor = load_preset("SPA35XS")
+    motor = motor.with_drive(make_signal("x2", frequency=frequency, amplitude=voltage))
+    return simulate(motor, periods=10).metrics()["mean_speed"]
+
+
+@check("eq1.12-speed-proportional-to-frequency", quantity="SPA35XS x² 150 V: speed at 200 Hz over "
+       "speed at 100 Hz", source="Eq.1.12 (one step per period far below resonance), Fig.2.10",
+       reference=2.0, unit="", rel_tol=0.10)
+def _():
+    return _spa35xs_speed(200.0, 150.0) / _spa35xs_speed(100.0, 150.0)
+
+
+@check("fig2.10-speed-linear-in-voltage", quantity="SPA35XS x² 300 Hz: speed slope 90–120 V over "
+       "slope 60–90 V", source="thesis Fig.2.10 (linear increase of speed with voltage below "
+       "≈ 500 Hz)", reference=1.0, unit="", abs_tol=0.30,
+       departure="the speed saturates: 1.33, 1.70, 1.74 mm/s at 60, 90, 120 V; with an ideal "
+                 "amplifier the slope ratio is 0.58 instead of 0.11, so the preset's assumed "
+                 "1 A current limit (drop slewed over C·ΔV/I_lim) is most of the cause, the rest "
+                 "is the model's own saturation")
+def _():
+    low, middle, high = (_spa35xs_speed(300.0, v) for v in (60.0, 90.0, 120.0))
+    return (high - middle) / (middle - low)
+
+
+@check("fig6.11-dead-time-halves-fundamental", quantity="x² with one pattern of dead time at "
+       "800 Hz: acoustic fundamental", source="thesis Fig.6.11-c (period 2/f: 400 Hz)",
+       reference=400.0, unit="Hz", rel_tol=1e-9)
+def _():
+    from ..noise import relative_estimate
+
+    return relative_estimate(_fig_6_13_motor("x2-delay")).acoustic_fundamental
+
+
+@check("s3.1.1.3-tribometer-static-stiffness", quantity="SPA-tribometer static stiffness at the "
+       "pin (actuator in series with the hinge)", source="thesis §3.1.1.3 (1.2e6 N/m)",
+       reference=1.2e6, unit="N/m", rel_tol=0.02)
+def _():
+    from ..electrical import bvd_from_motor, force_factor
+
+    motor = load_preset("SPA-tribometer")
+    actuator = motor.actuator
+    factor = force_factor(actuator.stiffness, actuator.free_stroke, actuator.max_voltage)
+    return bvd_from_motor(motor).mechanical(factor).stiffness
