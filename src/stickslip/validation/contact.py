@@ -30,7 +30,7 @@ def _():
 
 @check("table3.2-contact-width", quantity="tribometer pin contact width 2b",
        source="thesis Table 3.2 (rounded to 70 µm; its pressures imply 72.3 µm)",
-       reference=70e-6, unit="um", rel_tol=0.035)
+       reference=70e-6, unit="µm", rel_tol=0.035)
 def _():
     return _tribometer_contact().contact_width
 
@@ -48,7 +48,7 @@ def _():
 
 @check("appendixA-sphere-contact-radius", quantity="Appendix A sphere (R 300 mm, 5 N) contact radius",
        source="Hertz: a = (3FR/4E*)^(1/3) (Johnson 1985 Eq.4.22)",
-       reference=(3 * NORMAL_FORCE * 0.3 / (4 * TABLE_3_2_MODULUS)) ** (1 / 3), unit="um",
+       reference=(3 * NORMAL_FORCE * 0.3 / (4 * TABLE_3_2_MODULUS)) ** (1 / 3), unit="µm",
        rel_tol=1e-9)
 def _():
     return sphere_on_flat(300e-3, NORMAL_FORCE, *material_pair("composite/ti6al4v")).half_width

@@ -58,7 +58,7 @@ def _():
 
 @check("eq1.4-load-time", quantity="SPA35XS simulated x² drop time (0.3 µF, 150 V, 1 A amplifier)",
        source="Eq.1.4 (Q = C0·V) charged at I_lim: t_load = C·ΔV/I_lim",
-       reference=load_time(0.3e-6, DV, 1.0), unit="us", rel_tol=0.01)
+       reference=load_time(0.3e-6, DV, 1.0), unit="µs", rel_tol=0.01)
 def _():
     from ..config import load_preset
     from ..simulate import simulate

@@ -79,7 +79,7 @@ def _():
 
 
 @check("fem-free-block-inertia", quantity="free C3D20 block: rotational inertia about z through "
-       "its centroid", source="m (L² + h²)/12", unit="kg*m**2", rel_tol=1e-8,
+       "its centroid", source="m (L² + h²)/12", unit="kg*m^2", rel_tol=1e-8,
        reference=RHO * np.prod(BLOCK) * (BLOCK[0] ** 2 + BLOCK[1] ** 2) / 12)
 def _():
     return float(_free_block().total_mass[5])
