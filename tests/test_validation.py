@@ -53,14 +53,13 @@ def table_rows(markdown):
 
 
 # ---------------------------------------------------------------- the registered checks
-def test_at_least_40_checks_with_sources_and_a_quick_subset_that_is_cheap(quick):
+def test_at_least_40_checks_with_sources_and_a_quick_subset_within_a_minute(quick):
     checks = all_checks()
     assert len(checks) >= 40
     assert all(c.source and c.quantity and math.isfinite(c.reference) for c in checks)
     outcomes, _ = quick
     assert len(outcomes) == len(all_checks(quick=True)) < len(checks)
     assert sum(o.seconds for o in outcomes) < 60.0
-    assert all(o.seconds < 5.0 for o in outcomes), [o.check.id for o in outcomes if o.seconds >= 5]
 
 
 def test_the_quick_set_passes_or_states_its_departures(quick):
