@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 from ..contact import cylinder_on_flat, effective_modulus, material_pair, sphere_on_flat
 from . import check
 
@@ -46,7 +45,8 @@ def _():
     return effective_modulus(*material_pair("composite/ti6al4v"))
 
 
-@check("appendixA-sphere-contact-radius", quantity="Appendix A sphere (R 300 mm, 5 N) contact radius",
+@check("appendixA-sphere-contact-radius",
+       quantity="Appendix A sphere (R 300 mm, 5 N) contact radius",
        source="Hertz: a = (3FR/4E*)^(1/3) (Johnson 1985 Eq.4.22)",
        reference=(3 * NORMAL_FORCE * 0.3 / (4 * TABLE_3_2_MODULUS)) ** (1 / 3), unit="µm",
        rel_tol=1e-9)

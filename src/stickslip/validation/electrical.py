@@ -30,7 +30,8 @@ def _admittance_plot(circuit):
     return plot
 
 
-@check("table3.1-resonance", quantity="f_r of the tribometer's BVD (C0 1.2 µF, Cm 0.13 µF, Lm 0.36 H)",
+@check("table3.1-resonance",
+       quantity="f_r of the tribometer's BVD (C0 1.2 µF, Cm 0.13 µF, Lm 0.36 H)",
        source="thesis Table 3.1, Eq.1.10", reference=731.0, unit="Hz", rel_tol=0.02)
 def _():
     return TABLE_3_1.resonance_frequency

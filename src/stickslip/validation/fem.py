@@ -13,7 +13,8 @@ from . import Measured, check
 RHO, E = 7800.0, 210e9  # cantilever.toml: steel
 BEAM_LENGTH, BEAM_HEIGHT = 50e-3, 2e-3  # cantilever.toml defaults, square section, L/h = 25
 # Euler–Bernoulli clamped-free first bending mode: (β1 L)² / 2π · √(EI/(ρAL⁴)), β1 L = 1.87510.
-EULER_BERNOULLI = 1.87510**2 / (2 * np.pi) * np.sqrt(E * BEAM_HEIGHT**2 / (12 * RHO * BEAM_LENGTH**4))
+EULER_BERNOULLI = 1.87510**2 / (2 * np.pi) * np.sqrt(
+    E * BEAM_HEIGHT**2 / (12 * RHO * BEAM_LENGTH**4))
 BLOCK = (12e-3, 3e-3, 2e-3)  # [m] length, height, width of a small steel block
 
 

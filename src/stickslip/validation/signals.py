@@ -62,8 +62,7 @@ def _():
 
 
 @check("eq6.10-x2-cosine-series", quantity="x² cosine coefficients a_n = ΔV/(πn)², worst n ≤ 20",
-       source="thesis Eq.6.10", reference=0.0, unit="", abs_tol=1e-10,
-       )
+       source="thesis Eq.6.10", reference=0.0, unit="", abs_tol=1e-10)
 def _():
     a0, a_n, b_n = _x2().fourier(HARMONICS)
     n = np.arange(1, HARMONICS + 1)
