@@ -172,6 +172,18 @@ def test_a_plot_that_raises_leaves_the_number_and_says_why(scratch_registry, tmp
     assert outcomes[0].status == "pass"
 
 
+def test_a_check_module_that_cannot_be_imported_is_an_error_not_a_crash(
+        scratch_registry, monkeypatch, tmp_path):
+    (tmp_path / "broken_topic.py").write_text("raise RuntimeError('half-written module')\n")
+    monkeypatch.setattr(validation, "__path__", [*validation.__path__, str(tmp_path)])
+    monkeypatch.setattr(validation, "IMPORT_FAILURES", {})
+    broken = [c for c in all_checks(quick=True) if c.topic == "broken_topic"]
+    assert [c.id for c in broken] == ["import-broken_topic"]
+    assert all_checks() == all_checks()  # not retried, not registered twice
+    outcome = evaluate(broken[0])
+    assert (outcome.status, outcome.reason) == ("error", "RuntimeError: half-written module")
+
+
 # ---------------------------------------------------------------- command-line mistakes
 def test_existing_report_is_kept_without_overwrite(tmp_path, capsys):
     (tmp_path / "validation.md").write_text("mine")

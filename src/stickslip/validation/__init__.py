@@ -21,7 +21,8 @@ is an ``error`` outcome with its one-line reason, never a crash of the report), 
   passes is a pass, and says its departure text can go);
 * ``departure``: outside the tolerance, with a declared ``departure`` explanation;
 * ``fail``: outside the tolerance, nothing declared;
-* ``error``: the check raised, or returned something that is not a finite number.
+* ``error``: the check raised, or returned something that is not a finite number (a check
+  module that fails to import is one ``import-<module>`` check with this status).
 
 ``stickslip validate`` (``cli/validate.py``) selects, runs and reports them (``report.py``).
 """
@@ -107,11 +108,29 @@ def check(id: str, *, quantity: str, source: str, reference: float, unit: str,
     return register
 
 
+# A check module that cannot be imported becomes one ``error`` check, not a crash of the report.
+IMPORT_FAILURES: dict[str, Check] = {}
+
+
+def _import_failure(name: str, error: Exception) -> Check:
+    def compute():
+        raise error
+
+    return Check(f"import-{name}", f"import of validation/{name}.py", "the check module itself",
+                 0.0, "", compute, abs_tol=0.0, topic=name)
+
+
 def all_checks(quick: bool = False) -> list[Check]:
     """Every registered check (importing every module of this package), or the quick subset."""
     for module in pkgutil.iter_modules(__path__):
-        importlib.import_module(f"{__name__}.{module.name}")
-    return [c for c in REGISTRY.values() if c.quick or not quick]
+        if module.name in IMPORT_FAILURES:
+            continue
+        try:
+            importlib.import_module(f"{__name__}.{module.name}")
+        except Exception as error:  # noqa: BLE001 - reported as an error outcome
+            IMPORT_FAILURES[module.name] = _import_failure(module.name, error)
+    checks = list(REGISTRY.values()) + list(IMPORT_FAILURES.values())
+    return [c for c in checks if c.quick or not quick]
 
 
 def select(checks: list[Check], pattern: str | None) -> list[Check]:
