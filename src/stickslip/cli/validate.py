@@ -46,7 +46,8 @@ def run(args) -> int:
     checks = select(all_checks(quick=args.quick), args.only)
     refuse_existing(args.out, args.overwrite)  # before minutes of checks, not after
     command = "stickslip validate" + (" --quick" if args.quick else "") + (
-        f" --only '{args.only}'" if args.only else "") + f" --out {args.out}"
+        f" --only '{args.only}'" if args.only else "") + f" --out {args.out}" + (
+        " --overwrite" if args.overwrite else "")
     outcomes = run_checks(checks, _progress(len(checks)))
     write_report(outcomes, args.out, overwrite=args.overwrite, quick=args.quick, command=command)
     print(summary_line(outcomes))
