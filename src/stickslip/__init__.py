@@ -10,7 +10,8 @@
 __version__ = "0.1.0"
 
 from .config import load_motor, load_preset, preset_names  # noqa: E402
+from .identify import identify  # noqa: E402
 from .signals import make_signal  # noqa: E402
 from .simulate import Result, simulate  # noqa: E402
 
-__all__ = ["Result", "load_motor", "load_preset", "make_signal", "preset_names", "simulate"]
+__all__ = ["Result", "identify", "load_motor", "load_preset", "make_signal", "preset_names", "simulate"]

@@ -46,19 +46,42 @@ class LocalProcesses:
     def __init__(self, workers: int | None = None):
         self.workers = workers or os.cpu_count() or 1
 
-    def map(self, function, chunks):
+    def _pool(self) -> concurrent.futures.ProcessPoolExecutor:
         # "spawn": forking a process whose numba threads already ran is unsafe (OpenMP).
         context = multiprocessing.get_context("spawn")
-        with concurrent.futures.ProcessPoolExecutor(self.workers, mp_context=context,
-                                                    initializer=_single_threaded) as pool:
-            futures = {pool.submit(function, chunk): index for index, chunk in enumerate(chunks)}
-            try:
-                for future in concurrent.futures.as_completed(futures):
-                    yield futures[future], future.result()
-            except BaseException:
-                for future in futures:
-                    future.cancel()
-                raise
+        return concurrent.futures.ProcessPoolExecutor(self.workers, mp_context=context,
+                                                      initializer=_single_threaded)
+
+    def map(self, function, chunks):
+        with self._pool() as pool:
+            yield from _map_on(pool, function, chunks)
+
+
+class ProcessPool(LocalProcesses):
+    """Local processes kept alive between calls, for callers that run many small sweeps (an
+    optimiser's iterations): ``with ProcessPool(workers) as backend: run_cases(..., backend=backend)``.
+    """
+
+    def __enter__(self) -> "ProcessPool":
+        self._executor = self._pool()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._executor.shutdown(cancel_futures=True)
+
+    def map(self, function, chunks):
+        yield from _map_on(self._executor, function, chunks)
+
+
+def _map_on(pool, function, chunks):
+    futures = {pool.submit(function, chunk): index for index, chunk in enumerate(chunks)}
+    try:
+        for future in concurrent.futures.as_completed(futures):
+            yield futures[future], future.result()
+    except BaseException:
+        for future in futures:
+            future.cancel()
+        raise
 
 
 class Store:

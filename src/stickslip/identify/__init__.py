@@ -1,0 +1,150 @@
+"""Parameter identification: fit a motor's parameters to measurements (docs/identify.md).
+
+    import stickslip
+    motor = stickslip.load_preset("SPA35XS")
+    fit = stickslip.identify(motor, "targets.toml")          # [[free]] from the file
+    fit = stickslip.identify(motor, "targets.toml", free=[
+        {"path": "actuator.free_stroke", "lower": "10 um", "upper": "100 um"}])
+    print(fit.values, fit.standard_errors, fit.warnings)
+    fit.write("out/")                                        # motor file, tables, plots, JSON
+
+Modules: ``targets`` (the targets file), ``paths`` (parameters by motor-file path), ``model``
+(each target kind through the project's experiments), ``fit`` (global stage, least squares,
+statistics), ``sensitivity`` (Morris), ``report`` (the output folder).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..motor import Motor
+from .fit import Evaluator, Problem, Statistics, check_problem, distinct_starts, global_stage, \
+    jacobian, local_stage, statistics
+from .targets import FreeParameter, Target, Targets, load_targets, parse_free, targets_from_dict
+
+SAMPLES_PER_PARAMETER = 8  # global stage: Sobol points per free parameter
+STARTS = 2  # local least-squares runs from the best distinct global points
+MAX_ITERATIONS = 40  # residual evaluations of one least-squares run (Jacobians excluded)
+
+
+@dataclass
+class Identification:
+    """The result of :func:`identify`."""
+
+    problem: Problem
+    targets: Targets
+    motor: Motor  # fitted
+    u: np.ndarray
+    residual: np.ndarray
+    model_values: list
+    start_values: dict
+    values: dict
+    stats: Statistics
+    stages: list = field(default_factory=list)
+    sensitivity: dict | None = None
+    evaluations: int = 0
+    evaluation_seconds: float = 0.0
+    seconds: float = 0.0
+
+    @property
+    def standard_errors(self) -> dict:
+        return {f.path: float(s) for f, s in zip(self.problem.free, self.stats.standard_errors)}
+
+    @property
+    def correlation(self) -> np.ndarray:
+        return self.stats.correlation
+
+    @property
+    def warnings(self) -> list[str]:
+        return self.stats.warnings
+
+    @property
+    def cost(self) -> float:
+        return 0.5 * float(self.residual @ self.residual)
+
+    def write(self, folder, overwrite: bool = False, motor_text: str | None = None) -> dict:
+        """Write the output folder (see :mod:`stickslip.identify.report`); returns the paths."""
+        from .report import write_report
+
+        return write_report(self, folder, overwrite=overwrite, motor_text=motor_text)
+
+
+def _as_targets(targets) -> Targets:
+    if isinstance(targets, Targets):
+        return targets
+    if isinstance(targets, (str, Path)):
+        return load_targets(targets)
+    if isinstance(targets, dict):
+        return targets_from_dict(targets)
+    items = tuple(targets)
+    if not all(isinstance(t, Target) for t in items):
+        raise ConfigError("targets: give a targets file, a Targets, or a list of Target")
+    return Targets(items)
+
+
+def _as_free(free) -> tuple[FreeParameter, ...]:
+    out = []
+    for i, item in enumerate(free):
+        out.append(item if isinstance(item, FreeParameter) else parse_free(dict(item), i + 1))
+    return tuple(out)
+
+
+def identify(motor: Motor, targets, free=None, *, workers: int | None = 1, store=None,
+             backend=None, samples: int | None = None, starts: int = STARTS,
+             max_iterations: int = MAX_ITERATIONS, sensitivity: bool = True,
+             trajectories: int | None = None, seed: int = 0,
+             progress: bool = False) -> Identification:
+    """Fit the free parameters of ``motor`` to ``targets`` (module docstring).
+
+    ``targets``: a targets file, a :class:`Targets` or a list of :class:`Target`. ``free``: a
+    list of :class:`FreeParameter` or of dicts with the keys of a ``[[free]]`` table (units as
+    strings); None takes the targets file's. ``workers``: local processes (None: every core);
+    ``store``: a JSON-lines file recording every evaluation, so an interrupted identification
+    resumes; ``samples``: points of the global stage (default 8 per parameter).
+    """
+    from ..experiments.sweep import ProcessPool
+    from .sensitivity import TRAJECTORIES, morris
+
+    began = time.perf_counter()
+    targets = _as_targets(targets)
+    free = targets.free if free is None else _as_free(free)
+    problem = Problem(motor, targets.targets, tuple(free))
+    check_problem(problem)
+    if workers is not None and workers < 1:
+        raise ConfigError(f"workers: must be >= 1, got {workers}")
+    samples = SAMPLES_PER_PARAMETER * len(free) if samples is None else samples
+    pool = None
+    if backend is None and workers != 1:
+        pool = backend = ProcessPool(workers).__enter__()
+    try:
+        evaluate = Evaluator(problem, store=store, backend=backend, workers=workers,
+                             progress=progress)
+        start = problem.start()
+        ranked = global_stage(evaluate, start, samples, seed)
+        stages = [ranked[0]]
+        for candidate in distinct_starts(ranked, max(1, starts)):
+            stages.append(local_stage(evaluate, candidate, max_iterations))
+        best = min(stages, key=lambda s: s.cost)
+        J = jacobian(evaluate, best.u, best.residual)
+        stats = statistics(problem, best.u, best.residual, J)
+        analysis = (morris(evaluate, trajectories or TRAJECTORIES, seed)
+                    if sensitivity else None)
+        final = evaluate([best.u])[0]
+    finally:
+        if pool is not None:
+            pool.__exit__(None, None, None)
+    values = problem.values(best.u)
+    return Identification(
+        problem=problem, targets=targets, motor=problem.motor_at(best.u), u=best.u,
+        residual=best.residual, model_values=final["model"],
+        start_values=problem.values(start), values=values, stats=stats, stages=stages,
+        sensitivity=analysis, evaluations=evaluate.requested,
+        evaluation_seconds=evaluate.seconds, seconds=time.perf_counter() - began)
+
+
+__all__ = ["FreeParameter", "Identification", "Target", "Targets", "identify", "load_targets"]

@@ -1,0 +1,261 @@
+"""Fit free motor parameters to targets: a global multi-start stage, then bounded least squares.
+
+Coordinates: each free parameter maps to u ∈ [0, 1] between its bounds, through log10 on a log
+scale (:class:`~stickslip.identify.targets.FreeParameter`). The residual of a target is
+(model − measured)/σ with an uncertainty σ, or the relative error times its weight.
+
+1. Global stage: a scrambled Sobol sample of the box plus the start point; the best distinct
+   points start the local stage (multi-start).
+2. Local stage: :func:`scipy.optimize.least_squares` (trust-region reflective, bounds [0, 1]) with
+   a forward-difference Jacobian whose points are evaluated together.
+
+Every evaluation goes through the sweep engine (:func:`stickslip.experiments.sweep.run_cases`):
+in parallel on local processes, with a progress bar, and recorded in a JSON-lines store, so an
+interrupted identification rerun with the same store recomputes nothing it had finished (the
+algorithms are deterministic: the same points are asked for again).
+
+Statistics at the solution (linearised, Gauss-Newton): cov_u = s²·(JᵀJ)⁻¹ with the residual
+variance s² = Σr²/(m − n), standard errors mapped to the parameters by d p/d u, the correlation
+matrix, and the singular values of the column-normalised J: a ratio below RANK_TOLERANCE (or a
+pair with |corr| > CORRELATION_LIMIT) means the targets cannot separate those parameters.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ConfigError, StickslipError
+from ..motor import Motor
+from . import model, paths
+from .targets import FreeParameter, Target
+
+FD_STEP = 2e-3  # forward-difference step in the scaled coordinate u
+FAILED_RESIDUAL = 1e3  # residual given to each entry of a run that failed
+CORRELATION_LIMIT = 0.95
+RANK_TOLERANCE = 1e-4  # smallest/largest singular value of the column-normalised Jacobian
+NULL_SHARE = 0.2  # a parameter with this share of the null vector belongs to the combination
+DISTINCT = 0.05  # start points of the local stage at least this far apart (max norm in u)
+
+
+@dataclass(frozen=True)
+class Problem:
+    """What is fitted: the motor, the targets and the free parameters (picklable)."""
+
+    motor: Motor
+    targets: tuple[Target, ...]
+    free: tuple[FreeParameter, ...]
+
+    def values(self, u) -> dict[str, float]:
+        return {f.path: f.from_unit(float(x)) for f, x in zip(self.free, u)}
+
+    def motor_at(self, u) -> Motor:
+        return paths.with_values(self.motor, self.values(u))
+
+    def start(self) -> np.ndarray:
+        return np.array([f.to_unit(f.check_start(paths.get_value(self.motor, f.path)
+                                                 if f.start is None else f.start))
+                         for f in self.free])
+
+    def start_motor(self) -> Motor:
+        """The motor with every free parameter at its start value."""
+        return self.motor_at(self.start())
+
+    def scales(self) -> list[np.ndarray]:
+        return [t.scale() for t in self.targets]
+
+    def residuals(self, model_values) -> np.ndarray:
+        """Stacked residuals of ``model_values`` (one array per target)."""
+        if model_values is None:
+            return np.full(sum(t.measured.size for t in self.targets), FAILED_RESIDUAL)
+        return np.concatenate([(np.asarray(m) - t.measured) / s for m, t, s
+                               in zip(model_values, self.targets, self.scales())])
+
+    def fingerprint(self) -> str:
+        return hashlib.sha1(repr((self.motor, self.targets, [
+            (t.table and {k: v.tolist() for k, v in t.table.items()}) for t in self.targets],
+            self.free)).encode()).hexdigest()
+
+
+def evaluate_cases(problem: Problem, cases: list[dict]) -> list[dict]:
+    """Sweep-engine function: the model values at each case's ``u`` (a failed run: its error)."""
+    out = []
+    for case in cases:
+        try:
+            values = model.evaluate(problem.motor_at(case["u"]), problem.targets)
+            out.append({"model": [np.asarray(v, dtype=float).tolist() for v in values],
+                        "status": "ok"})
+        except StickslipError as error:
+            out.append({"model": None, "status": str(error)})
+    return out
+
+
+class Evaluator:
+    """Evaluates batches of points through the sweep engine, remembering every result."""
+
+    def __init__(self, problem: Problem, store=None, backend=None, workers: int | None = None,
+                 progress: bool = True):
+        self.problem = problem
+        self.store, self.backend, self.workers, self.progress = store, backend, workers, progress
+        self.spec = {"experiment": "identify", "problem": problem.fingerprint()}
+        self.known: dict[tuple, dict] = {}
+        self.requested = 0
+        self.seconds = 0.0
+
+    def __call__(self, points, description: str = "identify") -> list[dict]:
+        from ..experiments.sweep import run_cases
+
+        points = [tuple(float(x) for x in p) for p in points]
+        todo = list(dict.fromkeys(p for p in points if p not in self.known))
+        if todo:
+            workers = self.workers or 1
+            chunk = max(1, min(8, math.ceil(len(todo) / workers)))
+            started = time.perf_counter()
+            results = run_cases(functools.partial(evaluate_cases, self.problem),
+                                [{"u": list(p)} for p in todo], store=self.store,
+                                spec=self.spec, backend=self.backend, workers=self.workers,
+                                chunk_size=chunk, progress=self.progress,
+                                description=description)
+            self.seconds += time.perf_counter() - started
+            self.requested += len(todo)
+            self.known.update(zip(todo, results))
+        return [self.known[p] for p in points]
+
+    def residuals(self, points, description: str = "identify") -> list[np.ndarray]:
+        return [self.problem.residuals(r["model"]) for r in self(points, description)]
+
+
+@dataclass
+class Statistics:
+    standard_errors: np.ndarray  # physical units, inf where not identifiable
+    correlation: np.ndarray
+    singular_values: np.ndarray  # of the column-normalised Jacobian, descending
+    residual_variance: float
+    rank_deficient: bool
+    warnings: list[str] = field(default_factory=list)
+
+
+def jacobian(evaluate: Evaluator, u: np.ndarray, base: np.ndarray) -> np.ndarray:
+    """Forward differences in u (backward at the upper bound), the n points in one batch."""
+    steps = np.where(u + FD_STEP <= 1.0, FD_STEP, -FD_STEP)
+    points = [u + np.eye(u.size)[i] * steps[i] for i in range(u.size)]
+    columns = evaluate.residuals(points, "jacobian")
+    return np.column_stack([(c - base) / h for c, h in zip(columns, steps)])
+
+
+def statistics(problem: Problem, u: np.ndarray, residual: np.ndarray,
+               J: np.ndarray) -> Statistics:
+    """Standard errors, correlations and identifiability at the solution (module docstring)."""
+    m, n = J.shape
+    dof = m - n
+    variance = float(residual @ residual / dof) if dof > 0 else math.nan
+    norms = np.linalg.norm(J, axis=0)
+    safe = np.where(norms > 0, norms, 1.0)
+    _, singular, vt = np.linalg.svd(J / safe, full_matrices=False)
+    ratio = singular / singular[0] if singular[0] > 0 else np.zeros_like(singular)
+    rank_deficient = bool(np.any(ratio < RANK_TOLERANCE)) or bool(np.any(norms == 0))
+    warnings = []
+    names = [f.path for f in problem.free]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inverse = np.where(singular > 0, 1.0 / singular**2, np.inf)
+        normalised_cov = (vt.T * inverse) @ vt  # (Jn^T Jn)^-1
+        cov_u = normalised_cov / np.outer(safe, safe)
+        scale = variance if math.isfinite(variance) else 1.0
+        sigma_u = np.sqrt(np.abs(np.diag(cov_u)) * scale)
+        sigma_u = np.where(norms > 0, sigma_u, np.inf)
+        d = np.sqrt(np.abs(np.diag(normalised_cov)))
+        correlation = normalised_cov / np.outer(d, d)
+    correlation[~np.isfinite(correlation)] = np.nan
+    values = problem.values(u)
+    errors = np.array([f.derivative(values[f.path]) * s for f, s in zip(problem.free, sigma_u)])
+    for i in range(n):
+        if norms[i] == 0:
+            warnings.append(f"{names[i]} does not change any target: not identifiable")
+    for i in range(n):
+        for j in range(i + 1, n):
+            if abs(correlation[i, j]) > CORRELATION_LIMIT:
+                warnings.append(f"{names[i]} and {names[j]} are not separable by these targets "
+                                f"(correlation {correlation[i, j]:+.3f})")
+    if rank_deficient and singular[-1] > 0:
+        null = vt[-1]
+        members = [names[i] for i in np.nonzero(np.abs(null) > NULL_SHARE)[0]]
+        combination = " and ".join(members)
+        warnings.append(f"rank-deficient Jacobian (singular value ratio {ratio[-1]:.2g}): only a "
+                        f"combination of {combination} is identified")
+    if not dof > 0:
+        warnings.append(f"{m} residuals for {n} parameters: no residual variance, standard "
+                        f"errors use s² = 1")
+    return Statistics(errors, correlation, singular, variance, rank_deficient, warnings)
+
+
+@dataclass
+class Stage:
+    """The best point a stage found: scaled coordinates, residuals, cost ½Σr²."""
+
+    name: str
+    u: np.ndarray
+    residual: np.ndarray
+    evaluations: int
+
+    @property
+    def cost(self) -> float:
+        return 0.5 * float(self.residual @ self.residual)
+
+
+def global_stage(evaluate: Evaluator, start: np.ndarray, samples: int, seed: int) -> list[Stage]:
+    """The start point and a scrambled Sobol sample of the box, sorted by cost."""
+    from scipy.stats import qmc
+
+    points = [start]
+    if samples > 0:
+        sobol = qmc.Sobol(start.size, scramble=True, seed=seed)
+        points += list(sobol.random_base2(max(0, math.ceil(math.log2(samples)))))
+    residuals = evaluate.residuals(points, "global stage")
+    stages = [Stage("global", np.asarray(p), r, 1) for p, r in zip(points, residuals)]
+    return sorted(stages, key=lambda s: s.cost)
+
+
+def local_stage(evaluate: Evaluator, start: Stage, max_iterations: int) -> Stage:
+    """Bounded least squares (trf) from ``start``."""
+    from scipy.optimize import least_squares
+
+    def fun(u):
+        return evaluate.residuals([np.clip(u, 0.0, 1.0)], "least squares")[0]
+
+    def jac(u):
+        u = np.clip(u, 0.0, 1.0)
+        return jacobian(evaluate, u, fun(u))
+
+    before = evaluate.requested
+    solution = least_squares(fun, start.u, jac=jac, bounds=(0.0, 1.0), method="trf",
+                             x_scale="jac", xtol=1e-10, ftol=1e-12, gtol=1e-10,
+                             max_nfev=max_iterations)
+    u = np.clip(solution.x, 0.0, 1.0)
+    return Stage("least squares", u, fun(u), evaluate.requested - before)
+
+
+def distinct_starts(stages: list[Stage], count: int) -> list[Stage]:
+    """The ``count`` best points at least DISTINCT apart."""
+    chosen: list[Stage] = []
+    for stage in stages:
+        if all(np.max(np.abs(stage.u - c.u)) >= DISTINCT for c in chosen):
+            chosen.append(stage)
+        if len(chosen) == count:
+            break
+    return chosen
+
+
+def check_problem(problem: Problem) -> None:
+    if not problem.targets:
+        raise ConfigError("identify: no targets given")
+    if not problem.free:
+        raise ConfigError("identify: no free parameters given ([[free]] in the targets file, "
+                          "or free=...)")
+    for f in problem.free:
+        paths.validate_path(problem.motor, f.path)
+    problem.start()  # every start value inside its bounds
