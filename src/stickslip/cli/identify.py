@@ -23,8 +23,11 @@ def register(subparsers) -> None:
     add_motor_arguments(parser)
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     parser.add_argument("--workers", type=int, help="processes (default: one per core)")
+    parser.add_argument("--method", choices=("differential_evolution", "multistart"),
+                        default="differential_evolution",
+                        help="global stage before least squares (default differential_evolution)")
     parser.add_argument("--samples", type=int,
-                        help="points of the global stage (default: 8 per free parameter)")
+                        help="multistart: Sobol points (default: 8 per free parameter)")
     parser.add_argument("--starts", type=int, default=2,
                         help="least-squares runs from the best global points (default 2)")
     parser.add_argument("--no-sensitivity", action="store_true",
@@ -60,7 +63,8 @@ def run(args) -> int:
     store = folder / STORE_NAME
     if args.overwrite and store.exists():
         store.unlink()
-    fit = identify(motor, targets, workers=args.workers, store=store, samples=args.samples,
+    fit = identify(motor, targets, workers=args.workers, store=store, method=args.method,
+                   samples=args.samples,
                    starts=args.starts, sensitivity=not args.no_sensitivity,
                    progress=not args.quiet)
     written = write_report(fit, folder, overwrite=True, motor_text=text)

@@ -21,13 +21,16 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..errors import ConfigError, unknown_name
 from ..motor import Motor
-from .fit import Evaluator, Problem, Statistics, check_problem, distinct_starts, global_stage, \
-    jacobian, local_stage, statistics
+from .fit import Evaluator, Problem, Statistics, check_problem, distinct_starts, \
+    evolution_stage, global_stage, jacobian, local_stage, statistics
 from .targets import FreeParameter, Target, Targets, load_targets, parse_free, targets_from_dict
 
-SAMPLES_PER_PARAMETER = 8  # global stage: Sobol points per free parameter
+GLOBAL_METHODS = ("differential_evolution", "multistart")
+SAMPLES_PER_PARAMETER = 8  # multistart: Sobol points per free parameter
+POPULATION = 8  # differential evolution: members per free parameter
+GENERATIONS = 25
 STARTS = 2  # local least-squares runs from the best distinct global points
 MAX_ITERATIONS = 40  # residual evaluations of one least-squares run (Jacobians excluded)
 
@@ -67,11 +70,15 @@ class Identification:
     def cost(self) -> float:
         return 0.5 * float(self.residual @ self.residual)
 
-    def write(self, folder, overwrite: bool = False, motor_text: str | None = None) -> dict:
-        """Write the output folder (see :mod:`stickslip.identify.report`); returns the paths."""
+    def write(self, folder, overwrite: bool = False, motor_text: str | None = None,
+              motor_file=None) -> dict:
+        """Write the output folder (see :mod:`stickslip.identify.report`); the fitted motor
+        file starts from ``motor_text``, the file or preset ``motor_file``, or the preset the
+        motor is named after. Returns the paths written."""
         from .report import write_report
 
-        return write_report(self, folder, overwrite=overwrite, motor_text=motor_text)
+        return write_report(self, folder, overwrite=overwrite, motor_text=motor_text,
+                            motor_file=motor_file)
 
 
 def _as_targets(targets) -> Targets:
@@ -95,7 +102,8 @@ def _as_free(free) -> tuple[FreeParameter, ...]:
 
 
 def identify(motor: Motor, targets, free=None, *, workers: int | None = 1, store=None,
-             backend=None, samples: int | None = None, starts: int = STARTS,
+             backend=None, method: str = "differential_evolution", samples: int | None = None,
+             population: int = POPULATION, generations: int = GENERATIONS, starts: int = STARTS,
              max_iterations: int = MAX_ITERATIONS, sensitivity: bool = True,
              trajectories: int | None = None, seed: int = 0,
              progress: bool = False) -> Identification:
@@ -105,7 +113,9 @@ def identify(motor: Motor, targets, free=None, *, workers: int | None = 1, store
     list of :class:`FreeParameter` or of dicts with the keys of a ``[[free]]`` table (units as
     strings); None takes the targets file's. ``workers``: local processes (None: every core);
     ``store``: a JSON-lines file recording every evaluation, so an interrupted identification
-    resumes; ``samples``: points of the global stage (default 8 per parameter).
+    resumes; ``method``: the global stage, ``differential_evolution`` (``population`` members
+    per parameter, at most ``generations``) or ``multistart`` (``samples`` Sobol points,
+    default 8 per parameter); ``starts``: least-squares runs from the best distinct points.
     """
     from ..experiments.sweep import ProcessPool
     from .sensitivity import TRAJECTORIES, morris
@@ -115,6 +125,8 @@ def identify(motor: Motor, targets, free=None, *, workers: int | None = 1, store
     free = targets.free if free is None else _as_free(free)
     problem = Problem(motor, targets.targets, tuple(free))
     check_problem(problem)
+    if method not in GLOBAL_METHODS:
+        raise unknown_name("global method", method, GLOBAL_METHODS)
     if workers is not None and workers < 1:
         raise ConfigError(f"workers: must be >= 1, got {workers}")
     samples = SAMPLES_PER_PARAMETER * len(free) if samples is None else samples
@@ -125,7 +137,9 @@ def identify(motor: Motor, targets, free=None, *, workers: int | None = 1, store
         evaluate = Evaluator(problem, store=store, backend=backend, workers=workers,
                              progress=progress)
         start = problem.start()
-        ranked = global_stage(evaluate, start, samples, seed)
+        ranked = (evolution_stage(evaluate, start, population, generations, seed)
+                  if method == "differential_evolution"
+                  else global_stage(evaluate, start, samples, seed))
         stages = [ranked[0]]
         for candidate in distinct_starts(ranked, max(1, starts)):
             stages.append(local_stage(evaluate, candidate, max_iterations))

@@ -4,8 +4,10 @@ Coordinates: each free parameter maps to u ∈ [0, 1] between its bounds, throug
 scale (:class:`~stickslip.identify.targets.FreeParameter`). The residual of a target is
 (model − measured)/σ with an uncertainty σ, or the relative error times its weight.
 
-1. Global stage: a scrambled Sobol sample of the box plus the start point; the best distinct
-   points start the local stage (multi-start).
+1. Global stage: differential evolution over the box (scipy; one generation = one batch), or
+   a scrambled Sobol sample ("multistart"); the start point is always a candidate. The best
+   distinct points start the local stage. Stick-slip speeds are not smooth in the parameters
+   (the number and timing of slips per period change), which traps a local method alone.
 2. Local stage: :func:`scipy.optimize.least_squares` (trust-region reflective, bounds [0, 1]) with
    a forward-difference Jacobian whose points are evaluated together.
 
@@ -217,6 +219,33 @@ def global_stage(evaluate: Evaluator, start: np.ndarray, samples: int, seed: int
         points += list(sobol.random_base2(max(0, math.ceil(math.log2(samples)))))
     residuals = evaluate.residuals(points, "global stage")
     stages = [Stage("global", np.asarray(p), r, 1) for p, r in zip(points, residuals)]
+    return sorted(stages, key=lambda s: s.cost)
+
+
+def evolution_stage(evaluate: Evaluator, start: np.ndarray, population: int, generations: int,
+                    seed: int) -> list[Stage]:
+    """Differential evolution (scipy, Storn & Price 1997) over the box, each generation one
+    batch of the sweep engine; the start point seeds the initial Sobol population. Returns the
+    final population, best first."""
+    from scipy.optimize import differential_evolution
+    from scipy.stats import qmc
+
+    size = max(5, population) * start.size
+    initial = qmc.Sobol(start.size, scramble=True, seed=seed).random(size)
+    initial[0] = start
+    seen: dict[tuple, np.ndarray] = {}
+
+    def costs(x):  # x: (n, S), the whole generation
+        points = list(x.T)
+        residuals = evaluate.residuals(points, "differential evolution")
+        for p, r in zip(points, residuals):
+            seen[tuple(p)] = r
+        return np.array([0.5 * float(r @ r) for r in residuals])
+
+    differential_evolution(costs, [(0.0, 1.0)] * start.size, init=initial, maxiter=generations,
+                           vectorized=True, updating="deferred", polish=False, seed=seed,
+                           tol=1e-3, mutation=(0.5, 1.0), recombination=0.7)
+    stages = [Stage("global", np.asarray(p), r, 1) for p, r in seen.items()]
     return sorted(stages, key=lambda s: s.cost)
 
 
