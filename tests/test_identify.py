@@ -331,3 +331,14 @@ def test_api_rejects_a_missing_targets_file_and_no_free_parameters(spa35xs, tmp_
         stickslip.identify(spa35xs, tmp_path / "missing.toml")
     with pytest.raises(ConfigError, match="no free parameters"):
         stickslip.identify(spa35xs, [Target("free_oscillation", 2400.0)])
+
+
+@pytest.mark.slow
+def test_parallel_identification_agrees_with_the_serial_one(spa35xs):
+    """The problem pickles to spawned processes; the points asked for do not depend on them."""
+    targets = synthetic(spa35xs, KINDS[1:3])
+    start = perturbed(spa35xs, 2.0)
+    serial = identify(start, targets, FREE[1:2], workers=1, **FAST)
+    parallel = identify(start, targets, FREE[1:2], workers=2, **FAST)
+    assert parallel.values == serial.values
+    assert parallel.evaluations == serial.evaluations
