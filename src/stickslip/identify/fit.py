@@ -231,7 +231,8 @@ def evolution_stage(evaluate: Evaluator, start: np.ndarray, population: int, gen
     from scipy.stats import qmc
 
     size = max(5, population) * start.size
-    initial = qmc.Sobol(start.size, scramble=True, seed=seed).random(size)
+    sobol = qmc.Sobol(start.size, scramble=True, seed=seed)
+    initial = sobol.random_base2(math.ceil(math.log2(size)))[:size]  # balanced: 2^m points
     initial[0] = start
     seen: dict[tuple, np.ndarray] = {}
 

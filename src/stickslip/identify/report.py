@@ -331,7 +331,7 @@ def plot_targets(fit, residuals, path) -> None:
 
 def plot_curve(fit, index: int, path) -> None:
     """A measured displacement record with the model overlaid (Fig.5.6 look)."""
-    from ..plotting import _pyplot, finish
+    from ..plotting import _pyplot
     from .model import curve_simulation
 
     plt = _pyplot()
@@ -346,17 +346,13 @@ def plot_curve(fit, index: int, path) -> None:
         axis.plot(target.table["time"] * 1e3, target.table[column] * 1e6, "o",
                   color=colours[column], markersize=3, alpha=0.6,
                   label=f"{name}, measured ({target.source or 'target'})")
-    axis.set_xlabel("time [ms]")
-    axis.set_ylabel("displacement [µm]")
-    axis.set_title(f"{fit.problem.motor.name}: {target.label}")
-    axis.legend(fontsize=8)
-    axis.grid(alpha=0.3)
-    finish(figure, path)
+    _close(figure, axis, path, "time [ms]", "displacement [µm]",
+           f"{fit.problem.motor.name}: {target.label}")
 
 
 def plot_speed_map(fit, index: int, path) -> None:
     """Measured (markers) and model (lines) speed against voltage, one colour per frequency."""
-    from ..plotting import _pyplot, finish
+    from ..plotting import _pyplot
 
     plt = _pyplot()
     target = fit.problem.targets[index]
@@ -372,9 +368,17 @@ def plot_speed_map(fit, index: int, path) -> None:
                   label=f"{f:.4g} Hz{'' if d > 0 else ', backward'}")
         if model is not None:
             axis.plot(table["voltage"][rows], model[rows] * 1e3, "-", color=colour)
-    axis.set_xlabel("voltage [V]")
-    axis.set_ylabel("speed [mm/s]")
-    axis.set_title(f"{target.label}: measured (markers), model (lines)")
+    _close(figure, axis, path, "voltage [V]", "speed [mm/s]",
+           f"{target.label}: measured (markers), model (lines)")
+
+
+def _close(figure, axis, path, xlabel: str, ylabel: str, title: str) -> None:
+    """Labels, legend and grid of a target-against-model plot, then write it."""
+    from ..plotting import finish
+
+    axis.set_xlabel(xlabel)
+    axis.set_ylabel(ylabel)
+    axis.set_title(title)
     axis.legend(fontsize=8)
     axis.grid(alpha=0.3)
     finish(figure, path)
