@@ -342,3 +342,32 @@ def test_parallel_identification_agrees_with_the_serial_one(spa35xs):
     parallel = identify(start, targets, FREE[1:2], workers=2, **FAST)
     assert parallel.values == serial.values
     assert parallel.evaluations == serial.evaluations
+
+
+def test_quality_factor_fit_writes_the_damping_it_stands_for(spa35xs, tmp_path):
+    targets = synthetic(spa35xs, ({"kind": "speed"}, {"kind": "speed", "frequency": 1000.0}))
+    start = paths.with_values(spa35xs, {"actuator.quality_factor": 10.0})
+    fit = identify(start, targets, [FreeParameter("actuator.quality_factor", 2.0, 30.0)], **FAST)
+    true_q = paths.get_value(spa35xs, "actuator.quality_factor")
+    assert fit.values["actuator.quality_factor"] == pytest.approx(true_q, rel=0.02)
+    fit.write(tmp_path, motor_file="SPA35XS")
+    motor = load_motor(config=tmp_path / "motor.toml")
+    assert motor.actuator.damping == pytest.approx(spa35xs.actuator.damping, rel=0.02)
+    assert "Q = " in motor.provenance["actuator.damping"]
+
+
+def test_load_curve_targets_and_signal_files(spa35xs, tmp_path):
+    from stickslip.experiments.loadcurve import blocked_force_bound, load_curve
+    from stickslip.signals import make_signal, save_signal
+
+    save_signal(make_signal("sawtooth", frequency=1000.0, amplitude=150.0), tmp_path / "s.toml")
+    targets = targets_from_dict({"target": [
+        {"kind": "blocked_force", "value": "0.5 N"},
+        {"kind": "speed", "signal": "s.toml", "value": "1 mm/s"},
+        {"kind": "speed", "signal": "sawtooth", "frequency": "1 kHz", "dead_time": "0 s",
+         "value": "1 mm/s"}]},
+        folder=tmp_path).targets
+    force, file_speed, named_speed = model.evaluate(spa35xs, targets)
+    assert float(force[0]) == pytest.approx(load_curve(spa35xs).blocked_force, rel=1e-12)
+    assert 0 < float(force[0]) < blocked_force_bound(spa35xs)
+    assert float(file_speed[0]) == pytest.approx(float(named_speed[0]), rel=1e-12)
