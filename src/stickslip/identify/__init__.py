@@ -140,6 +140,7 @@ def identify(motor: Motor, targets, free=None, *, workers: int | None = 1, store
         ranked = (evolution_stage(evaluate, start, population, generations, seed)
                   if method == "differential_evolution"
                   else global_stage(evaluate, start, samples, seed))
+        ranked[0].name, ranked[0].evaluations = method, evaluate.requested
         stages = [ranked[0]]
         for candidate in distinct_starts(ranked, max(1, starts)):
             stages.append(local_stage(evaluate, candidate, max_iterations))

@@ -115,7 +115,7 @@ class Evaluator:
         points = [tuple(float(x) for x in p) for p in points]
         todo = list(dict.fromkeys(p for p in points if p not in self.known))
         if todo:
-            workers = self.workers or 1
+            workers = self.workers or getattr(self.backend, "workers", None) or 1
             chunk = max(1, min(8, math.ceil(len(todo) / workers)))
             started = time.perf_counter()
             results = run_cases(functools.partial(evaluate_cases, self.problem),
