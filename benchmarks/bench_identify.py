@@ -6,7 +6,7 @@ mode, the BVD resonance and anti-resonance); the fit starts from the four parame
 time of REPEATS identifications, the evaluations per second (time inside the sweep engine) and
 the ratios against the serial run measured here (the process pool is started and warmed once,
 as within one identification). Threads are pinned to one per process.
-Run: NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/bench_identify.py
+Run: python benchmarks/bench_identify.py (threads pinned below unless set)
 """
 
 from __future__ import annotations

@@ -371,3 +371,23 @@ def test_load_curve_targets_and_signal_files(spa35xs, tmp_path):
     assert float(force[0]) == pytest.approx(load_curve(spa35xs).blocked_force, rel=1e-12)
     assert 0 < float(force[0]) < blocked_force_bound(spa35xs)
     assert float(file_speed[0]) == pytest.approx(float(named_speed[0]), rel=1e-12)
+
+
+VALUES = st.one_of(st.text(max_size=12), st.integers(-5, 5), st.floats(allow_nan=True),
+                   st.booleans(), st.lists(st.integers(), max_size=2), st.just("3 kHz"),
+                   st.just("-2 mm/s"), st.just("1e-3 m/s"))
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.sampled_from(sorted(model.STEADY_KINDS) + ["resonance", "antiresonance", "bogus"]),
+       st.dictionaries(st.sampled_from(["value", "uncertainty", "weight", "frequency",
+                                        "voltage", "dead_time", "direction", "mode", "signal",
+                                        "source"]), VALUES, max_size=5))
+def test_any_target_table_parses_or_gives_a_one_line_config_error(kind, table):
+    try:
+        targets = targets_from_dict({"target": [{"kind": kind, **table}]})
+    except ConfigError as error:
+        assert "\n" not in str(error) and str(error)
+        return
+    target = targets.targets[0]
+    assert np.all(np.isfinite(target.scale())) and np.all(target.scale() > 0)

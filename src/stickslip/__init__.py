@@ -14,4 +14,5 @@ from .identify import identify  # noqa: E402
 from .signals import make_signal  # noqa: E402
 from .simulate import Result, simulate  # noqa: E402
 
-__all__ = ["Result", "identify", "load_motor", "load_preset", "make_signal", "preset_names", "simulate"]
+__all__ = ["Result", "identify", "load_motor", "load_preset", "make_signal", "preset_names",
+           "simulate"]

@@ -126,10 +126,12 @@ class Store:
 def run_cases(evaluate, cases: list[dict], *, store=None, spec: dict | None = None,
               backend=None, workers: int | None = None, chunk_size: int = 8,
               progress: bool = True, description: str = "") -> list[dict]:
-    """Results of ``evaluate`` for every case, in the order of ``cases``."""
+    """Results of ``evaluate`` for every case, in the order of ``cases``; ``store`` is a path or an
+    open :class:`Store`."""
     from tqdm import tqdm
 
-    record = Store(store, spec or {}) if store is not None else None
+    # A Store already open (a caller running many sweeps on one record) is used as it is.
+    record = store if isinstance(store, Store) or store is None else Store(store, spec or {})
     known = record.done if record else {}
     todo = [case for case in cases if case_key(case) not in known]
     chunks = [todo[i:i + chunk_size] for i in range(0, len(todo), chunk_size)]

@@ -102,9 +102,13 @@ class Evaluator:
 
     def __init__(self, problem: Problem, store=None, backend=None, workers: int | None = None,
                  progress: bool = True):
+        from ..experiments.sweep import Store
+
         self.problem = problem
-        self.store, self.backend, self.workers, self.progress = store, backend, workers, progress
-        self.spec = {"experiment": "identify", "problem": problem.fingerprint()}
+        self.backend, self.workers, self.progress = backend, workers, progress
+        spec = {"experiment": "identify", "problem": problem.fingerprint()}
+        # one open record for the whole identification (not re-read at every batch)
+        self.store = None if store is None else Store(store, spec)
         self.known: dict[tuple, dict] = {}
         self.requested = 0
         self.seconds = 0.0
@@ -120,7 +124,7 @@ class Evaluator:
             started = time.perf_counter()
             results = run_cases(functools.partial(evaluate_cases, self.problem),
                                 [{"u": list(p)} for p in todo], store=self.store,
-                                spec=self.spec, backend=self.backend, workers=self.workers,
+                                backend=self.backend, workers=self.workers,
                                 chunk_size=chunk, progress=self.progress,
                                 description=description)
             self.seconds += time.perf_counter() - started
