@@ -56,7 +56,7 @@ def _parse_with_unit(text: str, unit: str, name: str) -> float:
     normalised = _MICRO.sub("micro", text)
     try:
         parsed = registry.Quantity(normalised)
-    except Exception:  # pint's parser raises many types on malformed text (":" asserts, "(" a TokenError)
+    except Exception:  # pint's parser raises many types on malformed text (":", "(", ...)
         raise UnitError(f"{name}: cannot read {text!r} as a quantity in {unit}") from None
     try:
         return float(parsed.to(unit).magnitude)

@@ -59,7 +59,7 @@ class LocalProcesses:
 
 class ProcessPool(LocalProcesses):
     """Local processes kept alive between calls, for callers that run many small sweeps (an
-    optimiser's iterations): ``with ProcessPool(workers) as backend: run_cases(..., backend=backend)``.
+    optimiser's iterations): ``with ProcessPool(workers) as pool: run_cases(..., backend=pool)``.
     """
 
     def __enter__(self) -> "ProcessPool":

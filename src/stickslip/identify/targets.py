@@ -1,4 +1,4 @@
-"""The targets file: what a motor should reproduce, and which parameters may move (docs/identify.md).
+"""The targets file: what a motor should reproduce and which parameters may move (docs/identify.md).
 
 TOML, units as strings (:func:`stickslip.units.quantity`), file names relative to the targets
 file. ``[[target]]`` tables give a ``kind``, a ``value`` (or a ``csv`` for curves and speed

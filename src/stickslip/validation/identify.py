@@ -48,7 +48,8 @@ def _():
     return _recovery().values["actuator.stiffness"]
 
 
-@check("identify-bvd-capacitance", quantity="C0 fitted to f_a = 3 kHz against C_m/((f_a/f_r)²−1)",
+@check("identify-bvd-capacitance",
+       quantity="C0 fitted to f_a = 3 kHz against C_m/((f_a/f_r)²−1)",
        source="thesis Eq.1.10 (lossless BVD)", reference=1.0, unit="-", rel_tol=1e-4)
 def _():
     from ..config import load_preset
