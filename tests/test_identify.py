@@ -56,8 +56,10 @@ def synthetic(motor, specs, noise=None, seed=1):
     return targets
 
 
-def perturbed(motor, factor):
-    return paths.with_values(motor, {k: v * factor for k, v in TRUE.items()})
+def perturbed(motor, factor, free=FREE):
+    """``motor`` with the true values of the ``free`` parameters times ``factor``."""
+    return paths.with_values(motor, {f.path: TRUE[f.path] * factor for f in free
+                                     if f.path in TRUE})
 
 
 # -- parameter paths ----------------------------------------------------------------------------
@@ -237,7 +239,7 @@ def test_interrupted_identification_resumes_from_its_store(spa35xs, tmp_path):
     targets = synthetic(spa35xs, KINDS[1:])
     free = FREE[1:]
     store = tmp_path / "evaluations.jsonl"
-    first = identify(perturbed(spa35xs, 2.0), targets, free, store=store, **FAST)
+    first = identify(perturbed(spa35xs, 2.0, free), targets, free, store=store, **FAST)
     lines = store.read_text().splitlines()
     store.write_text("\n".join(lines[: len(lines) // 2]) + "\n")  # an interruption
 
@@ -248,7 +250,8 @@ def test_interrupted_identification_resumes_from_its_store(spa35xs, tmp_path):
             Counting.cases += sum(len(c) for c in chunks)
             yield from super().map(function, chunks)
 
-    again = identify(perturbed(spa35xs, 2.0), targets, free, store=store, backend=Counting(),
+    again = identify(perturbed(spa35xs, 2.0, free), targets, free, store=store,
+                     backend=Counting(),
                      **FAST)
     assert again.values == first.values
     assert 0 < Counting.cases <= first.evaluations - (len(lines) // 2 - 1)
@@ -337,7 +340,7 @@ def test_api_rejects_a_missing_targets_file_and_no_free_parameters(spa35xs, tmp_
 def test_parallel_identification_agrees_with_the_serial_one(spa35xs):
     """The problem pickles to spawned processes; the points asked for do not depend on them."""
     targets = synthetic(spa35xs, KINDS[1:3])
-    start = perturbed(spa35xs, 2.0)
+    start = perturbed(spa35xs, 2.0, FREE[1:2])
     serial = identify(start, targets, FREE[1:2], workers=1, **FAST)
     parallel = identify(start, targets, FREE[1:2], workers=2, **FAST)
     assert parallel.values == serial.values
@@ -391,3 +394,19 @@ def test_any_target_table_parses_or_gives_a_one_line_config_error(kind, table):
         return
     target = targets.targets[0]
     assert np.all(np.isfinite(target.scale())) and np.all(target.scale() > 0)
+
+
+def test_a_parameter_no_target_sees_is_unidentifiable_and_ranked_last(spa35xs):
+    """The amplifier's current limit does not enter the stuck modes: a zero Jacobian column,
+    an infinite standard error, zero Morris effect."""
+    targets = synthetic(spa35xs, KINDS[1:3])
+    free = (FREE[1], FreeParameter("amplifier.current_limit", 0.1, 10.0))
+    fit = identify(perturbed(spa35xs, 2.0, free), targets, free,
+                   **{**FAST, "sensitivity": True})
+    assert fit.values["structure.ground_stiffness"] == pytest.approx(7.4e5, rel=1e-3)
+    assert math.isinf(fit.standard_errors["amplifier.current_limit"])
+    assert fit.stats.rank_deficient
+    assert any("amplifier.current_limit does not change any target" in w for w in fit.warnings)
+    ranking = fit.sensitivity
+    assert ranking["ranking"] == ["structure.ground_stiffness", "amplifier.current_limit"]
+    assert np.all(ranking["mu_star"][:, 1] == 0) and np.all(ranking["mu_star"][:, 0] > 0)

@@ -267,7 +267,7 @@ def local_stage(evaluate: Evaluator, start: Stage, max_iterations: int) -> Stage
 
     before = evaluate.requested
     solution = least_squares(fun, start.u, jac=jac, bounds=(0.0, 1.0), method="trf",
-                             x_scale="jac", xtol=1e-10, ftol=1e-12, gtol=1e-10,
+                             x_scale=1.0, xtol=1e-10, ftol=1e-12, gtol=1e-10,
                              max_nfev=max_iterations)
     u = np.clip(solution.x, 0.0, 1.0)
     return Stage("least squares", u, fun(u), evaluate.requested - before)
