@@ -405,6 +405,7 @@ def test_a_parameter_no_target_sees_is_unidentifiable_and_ranked_last(spa35xs):
                    **{**FAST, "sensitivity": True})
     assert fit.values["structure.ground_stiffness"] == pytest.approx(7.4e5, rel=1e-3)
     assert math.isinf(fit.standard_errors["amplifier.current_limit"])
+    assert math.isfinite(fit.standard_errors["structure.ground_stiffness"])  # the other is kept
     assert fit.stats.rank_deficient
     assert any("amplifier.current_limit does not change any target" in w for w in fit.warnings)
     ranking = fit.sensitivity

@@ -167,16 +167,21 @@ def statistics(problem: Problem, u: np.ndarray, residual: np.ndarray,
     rank_deficient = bool(np.any(ratio < RANK_TOLERANCE)) or bool(np.any(norms == 0))
     warnings = []
     names = [f.path for f in problem.free]
+    # (Jn^T Jn)^-1, a pseudo-inverse over exactly null directions, whose members get σ = inf
+    zero = singular <= np.finfo(float).eps * max(singular[0], 1e-300) * max(m, n)
+    inverse = np.where(zero, 0.0, 1.0 / np.where(zero, 1.0, singular) ** 2)
+    normalised_cov = (vt.T * inverse) @ vt
+    cov_u = normalised_cov / np.outer(safe, safe)
+    scale = variance if math.isfinite(variance) else 1.0
+    sigma_u = np.sqrt(np.abs(np.diag(cov_u)) * scale)
+    unseen = (norms == 0) | np.any(np.abs(vt[zero]) > NULL_SHARE, axis=0)
+    sigma_u = np.where(unseen, np.inf, sigma_u)
+    d = np.sqrt(np.abs(np.diag(normalised_cov)))
     with np.errstate(divide="ignore", invalid="ignore"):
-        inverse = np.where(singular > 0, 1.0 / singular**2, np.inf)
-        normalised_cov = (vt.T * inverse) @ vt  # (Jn^T Jn)^-1
-        cov_u = normalised_cov / np.outer(safe, safe)
-        scale = variance if math.isfinite(variance) else 1.0
-        sigma_u = np.sqrt(np.abs(np.diag(cov_u)) * scale)
-        sigma_u = np.where(norms > 0, sigma_u, np.inf)
-        d = np.sqrt(np.abs(np.diag(normalised_cov)))
         correlation = normalised_cov / np.outer(d, d)
     correlation[~np.isfinite(correlation)] = np.nan
+    correlation[unseen, :] = correlation[:, unseen] = np.nan
+    np.fill_diagonal(correlation, 1.0)
     values = problem.values(u)
     errors = np.array([f.derivative(values[f.path]) * s for f, s in zip(problem.free, sigma_u)])
     for i in range(n):
