@@ -14,8 +14,8 @@ def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "identify", help="fit motor parameters to measurements (a targets file)",
         description="Fit the [[free]] parameters of a motor to the [[target]] values of a "
-                    "targets file (docs/identify.md): a global multi-start stage, then bounded "
-                    "least squares, evaluations in parallel. Writes into --out the fitted motor "
+                    "targets file (docs/identify.md): a global stage (differential evolution or "
+                    "multi-start), then bounded least squares, evaluations in parallel. Writes into --out the fitted motor "
                     "file (motor.toml), residual, parameter, correlation and sensitivity tables "
                     "(CSV and report.md), plots and summary.json. An interrupted run resumes "
                     "when rerun with the same arguments.")
