@@ -15,10 +15,11 @@ def register(subparsers) -> None:
         "identify", help="fit motor parameters to measurements (a targets file)",
         description="Fit the [[free]] parameters of a motor to the [[target]] values of a "
                     "targets file (docs/identify.md): a global stage (differential evolution or "
-                    "multi-start), then bounded least squares, evaluations in parallel. Writes into --out the fitted motor "
-                    "file (motor.toml), residual, parameter, correlation and sensitivity tables "
-                    "(CSV and report.md), plots and summary.json. An interrupted run resumes "
-                    "when rerun with the same arguments.")
+                    "multi-start), then bounded least squares, evaluations in parallel. "
+                    "Writes into --out the fitted motor file (motor.toml), residual, parameter, "
+                    "correlation and sensitivity tables (CSV and report.md), plots and "
+                    "summary.json. An interrupted run resumes when rerun with the same "
+                    "arguments.")
     parser.add_argument("targets", metavar="TARGETS.toml", help="targets file")
     add_motor_arguments(parser)
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
