@@ -411,3 +411,9 @@ def test_a_parameter_no_target_sees_is_unidentifiable_and_ranked_last(spa35xs):
     ranking = fit.sensitivity
     assert ranking["ranking"] == ["structure.ground_stiffness", "amplifier.current_limit"]
     assert np.all(ranking["mu_star"][:, 1] == 0) and np.all(ranking["mu_star"][:, 0] > 0)
+
+
+def test_a_model_that_fails_everywhere_is_an_error_not_nan(spa35xs):
+    """A resonance mode the structure does not have fails at every point."""
+    with pytest.raises(stickslip.errors.SimulationError, match="fails at the best point"):
+        identify(spa35xs, [Target("resonance", 1e4, mode=9)], FREE[1:2], **FAST)

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConfigError, unknown_name
+from ..errors import ConfigError, SimulationError, unknown_name
 from ..motor import Motor
 from .fit import Evaluator, Problem, Statistics, check_problem, distinct_starts, \
     evolution_stage, global_stage, jacobian, local_stage, statistics
@@ -150,6 +150,10 @@ def identify(motor: Motor, targets, free=None, *, workers: int | None = 1, store
         analysis = (morris(evaluate, trajectories or TRAJECTORIES, seed)
                     if sensitivity else None)
         final = evaluate([best.u])[0]
+        if final["model"] is None:
+            raise SimulationError(f"identify: the model fails at the best point found "
+                                  f"({final['status']}); every point tried failed or the "
+                                  f"bounds reach parameters the model refuses")
     finally:
         if pool is not None:
             pool.__exit__(None, None, None)
