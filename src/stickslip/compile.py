@@ -252,7 +252,9 @@ def drive_voltage(motor: Motor, grid: TimeGrid) -> tuple[np.ndarray, np.ndarray]
                 t0 = k * motor.drive.period + window.start
                 inside = (grid.time >= t0 - 1e-12 * motor.drive.period) & (
                     grid.time < k * motor.drive.period + window.end - 1e-12 * motor.drive.period)
-                applied[inside] = window.level + window.sign * rate * (grid.time[inside] - t0)
+                # A grid time a rounding before the window's start is its start.
+                ramp_time = np.maximum(grid.time[inside] - t0, 0.0)
+                applied[inside] = window.level + window.sign * rate * ramp_time
     return command, applied
 
 

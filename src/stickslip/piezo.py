@@ -85,7 +85,10 @@ class Amplifier:
         return capacitance * abs(voltage_step) / self.current_limit
 
 
-_SLEW_SEARCH_SAMPLES = 2000
+# One-sided limits at a breakpoint are taken this far from it (relative to the period).
+_ONE_SIDED = 1e-9
+# Samples of one smooth segment (clustered at its start) bracketing where a ramp catches up.
+_SEGMENT_SAMPLES = 64
 
 
 @dataclass(frozen=True)
@@ -98,6 +101,38 @@ class SlewWindow:
     sign: float  # +1 ramping up, -1 down
 
 
+def _ramp_end(drive, nodes, start, level, sign, rate, inset):
+    """Where the ramp level + sign·rate·(t - start) meets the command again, or None.
+
+    The command is smooth between the ``nodes`` (breakpoints after ``start``), so the gap
+    sign·(command - ramp) is smooth on each segment; on a segment whose slope stays below the
+    slew rate (what check_amplifier accepts) it decreases strictly and has one root at most.
+    Each segment is searched in turn, wherever it lies in the period, so a ramp of any length
+    against any period is found: its end is a root on a segment (brentq) or a node where the
+    command jumps onto or past the ramp.
+    """
+    def gap(t):
+        return sign * (float(drive.voltage(t)) - (level + sign * rate * (t - start)))
+
+    low = start
+    for node in nodes:
+        a, b = low + inset, node - inset
+        if b > a:
+            samples = a + (b - a) * np.concatenate([[0.0], np.geomspace(1e-9, 1.0, _SEGMENT_SAMPLES)])
+            values = sign * (drive.voltage(samples) - (level + sign * rate * (samples - start)))
+            behind = np.nonzero(values <= 0.0)[0]
+            if behind.size:
+                k = int(behind[0])
+                if k == 0:
+                    return a
+                return brentq(gap, samples[k - 1], samples[k], xtol=1e-15 * max(node, 1.0),
+                              rtol=4 * np.finfo(float).eps)
+        if gap(node + inset) <= 0.0:  # the command jumps onto or past the ramp at the node
+            return node
+        low = node
+    return None
+
+
 def slew_windows(drive, amplifier: Amplifier, capacitance: float,
                  initial: bool = False) -> list[SlewWindow]:
     """The amplifier's slewing windows in the periodic regime (``initial``: in the first period,
@@ -105,30 +140,45 @@ def slew_windows(drive, amplifier: Amplifier, capacitance: float,
 
     A drive the amplifier accepts (compile.check_amplifier) stays within I_lim on its smooth
     parts, so slewing only follows a breakpoint where the command jumps: from the voltage
-    before it the output ramps at the slew rate until it meets the command, found by root
-    finding. The applied voltage is then exact, kinks included (steps end on them).
+    before it the output ramps at the slew rate until it meets the command. The end of each
+    ramp is located segment by segment between the command's breakpoints and root-found
+    (:func:`_ramp_end`), so it is exact at any frequency, however short the ramp is against the
+    period. A breakpoint inside a running ramp does not start a new one. The applied voltage is
+    then exact, kinks included (steps end on them).
     """
     if amplifier.ideal:
         return []
     period = drive.period
     rate = amplifier.slew_rate(capacitance)
+    inset = _ONE_SIDED * period
+    breaks = np.unique(np.mod(np.asarray(drive.breakpoints(), dtype=float), period))
     windows = []
-    for start in np.asarray(drive.breakpoints(), dtype=float):
-        level = 0.0 if initial and start == 0.0 else float(drive.voltage(start - 1e-9 * period))
-        time = start + np.linspace(0.0, period, _SLEW_SEARCH_SAMPLES + 1)[1:]
-        command = drive.voltage(time)
-        sign = np.sign(command[0] - level)
-        ahead = sign * (command - (level + sign * rate * (time - start))) > 0
-        if sign == 0 or not ahead[0]:
-            continue  # the output follows the command from the start
-        k = int(np.argmin(ahead))  # first sample where the ramp has caught up
-
-        def gap(t):  # command minus the ramp: zero where the amplifier catches up
-            return float(drive.voltage(t)) - (level + sign * rate * (t - start))
-
-        low = time[k - 1] if k > 0 else start
-        end = brentq(gap, low, time[k]) if gap(low) * gap(time[k]) < 0 else time[k]
-        windows.append(SlewWindow(start, end, level, float(sign)))
+    busy_until = -math.inf  # end of the ramp running now (absolute time)
+    # In the periodic regime a ramp started near the end of the period may run into the next
+    # one: walk the breakpoints of two periods and keep the windows of the second.
+    cycles = (0,) if initial else (0, 1)
+    for cycle in cycles:
+        for offset in breaks:
+            start = cycle * period + offset
+            if start < busy_until:
+                continue  # the ramp already running goes on through this breakpoint
+            if initial and start == 0.0:
+                level = 0.0
+            else:  # the left limit, extrapolated to the breakpoint to second order
+                level = float(drive.voltage(start - inset) + drive.derivative(start - inset) * inset)
+            jump = float(drive.voltage(start + inset)) - level
+            if abs(jump) <= 1e-12 * max(drive.amplitude, 1.0):
+                continue  # the output follows the command from the start
+            sign = 1.0 if jump > 0 else -1.0
+            nodes = [start + d for d in np.sort(np.mod(breaks - offset, period)) if d > 0]
+            nodes.append(start + period)
+            end = _ramp_end(drive, nodes, start, level, sign, rate, inset)
+            if end is None:
+                continue  # never meets the command within a period: the drive is refused
+                          # upstream (check_amplifier)
+            busy_until = end
+            if cycle == cycles[-1]:
+                windows.append(SlewWindow(offset, end - cycle * period, level, sign))
     return windows
 
 

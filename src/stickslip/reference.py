@@ -18,6 +18,7 @@ from .friction import laws
 from .friction.laws import COULOMB, bristle_rhs
 from .kernel.cache import drop_stale_cache
 from .motor import Motor
+from .piezo import slew_corners
 
 drop_stale_cache(__file__, laws.__file__)
 
@@ -51,7 +52,9 @@ def reference_solution(motor: Motor, periods: int, method: str = "LSODA", rtol: 
         raise ConfigError("the adaptive reference needs a bristle friction law (not coulomb)")
     if motor.contact.active_separation is not None:
         raise ConfigError("the adaptive reference does not model contact separation")
-    table = time_grid(motor.drive, periods, motor.drive.period / TABLE_SAMPLES_PER_PERIOD)
+    corners = slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance)
+    table = time_grid(motor.drive, periods, motor.drive.period / TABLE_SAMPLES_PER_PERIOD,
+                      corners)  # the ramps' ends are table points: the slewed edge is exact
     _, voltage = drive_voltage(motor, table)
     force = motor.actuator.force_factor * voltage
     args = (part.A, part.B_piezo, part.B_contact, part.b_constant, part.C_relative,
