@@ -16,7 +16,7 @@ from scipy.linalg import expm
 from .electrical import max_frequency_at_full_voltage
 from .errors import AmplifierLimitError, ConfigError
 from .friction import FrictionLaw
-from .friction.laws import COULOMB, N_PARAMETERS, NORMAL_CONTACT
+from .friction.laws import COULOMB, END_STOP, N_PARAMETERS, NORMAL_CONTACT
 from .motor import Motor
 from .piezo import slew_corners, slew_windows
 
@@ -124,7 +124,7 @@ def discretise(part: LinearPart, h: float):
 
     The piezo force is held first-order (linear over the step). A bristle contact force too
     (second order, smooth); a Coulomb or normal-contact force is held constant at its end value
-    instead (zero-order), which keeps stick and separation exact and free of the ringing a linear
+    (an end stop too) instead (zero-order), which keeps stick and separation exact and free of the ringing a linear
     hold gives a non-smooth force.
     """
     n = part.A.shape[0]
@@ -138,7 +138,7 @@ def discretise(part: LinearPart, h: float):
     Phi = E[:n, :n]
     G0 = E[:n, n:n + m]
     G1 = E[:n, n + m:]
-    non_smooth = (part.law_ids == COULOMB) | (part.law_ids == NORMAL_CONTACT)
+    non_smooth = np.isin(part.law_ids, (COULOMB, NORMAL_CONTACT, END_STOP))
     hold = np.where(non_smooth[None, :], G0[:, 1:-1], G1[:, 1:-1])
     return Phi, G0[:, 0], G1[:, 0], G0[:, 1:-1], hold, G0[:, -1]
 

@@ -4,7 +4,9 @@
 kernel. The laws:
 
 * ``coulomb``: static/dynamic coefficients with stick-slip switching (Eq.1.12) and a Karnopp-type
-  stick band, plus an optional viscous term σ2;
+  stick band, plus an optional viscous term σ2; with a ``stribeck_velocity`` > 0 the sliding
+  force decays from the break-away force μs·F_N to μd·F_N as LuGre's g(v) (Eq.5.2, same
+  ``stribeck_exponent``), the Stribeck friction of Simscape's and Modelica's friction blocks;
 * ``dahl``: Dahl (1968), dF/dx = σ0 (1 - F/Fc·sgn v);
 * ``lugre``: LuGre (Canudas de Wit et al. 1995, thesis Eq.5.2) with a Stribeck curve g(v);
 * ``elastoplastic``: Dupont et al. (2000), LuGre without presliding drift below a breakaway
@@ -26,7 +28,8 @@ from . import laws
 # name -> (law id, {parameter: default}); None marks a required parameter.
 _LAWS = {
     "coulomb": (laws.COULOMB, {"static_coefficient": None, "dynamic_coefficient": None,
-                               "viscous_coefficient": 0.0, "stick_band": 1e-6}),
+                               "viscous_coefficient": 0.0, "stick_band": 1e-6,
+                               "stribeck_velocity": 0.0, "stribeck_exponent": 2.0}),
     "dahl": (laws.DAHL, {"sigma0": None, "dynamic_coefficient": None}),
     "lugre": (laws.LUGRE, {"sigma0": None, "sigma1": None, "sigma2": 0.0,
                            "static_coefficient": None, "dynamic_coefficient": None,
@@ -80,7 +83,10 @@ class FrictionLaw:
         for key, value in p.items():
             if not np.isfinite(value) or value < 0:
                 raise ConfigError(f"friction law {self.name!r}: {key} must be >= 0, got {value:g}")
-        for key in ("sigma0", "stribeck_velocity", "dynamic_coefficient", "stribeck_exponent"):
+        positive_keys = ["sigma0", "dynamic_coefficient", "stribeck_exponent"]
+        if self.name != "coulomb":  # Coulomb: v_s = 0 is the plain static/dynamic switch
+            positive_keys.append("stribeck_velocity")
+        for key in positive_keys:
             if key in p and p[key] <= 0:
                 raise ConfigError(f"friction law {self.name!r}: {key} must be > 0, got {p[key]:g}")
         if "static_coefficient" in p and p["static_coefficient"] < p["dynamic_coefficient"]:
@@ -101,7 +107,8 @@ class FrictionLaw:
         vector = np.zeros(laws.N_PARAMETERS)
         if self.name == "coulomb":
             values = [p["static_coefficient"], p["dynamic_coefficient"],
-                      p["viscous_coefficient"], p["stick_band"]]
+                      p["viscous_coefficient"], p["stick_band"], p["stribeck_velocity"],
+                      p["stribeck_exponent"]]
         elif self.name == "dahl":
             values = [p["sigma0"], p["dynamic_coefficient"]]
         else:
@@ -125,14 +132,44 @@ class FrictionLaw:
         """Tangential stiffness at rest [N/m] (σ0), infinite for Coulomb."""
         return self.parameters.get("sigma0", np.inf)
 
+    @property
+    def has_stribeck(self) -> bool:
+        """True when the sliding force follows a Stribeck curve g(v)."""
+        return self.parameters.get("stribeck_velocity", 0.0) > 0
+
+    def sliding_level(self, velocity, normal_force: float) -> np.ndarray:
+        """g(v) [N]: the sliding force level at relative velocity ``velocity`` (Eq.5.2)."""
+        v = np.asarray(velocity, dtype=float)
+        p = self.parameters
+        coulomb = p["dynamic_coefficient"] * normal_force
+        if not self.has_stribeck:
+            return np.full_like(v, coulomb)
+        static = p["static_coefficient"] * normal_force
+        return coulomb + (static - coulomb) * np.exp(
+            -np.abs(v / p["stribeck_velocity"]) ** p["stribeck_exponent"])
+
+    @property
+    def viscous(self) -> float:
+        """σ2 [N s/m], the viscous term of every law that has one."""
+        p = self.parameters
+        return p.get("sigma2", p.get("viscous_coefficient", 0.0))
+
     def steady_state_force(self, velocity, normal_force: float) -> np.ndarray:
         """F(v) in steady sliding: g(v)·sgn(v) + σ2·v (Eq.5.2 with dz/dt = 0)."""
         v = np.asarray(velocity, dtype=float)
+        return self.sliding_level(v, normal_force) * np.sign(v) + self.viscous * v
+
+    def force_bound(self, velocity, normal_force: float) -> np.ndarray:
+        """Largest |F| [N] the law can give at relative velocity ``velocity``.
+
+        Coulomb: μs·F_N + σ2|v|. A bristle law keeps |z| ≤ Fs/σ0 from rest, so
+        |F| ≤ Fs + σ1·|ż| + σ2|v| with |ż| ≤ |v|·(1 + Fs/g(v)) (Dahl: |F| ≤ Fc)."""
+        v = np.abs(np.asarray(velocity, dtype=float))
         p = self.parameters
-        if self.name in ("coulomb", "dahl"):
-            level = p["dynamic_coefficient"] * normal_force
-            return level * np.sign(v) + p.get("viscous_coefficient", 0.0) * v
-        coulomb = p["dynamic_coefficient"] * normal_force
-        static = p["static_coefficient"] * normal_force
-        g = coulomb + (static - coulomb) * np.exp(-np.abs(v / p["stribeck_velocity"]) ** p["stribeck_exponent"])
-        return g * np.sign(v) + p["sigma2"] * v
+        static = self.static_coefficient * normal_force
+        if self.name == "dahl":
+            return np.full_like(v, p["dynamic_coefficient"] * normal_force)
+        if self.name == "coulomb":
+            return static + self.viscous * v
+        z_rate = v * (1.0 + static / self.sliding_level(v, normal_force))
+        return static + p["sigma1"] * z_rate + self.viscous * v

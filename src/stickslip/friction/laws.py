@@ -22,32 +22,52 @@ import math
 
 from numba import njit
 
-COULOMB, DAHL, LUGRE, ELASTOPLASTIC, NORMAL_CONTACT = 0, 1, 2, 3, 4
-N_PARAMETERS = 8
-# Parameter slots. Coulomb: [μs, μd, σ2, stick_band]. Dahl: [σ0, μd]. LuGre: [σ0, σ1, σ2, μs, μd,
-# v_s, stribeck_exponent]. Elastoplastic: LuGre's seven plus [breakaway_ratio]. Normal contact
-# (not a friction law: the unilateral normal spring-damper of contact separation): [k_n, c_n].
+COULOMB, DAHL, LUGRE, ELASTOPLASTIC, NORMAL_CONTACT, END_STOP = 0, 1, 2, 3, 4, 5
+N_PARAMETERS = 9
+# Parameter slots. Coulomb: [μs, μd, σ2, stick_band, v_s, stribeck_exponent] (v_s = 0: no
+# Stribeck decay). Dahl: [σ0, μd]. LuGre: [σ0, σ1, σ2, μs, μd, v_s, stribeck_exponent].
+# Elastoplastic: LuGre's seven plus [breakaway_ratio]. Normal contact (not a friction law: the
+# unilateral normal spring-damper of contact separation): [k_n, c_n]. End stop (a standalone
+# block meeting a stop, friction.standalone): [k, c], the same spring-damper acting only while
+# the penetration is positive.
+# Every friction law: slot REVERSE_NORMAL holds a, the relative change of the normal force while
+# sliding in the negative sense (F_N·(1 + a) for v < 0; 0: symmetric), a direction-dependent
+# preload (thesis §2.2.3.3).
+REVERSE_NORMAL = 8
 _MAX_ITERATIONS = 60
 _STRIBECK_NEGLIGIBLE = 37.0  # |v/v_s| beyond which exp(-|v/v_s|^δ), δ >= 1, is below 1e-16
 
 
 @njit(cache=True, inline="always")
-def stribeck(p, normal_force, v):
-    """g(v) = Fc + (Fs - Fc)·exp(-|v/v_s|^δ) (Eq.5.2, δ = 2 in the thesis) and dg/dv."""
-    coulomb = p[4] * normal_force
-    excess = (p[3] - p[4]) * normal_force
-    ratio = abs(v / p[5])
-    if ratio > _STRIBECK_NEGLIGIBLE and p[6] >= 1.0:
-        return coulomb, 0.0  # exp(-ratio^δ) below 1e-16: skip it (sliding, the common case)
-    if p[6] == 2.0:
+def directed_normal(p, normal_force, v):
+    """The normal force while sliding with relative velocity ``v`` (slot REVERSE_NORMAL)."""
+    return normal_force * (1.0 + p[REVERSE_NORMAL]) if v < 0.0 else normal_force
+
+
+@njit(cache=True, inline="always")
+def stribeck_curve(static, dynamic, velocity_scale, exponent, v):
+    """g(v) = Fc + (Fs - Fc)·exp(-|v/v_s|^δ) (Eq.5.2, δ = 2 in the thesis) and dg/dv, for
+    force levels Fs = ``static``, Fc = ``dynamic``."""
+    excess = static - dynamic
+    ratio = abs(v / velocity_scale)
+    if ratio > _STRIBECK_NEGLIGIBLE and exponent >= 1.0:
+        return dynamic, 0.0  # exp(-ratio^δ) below 1e-16: skip it (sliding, the common case)
+    if exponent == 2.0:
         power = ratio * ratio
         dpower = 2.0 * ratio
     else:
-        power = ratio ** p[6]
-        dpower = p[6] * ratio ** (p[6] - 1.0) if ratio > 0.0 else 0.0
+        power = ratio ** exponent
+        dpower = exponent * ratio ** (exponent - 1.0) if ratio > 0.0 else 0.0
     decay = math.exp(-power)
     sign = 1.0 if v >= 0.0 else -1.0
-    return coulomb + excess * decay, -excess * decay * dpower * sign / p[5]
+    return dynamic + excess * decay, -excess * decay * dpower * sign / velocity_scale
+
+
+@njit(cache=True, inline="always")
+def stribeck(p, normal_force, v):
+    """A bristle law's g(v) and dg/dv (Eq.5.2) at the normal force of the sense of ``v``."""
+    normal = directed_normal(p, normal_force, v)
+    return stribeck_curve(p[3] * normal, p[4] * normal, p[5], p[6], v)
 
 
 @njit(cache=True, inline="always")
@@ -66,7 +86,7 @@ def bristle_rate(law, p, normal_force, z, v):
         return 0.0, 0.0
     sign = 1.0 if v >= 0.0 else -1.0
     if law == DAHL:
-        per_velocity = p[0] / (p[1] * normal_force)
+        per_velocity = p[0] / (p[1] * directed_normal(p, normal_force, v))
         return per_velocity * abs(v), per_velocity * sign
     g, dg = stribeck(p, normal_force, v)
     rate = p[0] * abs(v) / g
@@ -147,23 +167,76 @@ def _bristle_step(law, p, normal_force, scale, h, v0, v_pred, gain, z0, force0, 
 
 
 @njit(cache=True, inline="always")
+def _stribeck_slip(static, dynamic, velocity_scale, exponent, viscous, direction, v_pred, gain,
+                   force0):
+    """End-of-step slip velocity v (direction·v > 0) with the sliding force
+    direction·g(v) + σ2·v of a Stribeck curve: the root of v = T(v) = (v_pred + gain·(direction·
+    g(v) - F0))/(1 - gain·σ2).
+
+    g lies between Fc and Fs, so the root lies between T at Fs and T at Fc (a bracket); T
+    increases with |v| (g decreases), more slowly than v while |gain·dg/dv| < 1: the root is
+    then unique. Safeguarded Newton."""
+    scale = 1.0 / (1.0 - gain * viscous)
+    low = (v_pred + gain * (direction * static - force0)) * scale  # T with g = Fs
+    high = (v_pred + gain * (direction * dynamic - force0)) * scale  # T with g = Fc
+    if low > high:
+        low, high = high, low
+    v = 0.5 * (low + high)
+    for _ in range(_MAX_ITERATIONS):
+        g, dg = stribeck_curve(static, dynamic, velocity_scale, exponent, v)
+        residual = (v_pred + gain * (direction * g - force0)) * scale - v
+        if residual > 0.0:  # T(v) - v decreases through the root
+            low = v
+        else:
+            high = v
+        derivative = gain * direction * dg * scale - 1.0
+        candidate = v - residual / derivative if derivative != 0.0 else 0.5 * (low + high)
+        if not (low <= candidate <= high):
+            candidate = 0.5 * (low + high)
+        if abs(candidate - v) <= 1e-12 * abs(v) + 1e-15 * velocity_scale:
+            v = candidate
+            break
+        v = candidate
+    g, _ = stribeck_curve(static, dynamic, velocity_scale, exponent, v)
+    return direction * g + viscous * v, v
+
+
+@njit(cache=True, inline="always")
 def _coulomb_step(p, normal_force, v0, v_pred, gain, force0, stuck0):
     """Coulomb with static/dynamic coefficients (Eq.1.12), solved as a time-stepping problem.
 
-    Stick holds while the force needed to cancel the relative velocity stays within μs·F_N; a
-    Karnopp band |v| < stick_band lets a slow slip re-stick. Returns (F1, v1, stuck1).
+    Without Stribeck decay (v_s = 0) stick holds while the force needed to cancel the relative
+    velocity stays within μs·F_N; a Karnopp band |v| < stick_band lets a slow slip re-stick,
+    and sliding is at μd·F_N. With a Stribeck velocity v_s the sliding force is
+    g(v) = Fc + (Fs - Fc)·exp(-|v/v_s|^δ) (LuGre's g of Eq.5.2): it slips when the force to stick
+    exceeds the break-away force g(0) = Fs of that sense, and re-sticks when it falls back within
+    it (a slip ending within the step). The normal force of each sense is F_N, or
+    F_N·(1 + a) in the negative one (slot REVERSE_NORMAL). Returns (F1, v1, stuck1).
     """
-    static = p[0] * max(normal_force, 0.0)
-    dynamic = p[1] * max(normal_force, 0.0)
+    normal = max(normal_force, 0.0)
     viscous = p[2]
     force_to_stick = force0 - v_pred / gain
+    if p[4] > 0.0:
+        for direction in (1.0, -1.0):
+            sense_normal = normal if direction > 0.0 else normal * (1.0 + p[REVERSE_NORMAL])
+            static = p[0] * sense_normal
+            if direction * force_to_stick > static:
+                force, v1 = _stribeck_slip(static, p[1] * sense_normal, p[4], p[5], viscous,
+                                           direction, v_pred, gain, force0)
+                return force, v1, False
+        return force_to_stick, 0.0, True
+    # The sense the contact would slide in decides which normal force holds it.
+    sense_normal = normal if force_to_stick >= 0.0 else normal * (1.0 + p[REVERSE_NORMAL])
+    static = p[0] * sense_normal
+    dynamic = p[1] * sense_normal
     may_stick = stuck0 or abs(v0) < p[3]
     if (may_stick and abs(force_to_stick) <= static) or abs(force_to_stick) <= dynamic:
         return force_to_stick, 0.0, True
     for direction in (1.0, -1.0):
-        v1 = (v_pred + gain * (direction * dynamic - force0)) / (1.0 - gain * viscous)
+        level = p[1] * (normal if direction > 0.0 else normal * (1.0 + p[REVERSE_NORMAL]))
+        v1 = (v_pred + gain * (direction * level - force0)) / (1.0 - gain * viscous)
         if v1 * direction > 0.0:
-            return direction * dynamic + viscous * v1, v1, False
+            return direction * level + viscous * v1, v1, False
     return force_to_stick, 0.0, True
 
 
@@ -180,6 +253,15 @@ def _normal_step(p, x_pred, gain_x, v_pred, gain_v, force0):
 
 
 @njit(cache=True, inline="always")
+def _stop_step(p, x_pred, gain_x, v_pred, gain_v, force0):
+    """End stop: F = max(0, k·δ + c·δ̇) while the penetration δ > 0, else 0 (no damper force
+    before the bodies touch). Returns (F1, δ̇1, in_contact)."""
+    if x_pred - gain_x * force0 <= 0.0:  # without a stop force the block ends the step free
+        return 0.0, v_pred - gain_v * force0, False
+    return _normal_step(p, x_pred, gain_x, v_pred, gain_v, force0)
+
+
+@njit(cache=True, inline="always")
 def contact_step(law, p, normal_force, scale, h, v0, v_pred, gain, x_pred, gain_x, z0, force0,
                  force_guess, stuck0):
     """One implicit contact step. Returns (F1, z1, v1, stuck1, converged).
@@ -192,6 +274,9 @@ def contact_step(law, p, normal_force, scale, h, v0, v_pred, gain, x_pred, gain_
     """
     if law == NORMAL_CONTACT:
         force, v1, closed = _normal_step(p, x_pred, gain_x, v_pred, gain, force0)
+        return force, 0.0, v1, closed, True
+    if law == END_STOP:
+        force, v1, closed = _stop_step(p, x_pred, gain_x, v_pred, gain, force0)
         return force, 0.0, v1, closed, True
     if law == COULOMB:
         force, v1, stuck = _coulomb_step(p, normal_force * scale, v0, v_pred, gain, force0,
