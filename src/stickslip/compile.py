@@ -16,7 +16,7 @@ from scipy.linalg import expm
 from .electrical import max_frequency_at_full_voltage
 from .errors import AmplifierLimitError, ConfigError
 from .friction import FrictionLaw
-from .friction.laws import COULOMB, END_STOP, N_PARAMETERS, NORMAL_CONTACT
+from .friction.laws import COULOMB, END_STOP, N_PARAMETERS, NORMAL_CONTACT, REVERSE_NORMAL
 from .motor import Motor
 from .piezo import slew_corners, slew_windows
 
@@ -74,8 +74,9 @@ def linear_part(motor: Motor) -> LinearPart:
         contacts.append([np.zeros(n), np.zeros(n), np.zeros(n), law_id, params, normal, source])
         return contacts[-1]
 
-    drive = contact(motor.contact.friction.law_id, motor.contact.friction.packed(),
-                    motor.contact.normal_force)
+    friction = motor.contact.friction.packed()
+    friction[REVERSE_NORMAL] = motor.contact.reverse_normal_change  # §2.2.3.3
+    drive = contact(motor.contact.friction.law_id, friction, motor.contact.normal_force)
     drive[0][:ns] = structure.B[:, 1]  # +F on the structure at the contact point
     drive[0][ns + 1] = -1.0 / m  # -F on the slider
     drive[1][:ns], drive[1][ns + 1] = -structure.C[1], 1.0
@@ -196,8 +197,9 @@ def automatic_step(motor: Motor, part: LinearPart) -> float:
     h = min(STEPS_PER_CONTACT_TIME / fastest,
             motor.drive.pattern_duration / MIN_STEPS_PER_PATTERN)
     if not motor.amplifier.ideal:
-        slew_time = motor.amplifier.load_time(motor.actuator.capacitance, motor.drive.amplitude)
-        h = min(h, slew_time / 4)
+        slew_time = motor.actuator.capacitance * motor.drive.amplitude / max(
+            motor.amplifier.current_limit, motor.amplifier.limit(-1.0))
+        h = min(h, slew_time / 4)  # the faster of the rising and falling ramps
     return h
 
 
@@ -243,7 +245,6 @@ def drive_voltage(motor: Motor, grid: TimeGrid) -> tuple[np.ndarray, np.ndarray]
     command = np.concatenate([np.tile(one_period, periods), one_period[:1]])
     applied = command.copy()
     amplifier, capacitance = motor.amplifier, motor.actuator.capacitance
-    rate = 0.0 if amplifier.ideal else amplifier.slew_rate(capacitance)
     periodic = slew_windows(motor.drive, amplifier, capacitance)
     initial = slew_windows(motor.drive, amplifier, capacitance, initial=True)
     for first, windows in ((True, initial), (False, periodic)):
@@ -254,6 +255,7 @@ def drive_voltage(motor: Motor, grid: TimeGrid) -> tuple[np.ndarray, np.ndarray]
                     grid.time < k * motor.drive.period + window.end - 1e-12 * motor.drive.period)
                 # A grid time a rounding before the window's start is its start.
                 ramp_time = np.maximum(grid.time[inside] - t0, 0.0)
+                rate = amplifier.slew_rate(capacitance, window.sign)
                 applied[inside] = window.level + window.sign * rate * ramp_time
     return command, applied
 
@@ -275,15 +277,15 @@ def check_amplifier(motor: Motor) -> None:
     if motor.amplifier.ideal:
         return
     drive = motor.drive
+    limit = motor.amplifier.lowest_limit  # the slower of the rising and falling ramps
     try:
-        highest = max_frequency_at_full_voltage(drive, motor.actuator.capacitance,
-                                                motor.amplifier.current_limit)
+        highest = max_frequency_at_full_voltage(drive, motor.actuator.capacitance, limit)
     except ConfigError as error:
         raise AmplifierLimitError(f"the amplifier cannot follow {drive.name}: {error}") from None
     if drive.frequency > highest:
         raise AmplifierLimitError(
             f"the amplifier cannot follow {drive.name} at {drive.frequency:.4g} Hz and "
-            f"{drive.amplitude:.4g} V with {motor.amplifier.current_limit:.3g} A into "
+            f"{drive.amplitude:.4g} V with {limit:.3g} A into "
             f"{motor.actuator.capacitance * 1e6:.3g} µF; highest frequency {highest:.4g} Hz")
 
 
@@ -299,7 +301,7 @@ def compile_motor(motor: Motor, periods: int, step: float | None = None) -> Comp
                      slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance))
     command, voltage = drive_voltage(motor, grid)
     actuator = motor.actuator
-    piezo_force = actuator.force_factor * voltage
+    piezo_force = actuator.piezo_force(voltage, motor.drive.amplitude)
     per_h = [discretise(part, h) for h in grid.h_values]
     matrices = tuple(np.ascontiguousarray(np.stack(parts)) for parts in zip(*per_h))
     return CompiledMotor(motor, part, grid, command, voltage, piezo_force, matrices)

@@ -52,14 +52,30 @@ class ContactSeparation:
 
 @dataclass(frozen=True)
 class Contact:
-    """The driving friction contact between oscillating and moving mass."""
+    """The driving friction contact between oscillating and moving mass.
+
+    ``reverse_normal_force`` (default: ``normal_force``) is the preload while the moving mass
+    slides backwards on the driver (relative velocity v_slider - v_driver < 0): a
+    direction-dependent normal force, one of the asymmetry sources of §2.2.3.3 (e.g. the moment
+    of a friction force off the thrust axis, §3.1.1.4).
+    """
 
     normal_force: float  # [N], the preload
     friction: FrictionLaw
     separation: ContactSeparation | None = None
+    reverse_normal_force: float | None = None  # [N], preload sliding in the negative sense
 
     def __post_init__(self):
         positive(self.normal_force, "contact.normal_force")
+        if self.reverse_normal_force is not None:
+            positive(self.reverse_normal_force, "contact.reverse_normal_force")
+
+    @property
+    def reverse_normal_change(self) -> float:
+        """Relative change a of the normal force sliding in the negative sense, F_N·(1 + a)."""
+        if self.reverse_normal_force is None:
+            return 0.0
+        return self.reverse_normal_force / self.normal_force - 1.0
 
     @property
     def active_separation(self) -> ContactSeparation | None:

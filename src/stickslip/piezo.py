@@ -8,6 +8,16 @@ shell), so its blocked force is ``k·free_stroke`` (Eq.1.7) and its stroke again
 The amplifier delivers at most ``current_limit``: into the piezo capacitance C the applied voltage
 then slews at most at ``I_lim/C`` (footnote to Eq.1.11, t_load = C·ΔV/I_lim), which makes the
 instant drop of an x² signal continuous.
+
+Asymmetry sources of §2.2.3.3 (each symmetric by default, which leaves every number as it was):
+
+* amplifier rise/fall asymmetry (Breguet 1998: 2.3 µs electrical response rising, 4 µs falling):
+  a ``falling_current_limit`` below ``current_limit`` slews falling edges more slowly
+  (2.3/4 × I_lim gives Breguet's ratio of response times);
+* actuator tension/compression force asymmetry (Belly 2011): ``contraction_force_ratio`` scales
+  the force factor over the contraction half of the stroke (voltage below the drive's mid-range
+  V_c = ΔV/2) against the extension half: F = N·(V_c + (V - V_c)) above V_c and
+  N·(V_c + r·(V - V_c)) below, continuous at V_c.
 """
 
 from __future__ import annotations
@@ -33,9 +43,11 @@ class Actuator:
     max_voltage: float  # [V]
     min_voltage: float = 0.0  # [V]
     damping: float = 0.0  # [N s/m] internal, in parallel with the stiffness
+    contraction_force_ratio: float = 1.0  # [-] force factor contracting / extending (§2.2.3.3)
 
     def __post_init__(self):
         positive(self.free_stroke, "actuator.free_stroke")
+        positive(self.contraction_force_ratio, "actuator.contraction_force_ratio")
         positive(self.stiffness, "actuator.stiffness")
         positive(self.capacitance, "actuator.capacitance")
         positive(self.max_voltage, "actuator.max_voltage")
@@ -56,6 +68,17 @@ class Actuator:
         """Force per volt N [N/V] of the source k·δ_free(V); the electromechanical ratio."""
         return self.blocked_force / self.max_voltage
 
+    def piezo_force(self, voltage, amplitude: float) -> np.ndarray:
+        """Force of the source k·δ_free(V) [N] for a drive spanning [0, ``amplitude``] V, the
+        contraction half of the stroke (V below amplitude/2) scaled by contraction_force_ratio."""
+        voltage = np.asarray(voltage, dtype=float)
+        if self.contraction_force_ratio == 1.0:
+            return self.force_factor * voltage
+        pivot = 0.5 * amplitude
+        excursion = voltage - pivot
+        scale = np.where(excursion < 0.0, self.contraction_force_ratio, 1.0)
+        return self.force_factor * (pivot + scale * excursion)
+
     def stroke_against_spring(self, spring_stiffness: float, voltage: float | None = None) -> float:
         """Static stroke against an external spring [m] (Eq.1.8)."""
         voltage = self.max_voltage if voltage is None else voltage
@@ -65,24 +88,44 @@ class Actuator:
 
 @dataclass(frozen=True)
 class Amplifier:
-    """Voltage amplifier with a current limit; ``current_limit = inf`` is an ideal amplifier."""
+    """Voltage amplifier with a current limit; ``current_limit = inf`` is an ideal amplifier.
 
-    current_limit: float = math.inf  # [A]
+    ``falling_current_limit`` (default: ``current_limit``) is the limit while the voltage falls,
+    the rise/fall asymmetry of §2.2.3.3."""
+
+    current_limit: float = math.inf  # [A], while the voltage rises (and falls, by default)
+    falling_current_limit: float | None = None  # [A], while the voltage falls
 
     def __post_init__(self):
         positive(self.current_limit, "amplifier.current_limit")
+        if self.falling_current_limit is not None:
+            positive(self.falling_current_limit, "amplifier.falling_current_limit")
+            if math.isinf(self.current_limit) != math.isinf(self.falling_current_limit):
+                raise ConfigError("amplifier.falling_current_limit: give a finite current_limit "
+                                  "with it (an ideal amplifier has no slew rate to differ)")
 
     @property
     def ideal(self) -> bool:
         return math.isinf(self.current_limit)
 
-    def slew_rate(self, capacitance: float) -> float:
-        """Largest |dV/dt| into the piezo capacitance [V/s]."""
-        return self.current_limit / capacitance
+    def limit(self, sign: float = 1.0) -> float:
+        """Current limit [A] for a rising (``sign`` > 0) or falling (< 0) voltage."""
+        if sign < 0 and self.falling_current_limit is not None:
+            return self.falling_current_limit
+        return self.current_limit
+
+    @property
+    def lowest_limit(self) -> float:
+        """The smaller of the rising and falling current limits [A]."""
+        return min(self.current_limit, self.limit(-1.0))
+
+    def slew_rate(self, capacitance: float, sign: float = 1.0) -> float:
+        """Largest |dV/dt| into the piezo capacitance [V/s], rising or falling (``sign``)."""
+        return self.limit(sign) / capacitance
 
     def load_time(self, capacitance: float, voltage_step: float) -> float:
-        """t_load = C·ΔV / I_lim [s] (footnote to Eq.1.11)."""
-        return capacitance * abs(voltage_step) / self.current_limit
+        """t_load = C·ΔV / I_lim [s] (footnote to Eq.1.11), at the limit of the step's sense."""
+        return capacitance * abs(voltage_step) / self.limit(voltage_step)
 
 
 # One-sided limits at a breakpoint are taken this far from it (relative to the period).
@@ -149,7 +192,6 @@ def slew_windows(drive, amplifier: Amplifier, capacitance: float,
     if amplifier.ideal:
         return []
     period = drive.period
-    rate = amplifier.slew_rate(capacitance)
     inset = _ONE_SIDED * period
     breaks = np.unique(np.mod(np.asarray(drive.breakpoints(), dtype=float), period))
     windows = []
@@ -170,6 +212,7 @@ def slew_windows(drive, amplifier: Amplifier, capacitance: float,
             if abs(jump) <= 1e-12 * max(drive.amplitude, 1.0):
                 continue  # the output follows the command from the start
             sign = 1.0 if jump > 0 else -1.0
+            rate = amplifier.slew_rate(capacitance, sign)
             nodes = [start + d for d in np.sort(np.mod(breaks - offset, period)) if d > 0]
             nodes.append(start + period)
             end = _ramp_end(drive, nodes, start, level, sign, rate, inset)

@@ -56,7 +56,7 @@ def reference_solution(motor: Motor, periods: int, method: str = "LSODA", rtol: 
     table = time_grid(motor.drive, periods, motor.drive.period / TABLE_SAMPLES_PER_PERIOD,
                       corners)  # the ramps' ends are table points: the slewed edge is exact
     _, voltage = drive_voltage(motor, table)
-    force = motor.actuator.force_factor * voltage
+    force = motor.actuator.piezo_force(voltage, motor.drive.amplitude)
     args = (part.A, part.B_piezo, part.B_contact, part.b_constant, part.C_relative,
             part.law_ids, part.law_params, part.normal_force, table.time, force)
     period = motor.drive.period

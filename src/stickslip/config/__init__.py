@@ -5,6 +5,18 @@ A motor file has the sections ``[actuator]``, ``[structure]``, ``[contact]`` (wi
 ``[drive]``. Every value is a number in SI, a string with a unit (``"0.5 g"``, ``"2 kHz"``), or
 a table ``{ value = ..., source = "Table 5.1" }`` that records where the value comes from
 (presets use this form for every value, see ``stickslip presets --show NAME``).
+
+Optional keys of the asymmetry sources (§2.2.3.3; each defaults to the symmetric motor):
+
+* ``[amplifier] falling_current_limit`` [A]: the current limit while the voltage falls (rise/fall
+  asymmetry; Breguet's 2.3 µs/4 µs response is ``current_limit × 2.3/4``);
+* ``[actuator] contraction_force_ratio`` [-]: the force factor over the contraction half of the
+  stroke (voltage below ΔV/2) over that of the extension half (tension/compression asymmetry);
+* ``[contact] reverse_normal_force`` [N]: the preload while the moving mass slides backwards on
+  the driver (a direction-dependent normal force).
+
+``[contact.friction]`` with ``law = "coulomb"`` takes ``stribeck_velocity`` [m/s] and
+``stribeck_exponent``: the sliding force decays from μs·F_N to μd·F_N as LuGre's g(v).
 """
 
 from __future__ import annotations
@@ -129,6 +141,7 @@ def motor_from_dict(data: dict, origin: str = "config", folder=None) -> Motor:
         max_voltage=a.get("max_voltage", "V"),
         min_voltage=a.get("min_voltage", "V", default=0.0),
         damping=a.get("damping", "N*s/m", default=0.0),
+        contraction_force_ratio=a.get("contraction_force_ratio", "", default=1.0),
     )
     a.finish()
 
@@ -136,9 +149,10 @@ def motor_from_dict(data: dict, origin: str = "config", folder=None) -> Motor:
 
     c = _Reader(data["contact"], "contact", provenance)
     normal_force = c.get("normal_force", "N")
+    reverse = c.get("reverse_normal_force", "N", required=False)
     c.finish(allowed_subtables=("friction", "separation"))
     contact = Contact(normal_force, _friction(data["contact"].get("friction"), provenance),
-                      _separation(data["contact"].get("separation"), provenance))
+                      _separation(data["contact"].get("separation"), provenance), reverse)
 
     s = _Reader(data["slider"], "slider", provenance)
     slider = Slider(
@@ -240,8 +254,11 @@ def _load(table: dict, provenance: dict) -> Load:
 def _amplifier(table: dict, provenance: dict) -> Amplifier:
     r = _Reader(table, "amplifier", provenance)
     limit = r.raw("current_limit")
-    amplifier = Amplifier(math.inf if limit is None else _infinite_or(
-        limit, "A", "amplifier.current_limit"))
+    falling = r.raw("falling_current_limit")
+    amplifier = Amplifier(
+        math.inf if limit is None else _infinite_or(limit, "A", "amplifier.current_limit"),
+        None if falling is None else _infinite_or(falling, "A",
+                                                  "amplifier.falling_current_limit"))
     r.finish()
     return amplifier
 

@@ -1,0 +1,76 @@
+"""Forward/backward speed asymmetry from the sources of thesis §2.2.3.3 (Fig.2.11, Fig.2.12).
+
+Fig.2.12 measures a 10–15 % displacement asymmetry on SPA35XS; the thesis names its possible
+sources without separating them. Each source is an option of the motor (symmetric by default);
+each check states the parameter value that gives an asymmetry inside that band on the SPA35XS
+preset (x² + dead time at 2 kHz, Fig.5.6's drive) and the sense physics gives it:
+
+* amplifier rise/fall asymmetry: ``falling_current_limit`` = 0.85 A against 1 A rising (a 18 %
+  slower falling response; Breguet's 2.3 µs/4 µs would be 0.575 A, which on this motor halves
+  the forward speed). The forward x² slips on the falling edge: slewed more slowly, it gives a
+  weaker kick and a smaller forward step, |v+| < |v−|.
+* actuator tension/compression asymmetry: ``contraction_force_ratio`` = 0.9 (a 10 % weaker
+  force factor below mid-range). The backward fast phase starts from 0 V, in the contraction
+  half, so the backward kick is the weaker one: |v+| > |v−|.
+* direction-dependent normal force: ``reverse_normal_force`` = 1.03 × the preload (3 %). More
+  friction against the slider slipping backwards on the driver (the backward slip phase, and the
+  backward creep of the forward stick phase): |v+| > |v−|.
+
+The asymmetry is (|v+| - |v−|) / ((|v+| + |v−|)/2).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from ..config import load_preset
+from ..experiments.batch import steady_speeds
+from . import check
+
+# Parameter values giving a 10–15 % asymmetry on SPA35XS (found with speed_asymmetry).
+FALLING_CURRENT_LIMIT = 0.85  # [A], rising 1 A (SPA35XS preset)
+CONTRACTION_FORCE_RATIO = 0.9
+REVERSE_NORMAL_FACTOR = 1.03
+
+
+def speed_asymmetry(motor) -> tuple[float, float, float]:
+    """(v+, v−, asymmetry): steady speeds of the drive and of its reverse [m/s], and
+    (|v+| - |v−|) / mean(|v+|, |v−|)."""
+    forward, backward = steady_speeds([motor, motor.with_drive(motor.drive.reversed())])
+    v_plus, v_minus = forward.mean_speed, backward.mean_speed
+    mean = 0.5 * (abs(v_plus) + abs(v_minus))
+    return v_plus, v_minus, (abs(v_plus) - abs(v_minus)) / mean
+
+
+def asymmetric_motors(motor) -> dict:
+    """The motor with each asymmetry source at the value of this module, by source name."""
+    return {
+        "amplifier": motor.replace(amplifier=dataclasses.replace(
+            motor.amplifier, falling_current_limit=FALLING_CURRENT_LIMIT)),
+        "actuator": motor.replace(actuator=dataclasses.replace(
+            motor.actuator, contraction_force_ratio=CONTRACTION_FORCE_RATIO)),
+        "normal force": motor.replace(contact=dataclasses.replace(
+            motor.contact,
+            reverse_normal_force=REVERSE_NORMAL_FACTOR * motor.contact.normal_force)),
+    }
+
+
+@check("asymmetry-symmetric-spa35xs", quantity="SPA35XS speed asymmetry, symmetric motor",
+       source="§2.2.3.3: theoretically totally reversible", reference=0.0, unit="%",
+       abs_tol=1e-5)
+def _():
+    return speed_asymmetry(load_preset("SPA35XS"))[2]
+
+
+def _register(source: str, value: str, sense: str):
+    @check(f"asymmetry-{source.replace(' ', '-')}-spa35xs",
+           quantity=f"SPA35XS speed asymmetry from the {source} ({value}, {sense})",
+           source="Fig.2.12: 10-15 %", reference=0.125 if sense == "|v+| > |v-|" else -0.125,
+           unit="%", abs_tol=0.025)
+    def _():
+        return speed_asymmetry(asymmetric_motors(load_preset("SPA35XS"))[source])[2]
+
+
+_register("amplifier", f"falling_current_limit {FALLING_CURRENT_LIMIT} A", "|v+| < |v-|")
+_register("actuator", f"contraction_force_ratio {CONTRACTION_FORCE_RATIO}", "|v+| > |v-|")
+_register("normal force", f"reverse_normal_force {REVERSE_NORMAL_FACTOR} F_N", "|v+| > |v-|")
