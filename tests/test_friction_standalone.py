@@ -161,3 +161,41 @@ def test_bad_block_input():
         end_stops(0.01, lower=1.0, upper=0.0)
     with pytest.raises(ConfigError, match="longer than the duration"):
         sliding_block(law, 0.01, 5.0, 0.1, 1.0)
+
+
+def test_motor_slider_takes_a_time_varying_external_force(tmp_path):
+    import dataclasses
+    import tomllib
+
+    import stickslip
+    from stickslip.config import motor_from_dict, preset_text
+    from stickslip.experiments.batch import steady_speeds
+    from stickslip.motor import Load
+
+    motor = stickslip.load_preset("SPA35XS")
+    constant = motor.replace(slider=dataclasses.replace(motor.slider,
+                                                        load=Load("constant", force=-0.5)))
+    external = motor.replace(slider=dataclasses.replace(
+        motor.slider, load=Load("external", history=lambda t: np.full_like(t, -0.5))))
+    # A constant history is the constant load, through the kernel's second input column.
+    speeds = [s.mean_speed for s in steady_speeds([constant, external])]
+    assert speeds[0] == speeds[1] < 0.0
+    # From the motor file: a CSV force history, read relative to the file's folder. A 3 N
+    # pull back after 4 ms (above μd·F_N = 1.5 N) turns the slider round.
+    data = tomllib.loads(preset_text("SPA35XS"))
+    (tmp_path / "push.csv").write_text("time[ms],force[N]\n0,0\n4,0\n4.001,-3\n100,-3\n")
+    data["slider"]["load"] = {"kind": "external", "file": "push.csv"}
+    pushed = motor_from_dict(data, folder=tmp_path)
+    run = stickslip.simulate(pushed, periods=16).dataset
+    time = run["time"].values
+    position = run["moving_displacement"].values
+    free = stickslip.simulate(motor, periods=16).dataset["moving_displacement"].values
+    early = time <= 4e-3
+    np.testing.assert_array_equal(position[early], free[early])
+    assert position[-1] < position[np.argmin(np.abs(time - 4e-3))]
+    data["slider"]["load"] = {"kind": "external"}
+    with pytest.raises(ConfigError, match="external"):
+        motor_from_dict(data, folder=tmp_path)
+    data["slider"]["load"] = {"kind": "external", "file": "missing.csv"}
+    with pytest.raises(FileFormatError, match="missing.csv"):
+        motor_from_dict(data, folder=tmp_path)

@@ -43,6 +43,7 @@ class LinearPart:
     normal_force: np.ndarray  # nominal normal force of each contact [N]
     normal_source: np.ndarray  # index of the contact whose force is this one's F_N, or -1
     initial_state: np.ndarray  # at rest, before the drive starts
+    B_external: np.ndarray | None = None  # a time-varying external force's column, or None
 
 
 def linear_part(motor: Motor) -> LinearPart:
@@ -64,6 +65,10 @@ def linear_part(motor: Motor) -> LinearPart:
         A[ns + 1, ns] = -slider.load.stiffness / m
         constant += slider.load.stiffness * slider.load.position
     b_constant[ns + 1] = constant / m
+    B_external = None
+    if slider.load.kind == "external":
+        B_external = np.zeros(n)
+        B_external[ns + 1] = 1.0 / m
     B_piezo = np.zeros(n)
     B_piezo[:ns] = structure.B[:, 0]
     # Each contact: (force column, relative velocity row, relative displacement row, law, F_N,
@@ -111,7 +116,7 @@ def linear_part(motor: Motor) -> LinearPart:
                       np.array(position_rows), C_out, structure.D[:, 0].copy(),
                       structure.D[:, 1].copy(), state_names, np.array(law_ids, dtype=np.int64),
                       np.array(params), np.array(normals, dtype=float),
-                      np.array(sources, dtype=np.int64), initial_state)
+                      np.array(sources, dtype=np.int64), initial_state, B_external)
 
 
 def _normal_parameters(separation) -> np.ndarray:
@@ -123,13 +128,16 @@ def _normal_parameters(separation) -> np.ndarray:
 def discretise(part: LinearPart, h: float):
     """Exact discretisation over a step h: (Φ, Γp0, Γp1, Γc0, Γc_hold, Γe).
 
-    The piezo force is held first-order (linear over the step). A bristle contact force too
+    The piezo force (and a time-varying external force, whose column is then a second column
+    of Γp0/Γp1) is held first-order (linear over the step). A bristle contact force too
     (second order, smooth); a Coulomb or normal-contact force is held constant at its end value
     (an end stop too) instead (zero-order), which keeps stick and separation exact and free of the ringing a linear
     hold gives a non-smooth force.
     """
     n = part.A.shape[0]
-    inputs = np.column_stack([part.B_piezo, part.B_contact, part.b_constant])
+    driving = [part.B_piezo] if part.B_external is None else [part.B_piezo, part.B_external]
+    q = len(driving)
+    inputs = np.column_stack([*driving, part.B_contact, part.b_constant])
     m = inputs.shape[1]
     Z = np.zeros((n + 2 * m, n + 2 * m))
     Z[:n, :n] = part.A * h
@@ -140,8 +148,9 @@ def discretise(part: LinearPart, h: float):
     G0 = E[:n, n:n + m]
     G1 = E[:n, n + m:]
     non_smooth = np.isin(part.law_ids, (COULOMB, NORMAL_CONTACT, END_STOP))
-    hold = np.where(non_smooth[None, :], G0[:, 1:-1], G1[:, 1:-1])
-    return Phi, G0[:, 0], G1[:, 0], G0[:, 1:-1], hold, G0[:, -1]
+    hold = np.where(non_smooth[None, :], G0[:, q:-1], G1[:, q:-1])
+    drive0, drive1 = (G0[:, 0], G1[:, 0]) if q == 1 else (G0[:, :q], G1[:, :q])
+    return Phi, drive0, drive1, G0[:, q:-1], hold, G0[:, -1]
 
 
 # Contact stiffness standing for a stuck Coulomb contact, per kg of the lighter body [N/m/kg].
@@ -269,6 +278,15 @@ class CompiledMotor:
     voltage: np.ndarray
     piezo_force: np.ndarray
     matrices: tuple  # stacked (Φ, Γp0, Γp1, Γc0, Γc_hold, Γe) over h_values
+    external_force: np.ndarray | None = None  # [N] on the grid, a time-varying slider load
+
+    @property
+    def inputs(self) -> np.ndarray:
+        """The kernel's driving inputs: the piezo force, and the external force as a second
+        column when the slider has one."""
+        if self.external_force is None:
+            return self.piezo_force
+        return np.column_stack([self.piezo_force, self.external_force])
 
 
 def check_amplifier(motor: Motor) -> None:
@@ -304,4 +322,6 @@ def compile_motor(motor: Motor, periods: int, step: float | None = None) -> Comp
     piezo_force = actuator.piezo_force(voltage, motor.drive.amplitude)
     per_h = [discretise(part, h) for h in grid.h_values]
     matrices = tuple(np.ascontiguousarray(np.stack(parts)) for parts in zip(*per_h))
-    return CompiledMotor(motor, part, grid, command, voltage, piezo_force, matrices)
+    external = (motor.slider.load.external_force(grid.time) if part.B_external is not None
+                else None)
+    return CompiledMotor(motor, part, grid, command, voltage, piezo_force, matrices, external)

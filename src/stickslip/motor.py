@@ -13,13 +13,15 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .errors import ConfigError, unknown_name
 from .friction import FrictionLaw
 from .piezo import Actuator, Amplifier
 from .units import non_negative, positive
 
 STANDARD_GRAVITY = 9.80665  # [m/s²]
-LOAD_KINDS = ("none", "constant", "gravity", "spring")
+LOAD_KINDS = ("none", "constant", "gravity", "spring", "external")
 
 
 @dataclass(frozen=True)
@@ -90,7 +92,10 @@ class Load:
     * ``constant``: a force ``force`` [N] (negative opposes the forward direction);
     * ``gravity``: the weight at a mounting ``angle`` [rad] from horizontal (π/2: moving up);
     * ``spring``: a spring ``stiffness`` [N/m] whose free end sits at ``position`` [m]
-      (the hanging-mode test of Fig.6.12 with ``position`` ahead of the slider).
+      (the hanging-mode test of Fig.6.12 with ``position`` ahead of the slider);
+    * ``external``: a time-varying force ``history`` on the slider [N] — a function of time, a
+      Signal (its values in newtons), a ``(time, force)`` table or its CSV file (see
+      :func:`stickslip.friction.standalone.external_force`).
     """
 
     kind: str = "none"
@@ -98,12 +103,24 @@ class Load:
     angle: float = 0.0
     stiffness: float = 0.0
     position: float = 0.0
+    history: object = field(default=None, compare=False)
 
     def __post_init__(self):
         if self.kind not in LOAD_KINDS:
             raise unknown_name("load kind", self.kind, LOAD_KINDS)
         if self.kind == "spring":
             positive(self.stiffness, "slider.load.stiffness")
+        if (self.kind == "external") != (self.history is not None):
+            raise ConfigError("slider.load: kind 'external' takes a force history (a function, "
+                              "Signal, table or CSV file), and only it does")
+        if self.history is not None:
+            from .friction.standalone import external_force
+            object.__setattr__(self, "history", external_force(self.history))
+
+    def external_force(self, time) -> np.ndarray:
+        """The time-varying external force at ``time`` [N] (0 without one)."""
+        time = np.asarray(time, dtype=float)
+        return np.zeros_like(time) if self.history is None else self.history(time)
 
 
 @dataclass(frozen=True)

@@ -50,6 +50,8 @@ def reference_solution(motor: Motor, periods: int, method: str = "LSODA", rtol: 
     part: LinearPart = linear_part(motor)
     if np.any(part.law_ids == COULOMB):
         raise ConfigError("the adaptive reference needs a bristle friction law (not coulomb)")
+    if part.B_external is not None:
+        raise ConfigError("the adaptive reference does not model a time-varying slider load")
     if motor.contact.active_separation is not None:
         raise ConfigError("the adaptive reference does not model contact separation")
     corners = slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance)

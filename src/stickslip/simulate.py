@@ -68,7 +68,7 @@ def run_compiled(compiled: CompiledMotor, output_every: int = 1):
     part, grid = compiled.part, compiled.grid
     x, force, z, status, failed = integrate(
         grid.step_set, grid.h_values, *compiled.matrices, part.C_relative,
-        part.C_relative_position, compiled.piezo_force, part.initial_state, part.law_ids,
+        part.C_relative_position, compiled.inputs, part.initial_state, part.law_ids,
         part.law_params, part.normal_force, part.normal_source, output_every)
     raise_for_status(status, failed, compiled)
     return x, force, z

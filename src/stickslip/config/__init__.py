@@ -15,6 +15,10 @@ Optional keys of the asymmetry sources (§2.2.3.3; each defaults to the symmetri
 * ``[contact] reverse_normal_force`` [N]: the preload while the moving mass slides backwards on
   the driver (a direction-dependent normal force).
 
+``[slider.load] kind = "external"`` with ``file = "force.csv"`` (relative to the motor file; a
+header ``time[s],force[N]``, linear between rows, held beyond them) is a time-varying force on
+the moving mass.
+
 ``[contact.friction]`` with ``law = "coulomb"`` takes ``stribeck_velocity`` [m/s] and
 ``stribeck_exponent``: the sliding force decays from μs·F_N to μd·F_N as LuGre's g(v).
 """
@@ -159,7 +163,7 @@ def motor_from_dict(data: dict, origin: str = "config", folder=None) -> Motor:
         mass=s.get("mass", "kg"),
         guidance_damping=s.get("guidance_damping", "N*s/m", default=0.0),
         guidance_friction=s.get("guidance_friction", "N", default=0.0),
-        load=_load(data["slider"].get("load", {}), provenance),
+        load=_load(data["slider"].get("load", {}), provenance, Path(folder or ".")),
     )
     s.finish(allowed_subtables=("load",))
 
@@ -238,14 +242,16 @@ def _separation(table, provenance: dict) -> ContactSeparation | None:
     return separation
 
 
-def _load(table: dict, provenance: dict) -> Load:
+def _load(table: dict, provenance: dict, folder: Path) -> Load:
     r = _Reader(table, "slider.load", provenance)
+    file = r.raw("file")
     load = Load(
         kind=r.text("kind", "none"),
         force=r.get("force", "N", default=0.0),
         angle=r.get("angle", "rad", default=0.0),
         stiffness=r.get("stiffness", "N/m", default=0.0),
         position=r.get("position", "m", default=0.0),
+        history=None if file is None else str(folder / str(file)),
     )
     r.finish()
     return load

@@ -48,19 +48,20 @@ def _stack(compiled: list[CompiledMotor]) -> dict:
     nc = max(c.part.law_ids.size for c in compiled)
     sets = max(c.grid.h_values.size for c in compiled)
     steps = max(c.grid.step_set.size for c in compiled)
+    inputs = max(c.inputs.reshape(c.inputs.shape[0], -1).shape[1] for c in compiled)
     cases = {
         "step_set": np.zeros((count, steps), dtype=np.int64),
         "n_steps": np.zeros(count, dtype=np.int64),
         "h_values": np.ones((count, sets)),
         "Phi": np.zeros((count, sets, n, n)),
-        "Gp0": np.zeros((count, sets, n)),
-        "Gp1": np.zeros((count, sets, n)),
+        "Gp0": np.zeros((count, sets, n, inputs)),
+        "Gp1": np.zeros((count, sets, n, inputs)),
         "Gc0": np.zeros((count, sets, n, nc)),
         "G_hold": np.zeros((count, sets, n, nc)),
         "Ge": np.zeros((count, sets, n)),
         "Cv": np.zeros((count, nc, n)),
         "Cx": np.zeros((count, nc, n)),
-        "piezo": np.zeros((count, steps + 1)),
+        "piezo": np.zeros((count, steps + 1, inputs)),
         "x0": np.zeros((count, n)),
         "law_ids": np.zeros((count, nc), dtype=np.int64),
         "params": np.zeros((count, nc, compiled[0].part.law_params.shape[1])),
@@ -76,8 +77,9 @@ def _stack(compiled: list[CompiledMotor]) -> dict:
         cases["h_values"][i, :si] = c.grid.h_values
         Phi, Gp0, Gp1, Gc0, G_hold, Ge = c.matrices
         cases["Phi"][i, :si, :ni, :ni] = Phi
-        cases["Gp0"][i, :si, :ni] = Gp0
-        cases["Gp1"][i, :si, :ni] = Gp1
+        qi = c.inputs.reshape(ki + 1, -1).shape[1]  # piezo force (+ external slider force)
+        cases["Gp0"][i, :si, :ni, :qi] = Gp0.reshape(si, ni, qi)
+        cases["Gp1"][i, :si, :ni, :qi] = Gp1.reshape(si, ni, qi)
         cases["Gc0"][i, :si, :ni, :nci] = Gc0
         cases["G_hold"][i, :si, :ni, :nci] = G_hold
         cases["Ge"][i, :si, :ni] = Ge
@@ -85,7 +87,7 @@ def _stack(compiled: list[CompiledMotor]) -> dict:
         cases["Cx"][i, :nci, :ni] = c.part.C_relative_position
         cases["x0"][i, :ni] = c.part.initial_state
         cases["normal_source"][i, :nci] = c.part.normal_source
-        cases["piezo"][i, :ki + 1] = c.piezo_force
+        cases["piezo"][i, :ki + 1, :qi] = c.inputs.reshape(ki + 1, qi)
         cases["law_ids"][i, :nci] = c.part.law_ids
         cases["params"][i, :nci] = c.part.law_params
         cases["normal_force"][i, :nci] = c.part.normal_force

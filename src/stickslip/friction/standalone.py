@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..compile import STEPS_PER_CONTACT_TIME, LinearPart, discretise
-from ..errors import ConfigError, FileFormatError, SimulationError
+from ..errors import ConfigError, FileFormatError, SimulationError, StickslipError
 from ..kernel.integrator import integrate
 from ..tabular import header_cell, read_rows
 from ..units import non_negative, positive, quantity
@@ -70,7 +70,12 @@ def prescribed_motion(law: FrictionLaw, time, velocity, normal_force: float):
 
 def read_force_table(path) -> tuple[np.ndarray, np.ndarray]:
     """(time [s], force [N]) from a CSV file with a header ``time[unit],force[unit]``."""
-    source, rows = read_rows(path, "a header 'time[s],force[N]'")
+    try:
+        source, rows = read_rows(path, "a header 'time[s],force[N]'")
+    except StickslipError:
+        raise
+    except ValueError as error:  # e.g. a NUL in the name
+        raise FileFormatError(f"{str(path)!r}: not a usable file name ({error})") from None
     (line, header), data = rows[0], rows[1:]
     names = [header_cell(cell) for cell in header]
     if len(names) != 2 or any(n is None for n in names) or [n[0] for n in names] != ["time",

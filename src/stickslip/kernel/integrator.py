@@ -5,6 +5,9 @@ force linear in time between its step-end values (first-order hold):
 
     x1 = Φ x0 + Γp0·Fp0 + Γp1·(Fp1 - Fp0) + Γc0·F0 + Γc_hold·(F1 - F0) + Γe
 
+The driving inputs Fp are the piezo force and, when the slider has a time-varying external load,
+that force too (one column of Γp0/Γp1 each; ``integrate`` takes a single input as a vector).
+
 where Γc_hold is Γc1 for a contact force held first-order and Γc0 for one held zero-order (see
 compile.discretise). Only the contact forces F1 are unknown; each contact's relative velocity at
 the end of the step is affine in them, so each contact solves one scalar implicit equation
@@ -47,6 +50,7 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
     """Integrate ``n_steps`` steps; store every ``stride``-th state. Returns (status, step)."""
     n = x0.size
     nc = law_ids.size
+    n_inputs = piezo.shape[1]
     x = x0.copy()
     xp = np.empty(n)
     force = np.zeros(nc)
@@ -73,9 +77,10 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
     for k in range(n_steps):
         s = step_set[k]
         h = h_values[s]
-        dp = piezo[k + 1] - piezo[k]
         for i in range(n):
-            acc = Gp0[s, i] * piezo[k] + Gp1[s, i] * dp + Ge[s, i]
+            acc = Ge[s, i]
+            for q in range(n_inputs):
+                acc += Gp0[s, i, q] * piezo[k, q] + Gp1[s, i, q] * (piezo[k + 1, q] - piezo[k, q])
             for m in range(n):
                 acc += Phi[s, i, m] * x[m]
             for j in range(nc):
@@ -138,9 +143,22 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
     return OK, n_steps
 
 
+def _input_columns(piezo, Gp0, Gp1, piezo_rank):
+    """The inputs as columns: a single input vector (rank ``piezo_rank``) gets an input axis."""
+    piezo = np.asarray(piezo, dtype=float)
+    if piezo.ndim == piezo_rank:
+        return (np.ascontiguousarray(piezo[..., None]), np.ascontiguousarray(Gp0[..., None]),
+                np.ascontiguousarray(Gp1[..., None]))
+    return piezo, Gp0, Gp1
+
+
 def integrate(step_set, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
               law_ids, params, normal_force, normal_source, stride=1):
-    """Integrate one compiled motor. Returns (x, force, z, status, failed_step)."""
+    """Integrate one compiled motor. Returns (x, force, z, status, failed_step).
+
+    ``piezo`` is (steps + 1,) for the piezo force alone, with Γp0/Γp1 (sets, n), or
+    (steps + 1, inputs) with Γp0/Γp1 (sets, n, inputs)."""
+    piezo, Gp0, Gp1 = _input_columns(piezo, Gp0, Gp1, 1)
     n_steps = step_set.size
     rows = n_steps // stride + 1
     x_out = np.empty((rows, x0.size))  # every row is written unless the run fails (status)
@@ -170,6 +188,9 @@ def integrate_batch(cases, rows):
     ``cases`` is a dict of stacked arrays (see ``stickslip.experiments.batch._stack``); each case
     stores ``rows`` states, every ``stride[c]``-th step. Returns (x, force, z, status, failed).
     """
+    cases = dict(cases)
+    cases["piezo"], cases["Gp0"], cases["Gp1"] = _input_columns(cases["piezo"], cases["Gp0"],
+                                                                cases["Gp1"], 2)
     count, n = cases["x0"].shape
     nc = cases["law_ids"].shape[1]
     x_out = np.full((count, rows, n), np.nan)
