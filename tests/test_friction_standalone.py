@@ -199,3 +199,28 @@ def test_motor_slider_takes_a_time_varying_external_force(tmp_path):
     data["slider"]["load"] = {"kind": "external", "file": "missing.csv"}
     with pytest.raises(FileFormatError, match="missing.csv"):
         motor_from_dict(data, folder=tmp_path)
+
+
+def test_motor_with_stribeck_coulomb_contact_runs_with_a_bounded_step():
+    import dataclasses
+
+    import stickslip
+    from stickslip.compile import automatic_step, linear_part
+
+    motor = stickslip.load_preset("SPA35XS")
+    coulomb = dict(static_coefficient=0.4, dynamic_coefficient=0.3)  # Table 5.1's μs, μd
+    plain = FrictionLaw.create("coulomb", **coulomb)
+    stribeck = FrictionLaw.create("coulomb", **coulomb, stribeck_velocity=1e-4)
+    motors = [motor.replace(contact=dataclasses.replace(motor.contact, friction=law))
+              for law in (plain, stribeck)]
+    steps = [automatic_step(m, linear_part(m)) for m in motors]
+    part = linear_part(motors[1])
+    mobility = abs(part.C_relative[0] @ part.B_contact[:, 0])
+    assert steps[1] <= 0.5 / (stribeck.stribeck_slope(5.0) * mobility) * (1 + 1e-12)
+    speeds = [stickslip.simulate(m, periods=12).metrics()["mean_speed"] for m in motors]
+    # The Stribeck peak (Fs above Fc at low slip speed) holds the slider better: both move
+    # forward, at speeds of the same order.
+    assert speeds[0] > 0 and speeds[1] > 0
+    assert 0.3 < speeds[1] / speeds[0] < 3
+    with pytest.raises(ConfigError, match="stribeck_exponent must be >= 1"):
+        FrictionLaw.create("coulomb", **coulomb, stribeck_velocity=1e-4, stribeck_exponent=0.5)

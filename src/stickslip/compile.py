@@ -205,6 +205,12 @@ def automatic_step(motor: Motor, part: LinearPart) -> float:
     fastest = max(float(np.max(np.abs(np.linalg.eigvals(A)))), 1e-30)
     h = min(STEPS_PER_CONTACT_TIME / fastest,
             motor.drive.pattern_duration / MIN_STEPS_PER_PATTERN)
+    slope = motor.contact.friction.stribeck_slope(motor.contact.normal_force) if not bristles else 0.0
+    if slope > 0:
+        # Stribeck Coulomb: keep |gain·dg/dv| below 1/2 (one root of the slip equation), with
+        # the relative velocity's gain ≈ h·|dv_rel/dt per unit force|.
+        mobility = abs(float(part.C_relative[0] @ part.B_contact[:, 0]))
+        h = min(h, 0.5 / (slope * mobility))
     if not motor.amplifier.ideal:
         slew_time = motor.actuator.capacitance * motor.drive.amplitude / max(
             motor.amplifier.current_limit, motor.amplifier.limit(-1.0))

@@ -18,6 +18,7 @@ varying normal force needs no new parameters.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -94,6 +95,10 @@ class FrictionLaw:
                 f"friction law {self.name!r}: static_coefficient ({p['static_coefficient']:g}) "
                 f"is below dynamic_coefficient ({p['dynamic_coefficient']:g})"
             )
+        if self.name == "coulomb" and p["stribeck_velocity"] > 0 and p["stribeck_exponent"] < 1:
+            # Below 1 the Stribeck slope is unbounded at rest: the slip has no unique solution.
+            raise ConfigError(f"friction law 'coulomb': stribeck_exponent must be >= 1 with a "
+                              f"stribeck_velocity, got {p['stribeck_exponent']:g}")
         if "breakaway_ratio" in p and not 0 < p["breakaway_ratio"] < 1:
             raise ConfigError(f"friction law {self.name!r}: breakaway_ratio must be in (0, 1)")
 
@@ -147,6 +152,21 @@ class FrictionLaw:
         static = p["static_coefficient"] * normal_force
         return coulomb + (static - coulomb) * np.exp(
             -np.abs(v / p["stribeck_velocity"]) ** p["stribeck_exponent"])
+
+    def stribeck_slope(self, normal_force: float) -> float:
+        """Largest |dg/dv| of the Stribeck curve [N s/m] (0 without one): the negative damping
+        of the Stribeck decay, max over r of (Fs - Fc)·δ·r^(δ-1)·exp(-r^δ)/v_s, at
+        r^δ = (δ - 1)/δ (δ = 1: at r -> 0; δ < 1: unbounded)."""
+        p = self.parameters
+        if not self.has_stribeck or p["static_coefficient"] == p["dynamic_coefficient"]:
+            return 0.0
+        delta = p["stribeck_exponent"]
+        if delta < 1.0:
+            return math.inf
+        u = (delta - 1.0) / delta
+        peak = delta * u ** u * math.exp(-u) if delta > 1.0 else 1.0
+        excess = (p["static_coefficient"] - p["dynamic_coefficient"]) * normal_force
+        return excess * peak / p["stribeck_velocity"]
 
     @property
     def viscous(self) -> float:

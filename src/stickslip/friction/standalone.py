@@ -205,22 +205,6 @@ class BlockRun:
     substeps: int  # kernel steps per requested step (1: the step was fine enough)
 
 
-def _stribeck_slope(law: FrictionLaw, normal_force: float) -> float:
-    """Largest |dg/dv| of the law's Stribeck curve [N s/m] (0 without one)."""
-    p = law.parameters
-    if not law.has_stribeck or p["static_coefficient"] == p["dynamic_coefficient"]:
-        return 0.0
-    delta = p["stribeck_exponent"]
-    # max over r of δ·r^(δ-1)·exp(-r^δ), at r^δ = (δ - 1)/δ (δ <= 1: at r -> 0).
-    if delta <= 1.0:
-        peak = delta if delta == 1.0 else math.inf
-    else:
-        u = (delta - 1.0) / delta
-        peak = delta * u ** ((delta - 1.0) / delta) * math.exp(-u)
-    excess = (p["static_coefficient"] - p["dynamic_coefficient"]) * normal_force
-    return excess * peak / p["stribeck_velocity"]
-
-
 def largest_stable_step(law: FrictionLaw, mass: float, normal_force: float,
                         spring_stiffness: float = 0.0, stops=()) -> float:
     """Longest step for which the implicit contact solve stays physical [s].
@@ -238,7 +222,7 @@ def largest_stable_step(law: FrictionLaw, mass: float, normal_force: float,
     limit = STEPS_PER_CONTACT_TIME / fastest if fastest > 0 else math.inf
     # A bristle law's Stribeck curve enters through the bristle rate, smoothly; Coulomb's
     # enters the slip equation directly.
-    slope = _stribeck_slope(law, normal_force) if law.law_id == COULOMB else 0.0
+    slope = law.stribeck_slope(normal_force) if law.law_id == COULOMB else 0.0
     if slope > 0:
         limit = min(limit, 0.5 * mass / slope)
     return limit
