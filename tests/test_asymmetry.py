@@ -89,3 +89,29 @@ def test_motor_file_keys_and_bad_values():
         Amplifier(falling_current_limit=0.5)
     with pytest.raises(ConfigError, match="contraction_force_ratio"):
         Actuator("a", 1e-5, 1e6, 1e-6, 150.0, contraction_force_ratio=0.0)
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from stickslip.motor import Contact  # noqa: E402
+
+
+@settings(max_examples=60, deadline=None)
+@given(value=st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.just(0.0)))
+def test_asymmetry_parameters_are_accepted_or_refused_by_name(value):
+    cases = [
+        ("contraction_force_ratio", lambda: dataclasses.replace(
+            MOTOR.actuator, contraction_force_ratio=value)),
+        ("falling_current_limit", lambda: Amplifier(1.0, falling_current_limit=value)),
+        ("reverse_normal_force", lambda: Contact(5.0, MOTOR.contact.friction,
+                                                 reverse_normal_force=value)),
+    ]
+    for name, build in cases:
+        try:
+            built = build()
+        except ConfigError as error:
+            assert name in str(error)
+            continue
+        assert value > 0 and (math.isfinite(value) or name == "falling_current_limit")
+        assert built is not None

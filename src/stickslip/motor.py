@@ -71,6 +71,9 @@ class Contact:
         positive(self.normal_force, "contact.normal_force")
         if self.reverse_normal_force is not None:
             positive(self.reverse_normal_force, "contact.reverse_normal_force")
+            if not math.isfinite(self.reverse_normal_force):
+                raise ConfigError("contact.reverse_normal_force: must be finite, got "
+                                  f"{self.reverse_normal_force!r}")
 
     @property
     def reverse_normal_change(self) -> float:

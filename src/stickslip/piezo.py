@@ -48,6 +48,9 @@ class Actuator:
     def __post_init__(self):
         positive(self.free_stroke, "actuator.free_stroke")
         positive(self.contraction_force_ratio, "actuator.contraction_force_ratio")
+        if not math.isfinite(self.contraction_force_ratio):
+            raise ConfigError("actuator.contraction_force_ratio: must be finite, got "
+                              f"{self.contraction_force_ratio!r}")
         positive(self.stiffness, "actuator.stiffness")
         positive(self.capacitance, "actuator.capacitance")
         positive(self.max_voltage, "actuator.max_voltage")

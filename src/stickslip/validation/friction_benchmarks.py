@@ -8,7 +8,9 @@
   F_Coulomb = 5 N, F_Stribeck = 10 N, fexp = 2 s/m, F_prop = 1 N s/m, driven by 25·sin(t) N),
   whose friction f = F_Coulomb + F_prop·|v| + F_Stribeck·exp(-fexp·|v|) is the Stribeck Coulomb
   law with Fs = 15 N, Fc = 5 N, v_s = 1/fexp, exponent 1: its break-away instant in closed form
-  (25·sin t = 15) and its motion against an event-driven scipy integration (:func:`reference_sine_block`);
+  (25·sin t = 15) and its motion against an event-driven scipy integration
+  (:func:`reference_sine_block`). The example's stops (smax = 25 m, smin = -25 m) are left out
+  here, in the model and in the reference alike: the stops have their own check below;
 * end stops: the coefficient of restitution of the stiff stop (Schwager & Pöschel 2007);
 * the step control: a coarse step on a stiff LuGre block gives the fine-step peak force.
 """
