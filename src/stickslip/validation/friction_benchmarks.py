@@ -192,14 +192,20 @@ def _():
     return rebound_ratio(0.6)
 
 
-@check("friction-coarse-step-peak", quantity="LuGre block, 1 ms step: peak friction force",
-       source="the same block at a 1 µs step (step control)", reference=1.975869, unit="N",
-       rel_tol=5e-3)
-def _():
+def _stiff_lugre_block(step: float):
+    """The tests' stiff LuGre block (Table 5.1's law, 10 g on 1e4 N/m): presliding oscillation
+    sqrt(m/σ0) = 11 µs."""
     law = FrictionLaw.create("lugre", sigma0=8e7, sigma1=29.0, sigma2=2.9,
                              static_coefficient=0.4, dynamic_coefficient=0.3,
                              stribeck_velocity=1e-4)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", StepRefinedWarning)
-        run = sliding_block(law, 0.01, 5.0, 0.3, 1e-3, spring_stiffness=1e4, pull_velocity=1e-3)
-    return float(np.max(np.abs(run.friction)))
+        return sliding_block(law, 0.01, 5.0, 0.3, step, spring_stiffness=1e4, pull_velocity=1e-3)
+
+
+@check("friction-coarse-step-peak", quantity="LuGre block, 1 ms step: peak friction force",
+       source="the same block at a 1 µs step (step control)",
+       reference=float(np.max(np.abs(_stiff_lugre_block(1e-6).friction))), unit="N",
+       rel_tol=5e-3)
+def _():
+    return float(np.max(np.abs(_stiff_lugre_block(1e-3).friction)))
