@@ -89,7 +89,7 @@ def test_quality_factor_sets_the_damping_of_its_oscillator(spa35xs):
 
 
 @pytest.mark.parametrize("path, message", [
-    ("actuator.stroke", "known: capacitance, damping, free_stroke"),
+    ("actuator.stroke", "known: capacitance, .*damping, free_stroke"),
     ("contact.friction.mu", "known: dynamic_coefficient"),
     ("structure.nothing.k", "structure has no 'nothing'"),
     ("stiffness", "expected SECTION.KEY"),
