@@ -76,8 +76,7 @@ class Geometry:
 class Patch:
     """Quadrilateral p00-p10-p11-p01 (counter-clockwise) of ``cells`` = (along s, along t).
 
-    ``bottom`` / ``top`` optionally replace the edges p00→p10 / p01→p11 by curves of s in [0, 1];
-    ``grading`` maps the s-parameter (e.g. to cluster cells at a notch's neck).
+    ``bottom`` / ``top`` optionally replace the edges p00→p10 / p01→p11 by curves of s in [0, 1].
     """
 
     corners: tuple
@@ -85,14 +84,11 @@ class Patch:
     region: str
     bottom: Callable | None = None
     top: Callable | None = None
-    grading: Callable | None = None
 
     def points(self) -> np.ndarray:
         """(cells_s + 1, cells_t + 1, 2) node coordinates by transfinite (Coons) interpolation."""
         p00, p10, p11, p01 = (np.asarray(c, dtype=float) for c in self.corners)
         s = np.linspace(0, 1, self.cells[0] + 1)
-        if self.grading is not None:
-            s = self.grading(s)
         t = np.linspace(0, 1, self.cells[1] + 1)
         bottom = self.bottom or (lambda u: p00 + np.multiply.outer(u, p10 - p00))
         top = self.top or (lambda u: p01 + np.multiply.outer(u, p11 - p01))
@@ -195,17 +191,12 @@ def _nodes_where(deck: Deck, mask) -> np.ndarray:
     return deck.node_ids[mask(deck.coordinates)]
 
 
-def _centre_grading(strength: float) -> Callable:
-    """s -> s − a·sin(2πs)/(2π): cells (1 − a) times the mean size at the centre (a notch neck)."""
-    return lambda s: s - strength * np.sin(2 * np.pi * s) / (2 * np.pi)
-
-
 # ---------------------------------------------------------------------- builders
 NOTCHED_OSCILLATOR = {  # parameter: SI unit
     "actuator_length": "m", "actuator_height": "m", "actuator_stiffness": "N/m",
     "actuator_mass": "kg", "actuator_poisson_ratio": "", "root_length": "m", "notch_radius": "m",
     "notch_thickness": "m", "head_length": "m", "head_height": "m", "pin_length": "m",
-    "pin_height": "m",
+    "pin_height": "m", "preload_mass": "kg", "preload_thickness": "m",
     "width": "m", "guided_pin": "",
 }
 
@@ -237,7 +228,10 @@ def notched_oscillator(parameters: dict, materials: dict[str, Material], mesh: d
     x_pin = x_notch + p["head_length"]
     x_end = x_pin + p["pin_length"]
     centre = x_root + r
-    ny = 2 * refinement  # cells across H, hence across the neck
+    # Cells across H (hence across the neck) and along the notch: the neck's bending converges
+    # from 501 Hz (2 across, 8 along graded to the neck) to 392 Hz; 4 across and 32 uniform
+    # along are within 1.5 % of it (docs/fem-convergence.md).
+    ny = 4 * refinement
     size = H / ny  # target cell size along x away from the neck
 
     def cells(length):
@@ -264,8 +258,7 @@ def notched_oscillator(parameters: dict, materials: dict[str, Material], mesh: d
     patches += [
         _box(La, x_root, -H / 2, H / 2, cells(p["root_length"]), ny, "root"),
         Patch(((x_root, -H / 2), (x_notch, -H / 2), (x_notch, H / 2), (x_root, H / 2)),
-              (8 * refinement, ny), "notch", bottom=groove(-1), top=groove(1),
-              grading=_centre_grading(0.8)),
+              (32 * refinement, ny), "notch", bottom=groove(-1), top=groove(1)),
     ]
     # Head and pin-carrying end, each with the band above the notch blank (the offset mass).
     upper = max(1, int(round((head_top - H / 2) / size)))
@@ -275,10 +268,19 @@ def notched_oscillator(parameters: dict, materials: dict[str, Material], mesh: d
             patches.append(_box(x0, x1, H / 2, head_top, cells(x1 - x0), upper, "head"))
     patches.append(_box(x_pin, x_end, head_top, top, cells(p["pin_length"]),
                         max(1, int(round(p["pin_height"] / size))), "head"))
+    materials_of = {"actuator": actuator, "root": oscillating, "notch": oscillating,
+                    "head": oscillating}
+    if "preload_mass" in p:
+        # §5.2: the preload spring rides on the OM as 1/3 of its mass (Thomson and Dahleh), here
+        # a layer of fictive density on the pin, the OM's material otherwise.
+        thickness = p.get("preload_thickness", 0.5e-3)
+        density = p["preload_mass"] / (thickness * p["pin_length"] * b)
+        materials_of["preload"] = replace(oscillating, name="PRELOAD", density=density)
+        patches.append(_box(x_pin, x_end, top, top + thickness, cells(p["pin_length"]), 1,
+                            "preload"))
+        top += thickness
     layers = max(1, int(mesh.get("layers", 2)) * refinement)
-    deck = extrude(patches, b, layers, mesh.get("element", "C3D20"),
-                   {"actuator": actuator, "root": oscillating, "notch": oscillating,
-                    "head": oscillating}, name)
+    deck = extrude(patches, b, layers, mesh.get("element", "C3D20"), materials_of, name)
     tolerance = 1e-9
     deck.nsets["BASE"] = _nodes_where(deck, lambda X: np.abs(X[:, 0]) < tolerance)
     deck.fixed.append(("BASE", 1, 3))  # screw slots: full boundary conditions (Fig.5.9, 5.15)
