@@ -234,23 +234,51 @@ def test_cli_preset_goes_through_the_analogy(monkeypatch, capsys):
 def test_cli_with_a_shipped_preset(capsys):
     config = pytest.importorskip("stickslip.config")
     motor = config.load_motor(preset="SPA35XS")
-    mass = motor.structure.oscillating_mass + motor.slider.mass
-    # The actuator in series with the casing's ground stiffness (the static stiffness).
-    series = 1 / (1 / motor.actuator.stiffness + 1 / motor.structure.ground_stiffness)
     assert main(["admittance", "--preset", "SPA35XS", "--json"]) == 0
     payload = json.loads(capsys.readouterr().out)
-    assert payload["resonance_frequency"] == pytest.approx(
-        math.sqrt(series / mass) / (2 * math.pi))
+    # The lowest root of the stuck casing-actuator chain's characteristic polynomial.
+    assert payload["resonance_frequency"] == pytest.approx(chain_modes(motor)[0], rel=1e-9)
     assert payload["c0"] == pytest.approx(motor.actuator.capacitance)
 
 
-def test_bvd_of_a_motor_takes_the_mount_in_series():
-    # §3.1.1.3: the APA60S (1.8e6 N/m) in series with its hinge (3.7e6 N/m) is 1.2e6 N/m; at low
-    # level OM and MM move together (Table 3.1's text), so f_r = sqrt(K/M)/2π.
+def chain_modes(motor) -> tuple[float, float]:
+    """Frequencies [Hz] of the stuck chain ground - K_g - m_c - k - (m_o + m_s), from the roots of
+    det(K − ω²M) = m_c·m·ω⁴ − (m_c·k + m·(K_g + k))·ω² + K_g·k."""
+    m_c, m = motor.structure.casing_mass, motor.structure.oscillating_mass + motor.slider.mass
+    k, k_g = motor.actuator.stiffness, motor.structure.ground_stiffness
+    b = m_c * k + m * (k_g + k)
+    root = math.sqrt(b * b - 4 * m_c * m * k_g * k)
+    return tuple(math.sqrt(w2) / (2 * math.pi) for w2 in ((b - root) / (2 * m_c * m),
+                                                           (b + root) / (2 * m_c * m)))
+
+
+def test_bvd_of_a_motor_is_the_translation_mode_seen_by_the_actuator():
+    """§3.1.1.3: the APA60S (1.8e6 N/m) is in series with its hinge (3.7e6 N/m). The motional
+    branch is the lowest stuck mode; its inductance is 1/(N²·residue) of the actuator's
+    elongation receptance there, computed here from the 2-DOF receptance, and the capacitances of
+    both modes add up to the static N²/k (the actuator alone deforms when the chain is free)."""
     from stickslip.config import load_preset
 
     motor = load_preset("SPA-tribometer")
     bvd = bvd_from_motor(motor)
-    series = 1 / (1 / 1.8e6 + 1 / 3.7e6)
-    mass = 12e-3 + 36e-3
-    assert bvd.resonance_frequency == pytest.approx(np.sqrt(series / mass) / (2 * np.pi), rel=1e-9)
+    f_1, f_2 = chain_modes(motor)
+    assert bvd.resonance_frequency == pytest.approx(f_1, rel=1e-9)
+    m_c, m = motor.structure.casing_mass, motor.structure.oscillating_mass + motor.slider.mass
+    k, k_g = motor.actuator.stiffness, motor.structure.ground_stiffness
+    mass, stiffness = np.diag([m_c, m]), np.array([[k_g + k, -k], [-k, k]])
+    pair = np.array([-1.0, 1.0])  # the piezo force pushes casing and OM apart
+
+    def receptance(f):
+        return pair @ np.linalg.solve(stiffness - (2 * np.pi * f) ** 2 * mass, pair)
+
+    w1 = 2 * np.pi * f_1
+    residue = np.mean([(w1**2 - (w1 * (1 + e)) ** 2) * receptance(f_1 * (1 + e))
+                       for e in (1e-7, -1e-7)])
+    factor = force_factor(k, motor.actuator.free_stroke, motor.actuator.max_voltage)
+    assert bvd.motional_inductance == pytest.approx(1 / (factor**2 * residue), rel=1e-5)
+    # The second (casing) mode holds the rest of the static compliance.
+    w2 = 2 * np.pi * f_2
+    residue_2 = np.mean([(w2**2 - (w2 * (1 + e)) ** 2) * receptance(f_2 * (1 + e))
+                         for e in (1e-7, -1e-7)])
+    assert bvd.motional_capacitance + factor**2 * residue_2 / w2**2 == pytest.approx(
+        factor**2 / k, rel=1e-5)

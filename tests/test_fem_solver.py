@@ -82,16 +82,19 @@ def notch_energy_fraction(deck, frequencies, n_modes):
 
 
 def test_tribometer_notch_bends_below_the_first_actuation_mode():
-    """§3.1.1.4 and Table 5.4: the notch hinge gives a low mode (361-370 Hz on the real
-    tribometer) below the translation mode (~730 Hz). Here the notch-bending mode is the one that
-    stores most of its strain energy in the notch; the actuation mode carries most mass along x."""
+    """§3.1.1.4 and Table 5.4: the notch hinge gives a low mode (361 Hz in the thesis' FEM, 370 Hz
+    measured) below the translation mode (~730 Hz). Here the notch-bending mode is the mode below
+    the actuation mode that moves most mass along x; it stores much of its strain energy in the
+    notch (so does the lower sway of the actuator, which bends the notch with it, at 85 Hz); the
+    actuation mode carries most mass along x and hardly strains the notch."""
     geometry = load_geometry("tribometer")
     modes = frequency_analysis(geometry.deck, 8)
     energy = notch_energy_fraction(geometry.deck, modes.frequencies, 8)
-    notch_bending = int(np.argmax(energy))
-    actuation = int(np.argmax(modes.effective_mass[:, 0]))
-    assert energy[notch_bending] > 0.5 and energy[actuation] < 0.05
-    assert modes.frequencies[notch_bending] < modes.frequencies[actuation]
+    along_x = modes.effective_mass[:, 0]
+    actuation = int(np.argmax(along_x))
+    notch_bending = int(np.argmax(along_x[:actuation]))
+    assert energy[notch_bending] > 0.3 and energy[actuation] < 0.05
+    assert modes.frequencies[notch_bending] == pytest.approx(361.0, rel=0.05)  # Table 5.4
     # It moves mass along the actuation axis (the pin is off the thrust axis), so the CEMPF keeps
     # it with the actuation mode, as Fig.5.16 does.
     assert modes.effective_mass[notch_bending, 0] > 0.1 * modes.total_mass[0]
@@ -166,10 +169,14 @@ def test_a_hand_written_deck_gives_the_modes_of_the_same_geometry(tmp_path):
 def test_write_inp_round_trip(tmp_path):
     geometry = load_geometry("tribometer")
     again = parse_inp(write_inp(geometry.deck, tmp_path / "tribometer.inp", n_modes=3))
-    assert again.n_modes == 3 and set(again.materials) == {"ACTUATOR", "OSCILLATING_MASS"}
-    assert set(again.elsets) == {"ACTUATOR", "ROOT", "NOTCH", "HEAD"}
+    # The preload spring's equivalent mass (§5.2) is a layer of its own fictive density.
+    assert again.n_modes == 3 and set(again.materials) == {"ACTUATOR", "OSCILLATING_MASS",
+                                                            "PRELOAD"}
+    assert set(again.elsets) == {"ACTUATOR", "ROOT", "NOTCH", "HEAD", "PRELOAD"}
+    # 12 significant digits in the deck; the soft actuator block against the thin Ti neck (E ratio
+    # 1e3, 0.1 mm cells) amplifies that round-off to ~1e-8 on the lowest mode.
     assert frequency_analysis(again).frequencies == pytest.approx(
-        frequency_analysis(geometry.deck, 3).frequencies, rel=1e-9)
+        frequency_analysis(geometry.deck, 3).frequencies, rel=1e-7)
 
 
 @pytest.mark.parametrize("edit, message", [

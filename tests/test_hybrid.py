@@ -187,7 +187,9 @@ def energy_fraction_below(dataset, limit) -> float:
 
 def test_hybrid_tribometer_rings_at_the_notch_bending_mode_in_the_dead_time():
     """Fig.5.18 against Fig.3.10: the hybrid model shows the notch's free oscillation in the dead
-    time; the lumped SPA-tribometer has no mode there (its stuck modes: 795 and 3774 Hz)."""
+    time; the lumped SPA-tribometer has no mode there (its stuck modes: Table 3.1's 731 Hz
+    translation mode and the casing's, above 3 kHz). 550 Hz parts the notch (361 Hz, Table 5.4)
+    from the translation mode."""
     lumped = load_preset("SPA-tribometer")
     lumped = lumped.with_drive(make_signal("x2", frequency=lumped.drive.frequency,
                                            amplitude=lumped.drive.amplitude,
@@ -215,9 +217,9 @@ def test_hybrid_tribometer_rings_at_the_notch_bending_mode_in_the_dead_time():
     loaded_notch = stuck[stuck < notch.frequency].max()  # an added mass lowers the mode
     assert spectral_peak(two_way) == pytest.approx(loaded_notch, rel=0.05)
     for run in (two_way, runs["one-input"][1]):
-        assert energy_fraction_below(run, 700.0) > 0.5
-    assert energy_fraction_below(reference, 700.0) < 0.05
-    assert spectral_peak(reference) > 700.0
+        assert energy_fraction_below(run, 550.0) > 0.5
+    assert energy_fraction_below(reference, 550.0) < 0.05
+    assert spectral_peak(reference) > 550.0
 
 
 # ---------------------------------------------------------------- config, CLI, errors

@@ -14,9 +14,10 @@ lasts the load time t_load = C·ΔV/I_lim (footnote 2 of Eq.1.11).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
+import scipy.linalg
 from scipy.optimize import minimize_scalar
 
 from .errors import ConfigError, SimulationError
@@ -153,24 +154,41 @@ def bvd_from_mechanical(mass: float, stiffness: float, damping: float, force_fac
 def bvd_from_motor(motor) -> BVD:
     """BVD of a motor at low excitation level (Table 3.1): no slip, the OM and MM move together.
 
-    Mass = ``motor.structure.oscillating_mass + motor.slider.mass``; the spring is the static
-    stiffness of the structure at the contact point, i.e. the actuator in series with its mount
-    (the tribometer's hinge: 1.8e6 and 3.7e6 N/m give the thesis' 1.2e6 N/m, §3.1.1.3); damping of
-    ``motor.actuator``; N = k·free_stroke/max_voltage; C0 = ``motor.actuator.capacitance`` (the
-    presets give C0 there, Table 3.1). A modal structure is refused: its
-    modes hold the actuator's stiffness with the rest of the structure (one motional branch per
-    mode, Fig.5.11), so no single mass pairs with the actuator's stiffness.
+    The motional branch is the lowest mode of the stuck chain (the translation mode of Table 3.1)
+    as the actuator sees it (Fig.5.11, Eq.5.3-5.5 with one mode). With the chain's mass-normalised
+    mode φ (slider mass on the oscillating mass), its elongation across the actuator
+    p = φ_o − φ_c, its pulsation ω and modal damping c = φᵀCφ:
+    Lm = 1/(N²p²), Cm = N²p²/ω², Rm = c/(N²p²), N = k·free_stroke/max_voltage, C0 =
+    ``motor.actuator.capacitance``. The mass the analogy sees, 1/p², is the OM and MM's when the
+    actuator is the only spring (a rigid casing: Lm = (m_o + m_s)/N², Cm = N²/k); a mount in
+    series (the tribometer's hinge, §3.1.1.3) shares the mode's deformation, so the actuator
+    deforms less per modal mass and the analogy sees more than OM + MM. A modal structure is
+    refused: its modes come from the FEM with one motional branch per mode (Fig.5.11).
     """
-    if isinstance(motor.structure, ModalStructure):
+    structure = motor.structure
+    if isinstance(structure, ModalStructure):
         raise ConfigError(f"{motor.name}: the one-branch BVD (Table 3.1) needs a lumped structure; "
                           "a modal structure has one motional branch per mode (Fig.5.11)")
     actuator = motor.actuator
     factor = force_factor(actuator.stiffness, actuator.free_stroke, actuator.max_voltage)
-    mass = motor.structure.oscillating_mass + motor.slider.mass
-    structure = motor.structure.state_space(actuator.stiffness, actuator.damping)
-    compliance = -structure.C[0] @ np.linalg.solve(structure.A, structure.B[:, 1])
-    return bvd_from_mechanical(mass, 1.0 / compliance, actuator.damping, factor,
-                               actuator.capacitance)
+    stuck = replace(structure, oscillating_mass=structure.oscillating_mass + motor.slider.mass)
+    chain = stuck.state_space(actuator.stiffness, actuator.damping)
+    n = chain.A.shape[0] // 2
+    # Second-order form of the chain: the piezo force enters as M⁻¹·b with b = ±1 per mass (a
+    # force pair across the actuator), so M and b follow from B's piezo column.
+    piezo = chain.B[n:, 0]
+    mass = np.diag(1.0 / np.abs(piezo))
+    pair = np.sign(piezo)
+    stiffness = -mass @ chain.A[n:, :n]
+    damping = -mass @ chain.A[n:, n:]
+    eigenvalues, shapes = scipy.linalg.eigh(0.5 * (stiffness + stiffness.T), mass)
+    mode = shapes[:, 0]
+    elongation = float(pair @ mode)
+    squared = positive(factor, "force_factor") ** 2 * elongation**2
+    return BVD(clamped_capacitance=actuator.capacitance,
+               motional_capacitance=squared / eigenvalues[0],
+               motional_inductance=1.0 / squared,
+               motional_resistance=float(mode @ damping @ mode) / squared)
 
 
 def drive_current(signal: Signal, t, *, capacitance: float | None = None, bvd: BVD | None = None,
