@@ -1,6 +1,7 @@
 """Fig.3.8: the tribometer's expected performance from the lumped model.
 
-APA60S, oscillating mass 12 g, moving mass 36 g, 5 N preload, an x² pattern of 1.25 ms followed by
+APA60S, oscillating mass 12 g (20.3 g with the preload spring and the APA's output end that ride on
+it, fitted with the stroke to Table 3.1), moving mass 36 g, 5 N preload, an x² pattern of 1.25 ms followed by
 3.75 ms of dead time (Table 3.2). The thesis' lumped model predicted 20 mm/s; the tribometer
 measured 18-21 mm/s. This script prints the step, the speed and the stuck modes, and writes the
 displacement curves, then turns on contact separation (Fig.4.5: impacts after each stick-to-slip
