@@ -26,8 +26,10 @@ ports of Fig.5.9 (actuator ends d1, d2 and contact point D) and the actuation di
 * ``notched_oscillator`` - the SPA-tribometer of §3.1.1 (Fig.3.1, Fig.3.5, Fig.5.15): an
   equivalent actuator block (the APA's actuation stiffness and mass, base fixed: screw slots),
   the oscillating mass's root, a circular notch hinge (radius r, neck e), its head and the contact
-  pin on top, off the thrust axis. Bending the notch is a low mode (the thesis' 361-370 Hz,
-  §3.1.1.4 and Table 5.4) below the actuation mode.
+  pin on top, off the thrust axis, optionally with the preload spring's equivalent mass (§5.2) as
+  a layer of fictive density on the pin. Bending the notch is a low mode (the thesis' 361-370 Hz,
+  §3.1.1.4 and Table 5.4) below the actuation mode; docs/fem-convergence.md shows its mesh
+  convergence.
 * ``prismatic_beam`` - a block clamped at x = 0: a slender cantilever (the Euler-Bernoulli
   check), or the equivalent beam of an actuator when ``axial_stiffness`` and ``mass`` replace
   the material (E = k L / A, ρ = m / (L A)). Hexahedra or, split six to a hexahedron, tetrahedra.
@@ -205,8 +207,10 @@ def notched_oscillator(parameters: dict, materials: dict[str, Material], mesh: d
                        name: str) -> Geometry:
     """Actuator block + oscillating mass on a circular notch, along x (see the module docstring).
 
-    Element sets ACTUATOR, ROOT, NOTCH and HEAD (root, notch and head share the oscillating mass's
-    material). The root is as high as the notch blank, H = e + 2r (full semicircular grooves);
+    Element sets ACTUATOR, ROOT, NOTCH, HEAD (root, notch and head share the oscillating mass's
+    material) and, with ``preload_mass``, PRELOAD: a ``preload_thickness`` (default 0.5 mm) layer
+    on the pin, the oscillating mass's stiffness with the density that makes it weigh
+    ``preload_mass``. The root is as high as the notch blank, H = e + 2r (full semicircular grooves);
     the head rises to ``head_height`` on the +y side, so its centre of mass is off the thrust axis, and the pin
     sits at its far end on the +y face, where the contact force acts along x.
     """
