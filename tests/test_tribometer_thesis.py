@@ -89,7 +89,8 @@ def test_the_former_stroke_cannot_give_table_3_1_whatever_the_mass():
 
 def test_a_fit_to_the_targets_gives_back_the_preset():
     """Least squares on the targets file's Table 3.1 frequencies over its free parameters, from a
-    start 40 % heavier and with a 1.5 times smaller stroke, returns the preset's oscillating mass and stroke (within 0.5 %)."""
+    start 40 % heavier and with a 1.5 times smaller stroke, returns the preset's oscillating
+    mass and stroke (within 0.5 %)."""
     spec = targets()
     assert spec["motor"] == "SPA-tribometer"
     wanted = {t["kind"]: (quantity(t["value"], "Hz"), quantity(t["uncertainty"], "Hz"))

@@ -210,9 +210,10 @@ def notched_oscillator(parameters: dict, materials: dict[str, Material], mesh: d
     Element sets ACTUATOR, ROOT, NOTCH, HEAD (root, notch and head share the oscillating mass's
     material) and, with ``preload_mass``, PRELOAD: a ``preload_thickness`` (default 0.5 mm) layer
     on the pin, the oscillating mass's stiffness with the density that makes it weigh
-    ``preload_mass``. The root is as high as the notch blank, H = e + 2r (full semicircular grooves);
-    the head rises to ``head_height`` on the +y side, so its centre of mass is off the thrust axis, and the pin
-    sits at its far end on the +y face, where the contact force acts along x.
+    ``preload_mass``. The root is as high as the notch blank, H = e + 2r (full semicircular
+    grooves); the head rises to ``head_height`` on the +y side, so its centre of mass is off the
+    thrust axis, and the pin sits at its far end on the +y face, where the contact force acts
+    along x.
     """
     p = parameters
     refinement = int(mesh.get("refinement", 1))
