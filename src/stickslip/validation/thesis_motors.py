@@ -1,5 +1,6 @@
 """The thesis' motors: speeds, modes, thresholds, forces and noise the thesis measured or
-simulated (Fig.3.8, Fig.5.6–5.7, Table 3.1, Table 5.4, Fig.6.6–6.7, Fig.6.13, Fig.2.10).
+simulated (Fig.5.6–5.7, Fig.6.6–6.7, Fig.6.13, Fig.2.10; the tribometer's Fig.3.8, Table 3.1 and
+Table 5.4 are in ``validation/tribometer.py``).
 
 References are the thesis' numbers. Where today's presets miss them the check keeps the thesis'
 value and tolerance and states the measured cause as ``departure``.
@@ -52,47 +53,6 @@ def _fig_6_13_detail(signal: str) -> str:
     run = _fig_6_13_run(signal)
     return (f"{run['motor']} at {FIG_6_13_FREQUENCY:g} Hz, {FIG_6_13_VOLTAGE:g} V: speed "
             f"{run['speed'] * 1e3:.3g} mm/s, blocked force {run['force']:.3g} N")
-
-
-# -- Fig.3.8 and Table 3.1: the tribometer ------------------------------------------------------
-@check("fig3.8-tribometer-no-load-speed", quantity="SPA-tribometer no-load speed (x², 1 kHz, 5 N)",
-       source="thesis Fig.3.8 (lumped sizing; measured 18–21 mm/s, §3.1.1.4)", reference=20e-3,
-       unit="mm/s", rel_tol=0.25)
-def _():
-    return simulate(load_preset("SPA-tribometer"), periods=12).metrics()["mean_speed"]
-
-
-@check("table3.1-analogy-antiresonance", quantity="SPA-tribometer f_a through the "
-       "electromechanical analogy (Table 5.3)", source="thesis Table 3.1", reference=770.0,
-       unit="Hz", rel_tol=0.02,
-       departure="the preset's mass (OM + MM 48 g) and stiffness (APA60S in series with the "
-                 "hinge, 1.2e6 N/m) give f_r ≈ 799 Hz and, with C0 and N = k·δ/V_max, "
-                 "f_a ≈ 1022 Hz: Cm/C0 of the preset is 0.63 where Table 3.1 has 0.11 (a force "
-                 "factor ≈ 2.4× too large: the free stroke and C0 are not one consistent set yet)")
-def _():
-    from ..electrical import bvd_from_motor
-
-    bvd = bvd_from_motor(load_preset("SPA-tribometer"))
-    return Measured(bvd.antiresonance_frequency,
-                    detail=f"f_r {bvd.resonance_frequency:.4g} Hz, Cm/C0 "
-                           f"{bvd.motional_capacitance / bvd.clamped_capacitance:.3g}")
-
-
-@check("table5.4-tribometer-notch-mode", quantity="tribometer FEM geometry: notch-bending mode "
-       "(the lower of the two CEMPF-kept modes)", source="thesis Table 5.4 (361 Hz)",
-       reference=361.0, unit="Hz", rel_tol=0.05, quick=False,
-       departure="the shipped tribometer geometry's notch-bending mode is at 501 Hz: its notch "
-                 "hinge is (501/361)² ≈ 1.9× too stiff against its inertia; the thesis does not "
-                 "give the notch dimensions the geometry assumes")
-def _():
-    from ..fem.geometries import load_geometry
-    from ..structure.modal import cempf
-
-    model = load_geometry("tribometer").modal_model(8)
-    kept = set(cempf(model).retained(0.6))
-    frequencies = sorted(mode.frequency for mode in model.modes if mode.number in kept)
-    return Measured(frequencies[0], detail="CEMPF-kept modes (60 %): "
-                    + ", ".join(f"{f:.4g} Hz" for f in frequencies))
 
 
 # -- Fig.5.6 and Fig.5.7: SPA35XS ---------------------------------------------------------------
@@ -304,15 +264,3 @@ def _():
     from ..noise import relative_estimate
 
     return relative_estimate(_fig_6_13_motor("x2-delay")).acoustic_fundamental
-
-
-@check("s3.1.1.3-tribometer-static-stiffness", quantity="SPA-tribometer static stiffness at the "
-       "pin (actuator in series with the hinge)", source="thesis §3.1.1.3 (1.2e6 N/m)",
-       reference=1.2e6, unit="N/m", rel_tol=0.02)
-def _():
-    from ..electrical import bvd_from_motor, force_factor
-
-    motor = load_preset("SPA-tribometer")
-    actuator = motor.actuator
-    factor = force_factor(actuator.stiffness, actuator.free_stroke, actuator.max_voltage)
-    return bvd_from_motor(motor).mechanical(factor).stiffness

@@ -15,7 +15,7 @@ from ..config import load_preset
 from ..electrical import bvd_from_motor
 from ..fem.geometries import load_geometry
 from ..fem.solver import frequency_analysis
-from . import check
+from . import Measured, check
 
 N_MODES = 6  # the actuation mode of the shipped geometry is the 5th
 
@@ -36,65 +36,81 @@ def _bvd():
     return bvd_from_motor(load_preset("SPA-tribometer"))
 
 
-@check("tribometer-table5.4-notch", quantity="SPA-tribometer notch bending, FEM (refinement 1)",
-       source="thesis Table 5.4", reference=361.0, unit="Hz", rel_tol=0.05, quick=False)
+@check("table5.4-tribometer-notch-mode",
+       quantity="tribometer FEM geometry: notch-bending mode (default mesh, refinement 1)",
+       source="thesis Table 5.4 (361 Hz)", reference=361.0, unit="Hz", rel_tol=0.05, quick=False)
 def _():
-    return notch_bending_frequency(1)
+    return Measured(notch_bending_frequency(1), detail="mesh convergence: docs/fem-convergence.md")
 
 
-@check("tribometer-table5.4-notch-converged",
+@check("table5.4-tribometer-notch-mode-converged",
        quantity="SPA-tribometer notch bending, FEM (refinement 2, 20 k nodes)",
-       source="thesis Table 5.4", reference=361.0, unit="Hz", rel_tol=0.05, quick=False)
+       source="thesis Table 5.4 (361 Hz)", reference=361.0, unit="Hz", rel_tol=0.05,
+       quick=False)
 def _():
     return notch_bending_frequency(2)
 
 
-@check("tribometer-table3.1-fr", quantity="SPA-tribometer BVD resonance f_r (modelling)",
+@check("table3.1-tribometer-fr", quantity="SPA-tribometer BVD resonance f_r (modelling)",
        source="thesis Table 3.1", reference=731.0, unit="Hz", rel_tol=0.01)
 def _():
     return _bvd().resonance_frequency
 
 
-@check("tribometer-table3.1-fa", quantity="SPA-tribometer BVD anti-resonance f_a (modelling)",
-       source="thesis Table 3.1", reference=770.0, unit="Hz", rel_tol=0.01)
+@check("table3.1-analogy-antiresonance", quantity="SPA-tribometer f_a through the "
+       "electromechanical analogy (Table 5.3), modelling column", source="thesis Table 3.1",
+       reference=770.0, unit="Hz", rel_tol=0.01)
 def _():
-    return _bvd().antiresonance_frequency
+    bvd = _bvd()
+    return Measured(bvd.antiresonance_frequency,
+                    detail=f"f_r {bvd.resonance_frequency:.4g} Hz, Cm/C0 "
+                           f"{bvd.motional_capacitance / bvd.clamped_capacitance:.3g}")
 
 
-@check("tribometer-table3.1-c0", quantity="SPA-tribometer clamped capacitance C0",
+@check("table3.1-tribometer-c0", quantity="SPA-tribometer clamped capacitance C0",
        source="thesis Table 3.1", reference=1.20e-6, unit="uF", rel_tol=0.005)
 def _():
     return _bvd().clamped_capacitance
 
 
-@check("tribometer-table3.1-cm", quantity="SPA-tribometer motional capacitance Cm",
+@check("table3.1-tribometer-cm", quantity="SPA-tribometer motional capacitance Cm",
        source="thesis Table 3.1", reference=0.13e-6, unit="uF", rel_tol=0.04)
 def _():
     return _bvd().motional_capacitance
 
 
-@check("tribometer-table3.1-lm", quantity="SPA-tribometer motional inductance Lm",
+@check("table3.1-tribometer-lm", quantity="SPA-tribometer motional inductance Lm",
        source="thesis Table 3.1", reference=0.36, unit="H", rel_tol=0.014)
 def _():
     return _bvd().motional_inductance
 
 
-@check("tribometer-table3.1-fr-measured",
+@check("table3.1-tribometer-fr-measured",
        quantity="SPA-tribometer |Y| maximum with the preset's damping",
        source="thesis Table 3.1 (measure)", reference=696.0, unit="Hz", rel_tol=0.05)
 def _():
     return _bvd().admittance_extrema()[0]
 
 
-@check("tribometer-table3.1-fa-measured",
+@check("table3.1-tribometer-fa-measured",
        quantity="SPA-tribometer |Y| minimum with the preset's damping",
        source="thesis Table 3.1 (measure)", reference=771.0, unit="Hz", rel_tol=0.05)
 def _():
     return _bvd().admittance_extrema()[1]
 
 
-@check("tribometer-fig3.8-speed", quantity="SPA-tribometer no-load speed (lumped model)",
-       source="thesis Fig.3.8", reference=20e-3, unit="mm/s", rel_tol=0.10, quick=False)
+@check("s3.1.1.3-tribometer-static-stiffness", quantity="SPA-tribometer static stiffness at the "
+       "pin (actuator in series with the hinge)", source="thesis §3.1.1.3 (1.2e6 N/m)",
+       reference=1.2e6, unit="N/m", rel_tol=0.02)
+def _():
+    motor = load_preset("SPA-tribometer")
+    structure = motor.structure.state_space(motor.actuator.stiffness, motor.actuator.damping)
+    return 1.0 / structure.frequency_response(0.0)[0, 0, 1].real  # displacement per contact force
+
+
+@check("fig3.8-tribometer-no-load-speed", quantity="SPA-tribometer no-load speed (lumped model, "
+       "the preset's x² drive)", source="thesis Fig.3.8 (lumped sizing; measured 18–21 mm/s, "
+       "§3.1.1.4)", reference=20e-3, unit="mm/s", rel_tol=0.10, quick=False)
 def _():
     from ..simulate import simulate
 
