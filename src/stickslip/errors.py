@@ -39,3 +39,7 @@ class SimulationError(StickslipError, RuntimeError):
 def unknown_name(kind: str, name: str, known) -> UnknownNameError:
     """Build the error for an unknown ``kind`` called ``name``, listing the known ones."""
     return UnknownNameError(f"unknown {kind} {name!r}; known: {', '.join(sorted(known))}")
+
+
+class SpecificationError(ConfigError):
+    """A design specification no catalogue actuator can meet (names the limiting milestone)."""
