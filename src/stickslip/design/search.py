@@ -1,0 +1,397 @@
+"""Automated design search (§7.2: "could be automated by means of an optimisation genetic
+algorithm"): NSGA-II (pymoo) over catalogue actuator × oscillating mass × moving mass ×
+preload × signal family × frequency × dead time.
+
+Each candidate is first screened by the milestones (:mod:`.milestones`: frequency below the
+slip-phase resonance, frequency the supply follows at full voltage, friction force and slip
+force); a screened-out candidate is not simulated and its constraint violation ranks it. The
+others are simulated by the batch kernel (:func:`stickslip.experiments.batch.steady_speeds`,
+both ways), and, when noise is the priority or a housing is given, by the noise estimate
+(:func:`stickslip.noise.relative_estimate`). Every generation goes through the sweep engine
+(:func:`stickslip.experiments.sweep.run_cases`): parallel, with a progress bar, every evaluated
+candidate stored, so an interrupted search resumes and a rerun replays.
+
+Objectives (minimised): the relative speed error against the spec (the worse direction), the
+motor's mass (actuator + OM + MM), and the dBA level when noise is the priority. Constraints:
+the screening milestones, the speed within its tolerance both ways, and the dBA cap. The force
+target enters through the milestones (μ·F_N, Fig.4.9); the best designs' load curves are
+simulated by the report (:mod:`.report`), not inside the search (a load curve costs 10-100 times
+a steady speed).
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import math
+import pickle
+import tomllib
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import noise
+from ..config import motor_from_dict, preset_text
+from ..errors import ConfigError, StickslipError
+from ..experiments.batch import steady_speeds
+from ..experiments.sweep import run_cases
+from ..motor import Motor
+from ..signals import make_signal
+from . import milestones as ms
+from .catalogue import ACTUATOR_Q, CatalogueActuator
+from .spec import Spec
+
+DEFAULT_POPULATION = 16
+DEFAULT_BUDGET = 96
+# The friction law of a designed motor: the LuGre parameters of Table 5.1, as the presets use
+# (the milestones size with the thesis' design value μ ≈ 0.5, Fig.4.9).
+FRICTION_PRESET = "SPA-tribometer"
+# Default search ranges where the spec gives none (assumptions: around the thesis' motors,
+# 0.5 g (SPA35XS, Table 5.1) to 20 g (tribometer, Fig.3.8) for the OM).
+DEFAULT_OM = (0.3e-3, 20e-3)
+DEFAULT_MM = (0.5e-3, 60e-3)
+PRELOAD_SPAN = 3.0  # the free preload ranges over [F_N, 3 F_N] from the force milestone
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What an evaluation depends on: the spec and the candidate actuators."""
+
+    spec: Spec
+    catalogue: tuple[CatalogueActuator, ...]
+    housing: object = None
+    offset: float | None = None  # [dB] calibration shift
+
+    @property
+    def actuators(self) -> dict[str, CatalogueActuator]:
+        return {a.name: a for a in self.catalogue}
+
+    @property
+    def noise(self) -> bool:
+        return self.spec.noise_priority or self.housing is not None
+
+    def fingerprint(self) -> dict:
+        return {"experiment": "design search",
+                "settings": hashlib.sha1(pickle.dumps(self)).hexdigest()}
+
+
+def _friction() -> dict:
+    return tomllib.loads(preset_text(FRICTION_PRESET))["contact"]["friction"]
+
+
+def motor_table(spec: Spec, actuator: CatalogueActuator, case: dict) -> dict:
+    """The motor file (a TOML table, SI numbers with their sources) of a candidate."""
+    moving = case["oscillating_mass"] + case["moving_mass"]
+    mounting = spec.mounting_stiffness
+    casing = actuator.casing_mass
+    cat = f"catalogue {actuator.name}: "
+    table = {
+        "name": f"{spec.name}-{actuator.name}",
+        "description": f"designed by `stickslip design` for the specification {spec.name}",
+        "reference": "thesis §7.2 (Fig.7.1) design methodology",
+        "actuator": {
+            "name": actuator.name,
+            "stiffness": {"value": actuator.stiffness,
+                          "source": cat + actuator.sources.get("stiffness", "")},
+            "free_stroke": {"value": actuator.free_stroke,
+                            "source": cat + actuator.sources.get("free_stroke", "")},
+            "capacitance": {"value": actuator.capacitance,
+                            "source": cat + actuator.sources.get("capacitance", "")},
+            "max_voltage": {"value": min(actuator.max_voltage, spec.voltage[1]),
+                            "source": "the lower of the catalogue and the supply"},
+            "min_voltage": {"value": max(actuator.min_voltage, spec.voltage[0]),
+                            "source": "the higher of the catalogue and the supply"},
+            "damping": {"value": math.sqrt(actuator.stiffness * moving) / ACTUATOR_Q,
+                        "source": f"assumption: Q = {ACTUATOR_Q:g} on the actuator mode (§5.2)"},
+        },
+        "structure": {
+            "type": "lumped",
+            "oscillating_mass": {"value": case["oscillating_mass"], "source": "design search"},
+            "casing_mass": {"value": casing, "source": cat + actuator.sources.get(
+                "casing_mass", "")},
+            "ground_stiffness": {"value": "rigid" if math.isinf(mounting) else mounting,
+                                 "source": "specification [mounting] stiffness"},
+            "ground_damping": {"value": 0.0 if math.isinf(mounting) else
+                               math.sqrt(mounting * casing) / ACTUATOR_Q,
+                               "source": f"assumption: Q = {ACTUATOR_Q:g} on the mounting"},
+        },
+        "contact": {"normal_force": {"value": case["normal_force"], "source": "design search"},
+                    "friction": _friction()},
+        "slider": {"mass": {"value": case["moving_mass"], "source": "design search"}},
+        "amplifier": {"current_limit": {"value": spec.current_limit,
+                                        "source": "specification [supply]"}},
+        "drive": {"signal": case["signal"], "frequency": case["frequency"],
+                  "dead_time": case["dead_fraction"] / case["frequency"],
+                  "amplitude": min(actuator.max_voltage, spec.voltage[1])},
+    }
+    if spec.payload_angle:
+        table["slider"]["load"] = {"kind": "gravity", "angle": spec.payload_angle}
+    return table
+
+
+def design_motor(spec: Spec, actuator: CatalogueActuator, case: dict) -> Motor:
+    return motor_from_dict(motor_table(spec, actuator, case), origin=f"design {spec.name}")
+
+
+def screen(spec: Spec, actuator: CatalogueActuator, case: dict) -> list[ms.Milestone]:
+    """The candidate-level milestones: slip resonance, supply, force and payload."""
+    resonance = ms.slip_resonance(actuator.stiffness, case["oscillating_mass"],
+                                  spec.mounting_stiffness)
+    amplitude = min(actuator.max_voltage, spec.voltage[1])
+    supply = ms.supply_frequency(case["signal"], actuator.capacitance, spec.current_limit,
+                                 amplitude, case["dead_fraction"])
+    return [ms.frequency(case["frequency"], resonance, case["signal"], f"{actuator.name}: "),
+            ms._upper("supply", case["frequency"], supply, "Hz", f"{actuator.name}: "
+                      f"{case['signal']} with {case['dead_fraction']:.2g} patterns of dead time"),
+            ms.force(spec, actuator, case["normal_force"]),
+            ms._upper("budget", spec.payload_mass, case["moving_mass"], "kg",
+                      "the moving mass carries the payload")]
+
+
+def evaluate_case(settings: Settings, case: dict) -> dict:
+    """Milestone violations, then speeds both ways [m/s], peak current [A] and dBA."""
+    spec = settings.spec
+    actuator = settings.actuators[case["actuator"]]
+    checks = screen(spec, actuator, case)
+    result = {f"violation_{m.key}": max(0.0, -m.margin) for m in checks}
+    result.update(forward_speed=math.nan, backward_speed=math.nan, dba=math.nan,
+                  peak_current=math.nan, simulated=0.0, failed=0.0)
+    if any(not m.passed for m in checks):
+        return result
+    motor = design_motor(spec, actuator, case)
+    forward, backward = steady_speeds([motor, motor.with_drive(motor.drive.reversed())])
+    result["simulated"] = 1.0
+    if forward.status != "ok" or backward.status != "ok":
+        result["failed"] = 1.0
+        return result
+    result["forward_speed"] = forward.mean_speed
+    result["backward_speed"] = backward.mean_speed
+    result["peak_current"] = actuator.capacitance * motor.drive.peak_slope()
+    if settings.noise:
+        try:
+            estimate = noise.relative_estimate(motor, housing=settings.housing)
+            if settings.offset is not None:
+                estimate = estimate.scaled(settings.offset, calibrated=True)
+            result["dba"] = estimate.at_distance(spec.distance).dba
+        except StickslipError:
+            result["failed"] = 1.0
+    return result
+
+
+def evaluate_cases(settings: Settings, cases: list[dict]) -> list[dict]:
+    """The sweep engine's evaluate: one result dict of floats per case."""
+    return [evaluate_case(settings, case) for case in cases]
+
+
+@dataclass(frozen=True)
+class Candidate:
+    case: dict
+    result: dict
+    spec: Spec
+
+    @property
+    def simulated(self) -> bool:
+        return bool(self.result["simulated"]) and not self.result["failed"]
+
+    @property
+    def speed_error(self) -> float:
+        """The worse relative error of |v| against the target, over both directions."""
+        if not self.simulated:
+            return math.inf
+        return max(abs(abs(self.result["forward_speed"]) / self.spec.speed.value - 1.0),
+                   abs(abs(self.result["backward_speed"]) / self.spec.backward_speed.value - 1.0))
+
+    @property
+    def speed_ok(self) -> bool:
+        low = min(self.spec.speed.tolerance, self.spec.backward_speed.tolerance)
+        return self.speed_error <= low
+
+    def mass(self, actuators) -> float:
+        return (actuators[self.case["actuator"]].mass + self.case["oscillating_mass"]
+                + self.case["moving_mass"])
+
+    def admissible(self) -> bool:
+        if not (self.simulated and self.speed_ok):
+            return False
+        if self.spec.dba is not None:
+            return math.isfinite(self.result["dba"]) and self.result["dba"] <= self.spec.dba
+        return True
+
+
+@dataclass(frozen=True)
+class DesignResult:
+    spec: Spec
+    settings: Settings
+    objectives: tuple[str, ...]
+    candidates: tuple[Candidate, ...]
+    seed: int
+    budget: int
+
+    def values(self, candidate: Candidate) -> list[float]:
+        actuators = self.settings.actuators
+        values = {"speed_error": candidate.speed_error, "mass": candidate.mass(actuators),
+                  "dba": candidate.result["dba"]}
+        return [values[name] for name in self.objectives]
+
+    @property
+    def front(self) -> list[Candidate]:
+        """Admissible candidates that no other admissible one dominates, best first."""
+        pool = list({_key(c): c for c in self.candidates if c.admissible()}.values())
+        values = [self.values(c) for c in pool]
+        front = [c for c, v in zip(pool, values) if not any(
+            all(a <= b for a, b in zip(w, v)) and any(a < b for a, b in zip(w, v))
+            for w in values)]
+        return sorted(front, key=self.rank)
+
+    def rank(self, candidate: Candidate):
+        """Best by the spec's priority: the quietest when noise comes first, otherwise the
+        closest to the speed target (then the lightest)."""
+        if self.spec.noise_priority:
+            return (candidate.result["dba"], candidate.speed_error)
+        return (candidate.speed_error, candidate.mass(self.settings.actuators))
+
+    def best(self, count: int = 3) -> list[Candidate]:
+        return self.front[:count]
+
+
+def _key(candidate: Candidate) -> str:
+    return repr(sorted(candidate.case.items()))
+
+
+def variables(spec: Spec, catalogue) -> list[tuple[str, float, float]]:
+    """Decision variables (name, low, high) of the search."""
+    om = spec.oscillating_mass or DEFAULT_OM
+    mm = spec.moving_mass or (max(DEFAULT_MM[0], spec.payload_mass),
+                              max(DEFAULT_MM[1], 2 * spec.payload_mass))
+    result = [("actuator", 0.0, len(catalogue) - 1e-9), ("oscillating_mass", *om),
+              ("moving_mass", *mm)]
+    if spec.normal_force is None:
+        base = ms.preload(spec)
+        if base <= 0:
+            raise ConfigError("targets: give a force or a normal_force (the preload is sized "
+                              "from one of them)")
+        result.append(("normal_force", base, PRELOAD_SPAN * base))
+    result.append(("signal", 0.0, len(spec.signals) - 1e-9))
+    if spec.frequency is None:
+        if spec.frequency_range is not None:
+            result.append(("frequency", *spec.frequency_range))
+        else:
+            low = max(spec.speed.low, spec.backward_speed.low) / max(
+                a.free_stroke for a in catalogue)
+            high = max(a.resonance for a in catalogue)
+            result.append(("frequency", low, max(high, 2 * low)))
+    elif spec.frequency.tolerance > 0:
+        result.append(("frequency", spec.frequency.low, spec.frequency.high))
+    result.append(("dead_fraction", *spec.dead_time))
+    return result
+
+
+def decode(x, names, spec: Spec, catalogue) -> dict:
+    values = dict(zip(names, (float(v) for v in x)))
+    case = {"actuator": catalogue[min(int(values["actuator"]), len(catalogue) - 1)].name,
+            "oscillating_mass": round(values["oscillating_mass"], 7),
+            "moving_mass": round(values["moving_mass"], 7),
+            "normal_force": round(values.get("normal_force", spec.normal_force.value
+                                             if spec.normal_force else 0.0), 5),
+            "signal": spec.signals[min(int(values["signal"]), len(spec.signals) - 1)],
+            "frequency": round(values.get("frequency", spec.frequency.value
+                                          if spec.frequency else 0.0), 3),
+            "dead_fraction": round(values["dead_fraction"], 4)}
+    return case
+
+
+def search(spec: Spec, catalogue: dict[str, CatalogueActuator], *, budget: int = DEFAULT_BUDGET,
+           population: int | None = None, seed: int = 1, store=None, workers: int | None = None,
+           progress: bool = True, housing=None) -> DesignResult:
+    """NSGA-II over the candidates of ``catalogue`` (the module docstring); the spec must have
+    passed :func:`.milestones.check_consistency`."""
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.core.problem import Problem
+    from pymoo.problems.static import StaticProblem
+
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 2:
+        raise ConfigError(f"budget: must be an integer >= 2 evaluations, got {budget!r}")
+    population = min(DEFAULT_POPULATION, budget) if population is None else int(population)
+    if not 2 <= population <= budget:
+        raise ConfigError(f"population: must be in 2..budget ({budget}), got {population}")
+    if not catalogue:
+        raise ConfigError("catalogue: no actuator to search over")
+    actuators = tuple(catalogue.values())
+    offset = None
+    if spec.calibration is not None:
+        offset = _calibration_offset(spec, actuators, housing)
+    settings = Settings(spec, actuators, housing, offset)
+    objectives = ("speed_error", "mass") + (("dba",) if spec.noise_priority else ())
+    names_bounds = variables(spec, actuators)
+    names = [n for n, _, _ in names_bounds]
+    lower = np.array([lo for _, lo, _ in names_bounds])
+    upper = np.array([hi for _, _, hi in names_bounds])
+    constraints = 6 + (spec.dba is not None)
+    problem = Problem(n_var=len(names), n_obj=len(objectives), n_ieq_constr=constraints,
+                      xl=lower, xu=upper)
+    algorithm = NSGA2(pop_size=population, eliminate_duplicates=True)
+    algorithm.setup(problem, termination=("n_evals", budget), seed=seed, verbose=False)
+    evaluate = functools.partial(evaluate_cases, settings)
+    sweep = dict(store=store, spec=settings.fingerprint(), workers=workers, progress=progress)
+    candidates: list[Candidate] = []
+    partial = DesignResult(spec, settings, objectives, (), seed, budget)
+    generation = 0
+    while algorithm.has_next():
+        offspring = algorithm.ask()
+        cases = [decode(x, names, spec, actuators) for x in offspring.get("X")]
+        generation += 1
+        results = run_cases(evaluate, cases, description=f"design generation {generation}",
+                            **sweep)
+        batch = [Candidate(case, result, spec) for case, result in zip(cases, results)]
+        candidates += batch
+        F = np.array([[_objective(partial, c, name) for name in objectives] for c in batch])
+        G = np.array([_constraints(c) for c in batch])
+        algorithm.evaluator.eval(StaticProblem(problem, F=F, G=G), offspring)
+        algorithm.tell(infills=offspring)
+    return DesignResult(spec, settings, objectives, tuple(candidates), seed, budget)
+
+
+def _objective(result: DesignResult, candidate: Candidate, name: str) -> float:
+    if not candidate.simulated:
+        return {"speed_error": 1e3, "mass": 1e3, "dba": 1e3}[name]
+    value = result.values(candidate)[result.objectives.index(name)]
+    return value if math.isfinite(value) else 1e3
+
+
+def _constraints(candidate: Candidate) -> list[float]:
+    """<= 0 when satisfied: the four screening milestones, the speed tolerance, a failed run,
+    and the dBA cap."""
+    r = candidate.result
+    spec = candidate.spec
+    values = [r["violation_frequency"], r["violation_supply"], r["violation_force"],
+              r["violation_budget"]]
+    tolerance = min(spec.speed.tolerance, spec.backward_speed.tolerance)
+    values.append(min(candidate.speed_error, 10.0) - tolerance if candidate.simulated else 1.0)
+    values.append(r["failed"])
+    if spec.dba is not None:
+        dba = r["dba"]
+        values.append((dba - spec.dba) / 10.0 if math.isfinite(dba) else 1.0)
+    return values
+
+
+def _calibration_offset(spec: Spec, actuators, housing) -> float:
+    """The dB shift that puts the calibration signal's estimate on its measured level, on the
+    first catalogue actuator at the middle of the search ranges."""
+    calibration = noise.Calibration.parse(spec.calibration)
+    actuator = actuators[0]
+    om = spec.oscillating_mass or DEFAULT_OM
+    mm = spec.moving_mass or DEFAULT_MM
+    case = {"actuator": actuator.name, "oscillating_mass": sum(om) / 2,
+            "moving_mass": sum(mm) / 2, "normal_force": max(ms.preload(spec), 1e-3),
+            "signal": calibration.signal, "frequency": calibration.frequency,
+            "dead_fraction": 0.0}
+    motor = design_motor(spec, actuator, case)
+    reference = noise.relative_estimate(motor.with_drive(calibration.drive(motor)),
+                                        housing=housing)
+    return calibration.offset(reference)
+
+
+def signal_of(candidate: Candidate, amplitude: float):
+    case = candidate.case
+    return make_signal(case["signal"], frequency=case["frequency"], amplitude=amplitude,
+                       dead_time=case["dead_fraction"] / case["frequency"])
