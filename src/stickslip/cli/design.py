@@ -1,0 +1,127 @@
+"""``stickslip design``: candidate motors from a specification (§7.2, Fig.7.1)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..errors import ConfigError
+from .common import print_json
+
+STORE = "search.jsonl"
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "design", help="design a motor from its specification (milestones, search, report)",
+        description="Check a specification (TOML, see docs/design.md) against the sizing "
+                    "milestones of the thesis (§7.2) for every catalogue actuator, refuse it "
+                    "naming the limiting milestone when none can meet it, otherwise search "
+                    "(NSGA-II over actuator, masses, preload, signal, frequency, dead time; "
+                    "each candidate simulated both ways) and write to DIR: pareto.csv, "
+                    "pareto.json, design-01.toml (the best by the spec's priority), "
+                    "design-02.toml, ... (motor files for --config) and an HTML report per "
+                    f"design. Resumable: evaluated candidates are kept in DIR/{STORE}.")
+    parser.add_argument("spec", metavar="SPEC.toml", help="the specification file")
+    parser.add_argument("--out", metavar="DIR", help="output folder (required unless --check)")
+    parser.add_argument("--explain", action="store_true",
+                        help="print every milestone of every catalogue actuator")
+    parser.add_argument("--check", action="store_true",
+                        help="only the consistency check (no simulation)")
+    parser.add_argument("--catalogue", metavar="FILE",
+                        help="actuator catalogue (TOML; default the built-in one)")
+    parser.add_argument("--budget", type=int, default=96, help="evaluations (default 96)")
+    parser.add_argument("--population", type=int, help="per generation (default min(16, budget))")
+    parser.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
+    parser.add_argument("--designs", type=int, default=3,
+                        help="best designs written (default 3)")
+    parser.add_argument("--no-load-curves", action="store_true",
+                        help="skip the load curves of the best designs")
+    parser.add_argument("--datasheet", action="store_true",
+                        help="a full datasheet folder per design (slow)")
+    parser.add_argument("--workers", type=int, help="processes (default one per core)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace existing outputs (and a store of another search)")
+    parser.set_defaults(handler=run)
+
+
+def run(args) -> int:
+    from ..design import catalogue as cat
+    from ..design.milestones import consistency, refusal
+    from ..design.spec import load_spec
+
+    spec = load_spec(args.spec)
+    if args.out is None and not args.check:
+        raise ConfigError("--out DIR is required (or --check for the consistency check only)")
+    for name in ("budget", "designs"):
+        if getattr(args, name) < 1:
+            raise ConfigError(f"--{name} must be >= 1, got {getattr(args, name)}")
+    source = args.catalogue or spec.catalogue
+    actuators = cat.select(cat.load_catalogue(source), spec.actuators, spec.ceramic)
+    diagnosis = consistency(spec, actuators)
+    if args.explain:
+        print(diagnosis.explain())
+    if not diagnosis.consistent:
+        raise refusal(diagnosis)
+    if args.check:
+        if args.json:
+            print_json({"specification": spec.name, "consistent": True,
+                        "viable": diagnosis.viable,
+                        "milestones": {n: [m.to_dict() for m in rows]
+                                       for n, rows in diagnosis.table.items()}})
+        elif not args.explain:
+            print(f"{spec.name}: consistent; viable actuators {', '.join(diagnosis.viable)}")
+        return 0
+    return _search(args, spec, {n: actuators[n] for n in diagnosis.viable})
+
+
+def _search(args, spec, actuators) -> int:
+    from ..design.report import write_outputs
+    from ..design.search import search
+    from ..experiments.optimise import _discard_other_store
+
+    folder = Path(args.out)
+    if folder.exists() and not folder.is_dir():
+        raise ConfigError(f"--out {folder}: exists and is not a folder")
+    folder.mkdir(parents=True, exist_ok=True)
+    housing = None
+    if spec.housing is not None:
+        from ..noise import load_housing
+
+        housing = load_housing(spec.housing)
+    store = folder / STORE
+    if args.overwrite:
+        from ..design.search import Settings, _calibration_offset
+
+        offset = (None if spec.calibration is None
+                  else _calibration_offset(spec, tuple(actuators.values()), housing))
+        _discard_other_store(store, Settings(spec, tuple(actuators.values()), housing,
+                                             offset).fingerprint())
+    result = search(spec, actuators, budget=args.budget, population=args.population,
+                    seed=args.seed, store=store, workers=args.workers,
+                    progress=sys.stderr.isatty(), housing=housing)
+    if not result.front:
+        raise ConfigError(f"specification {spec.name}: no candidate of the {args.budget} "
+                          f"evaluated meets the speed target within its tolerance; raise "
+                          f"--budget or widen the [search] ranges")
+    written = write_outputs(result, folder, count=args.designs, overwrite=args.overwrite,
+                            load_curves=not args.no_load_curves, datasheets=args.datasheet)
+    best = result.best(args.designs)
+    if args.json:
+        from ..design.report import _row
+
+        print_json({"specification": spec.name, "evaluated": len(result.candidates),
+                    "designs": [_row(result, i, c) for i, c in enumerate(best, start=1)],
+                    "written": [str(p) for p in written]})
+        return 0
+    print(f"{spec.name}: {len(result.candidates)} candidates evaluated, front of "
+          f"{len(result.front)}")
+    for index, candidate in enumerate(best, start=1):
+        case, r = candidate.case, candidate.result
+        print(f"  design-{index:02d}: {case['actuator']}, OM {case['oscillating_mass'] * 1e3:.3g} g"
+              f", MM {case['moving_mass'] * 1e3:.3g} g, F_N {case['normal_force']:.3g} N, "
+              f"{case['signal']} {case['frequency']:.4g} Hz; speed "
+              f"{r['forward_speed'] * 1e3:+.3g}/{r['backward_speed'] * 1e3:+.3g} mm/s")
+    print(f"  wrote {len(written)} files to {folder}")
+    return 0

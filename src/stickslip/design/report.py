@@ -1,0 +1,243 @@
+"""Output of `stickslip design`: the Pareto front, the motor files of the best designs and an
+HTML report per design (milestones, predicted performance against the spec, figures, and the
+flow of Fig.7.1 telling which step each result comes from).
+
+Files in the output folder: ``pareto.csv`` and ``pareto.json`` (the front, SI), ``design-01.toml``
+(the best by the spec's priority), ``design-02.toml``, … (motor files every other command loads
+with ``--config``), ``design-NN.html`` with ``design-NN-loadcurve.png`` and
+``design-NN-displacements.png``, and, on request, a full datasheet folder ``design-NN-datasheet/``
+(:func:`stickslip.experiments.datasheet.write_datasheet`). Nothing that exists is replaced
+unless ``overwrite``.
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import json
+import math
+from pathlib import Path
+
+from ..cli.common import to_jsonable, writable_path
+from ..errors import OutputExistsError, StickslipError
+from ..signals import _toml_value
+from . import milestones as ms
+from .search import Candidate, DesignResult, design_motor, motor_table, screen
+
+# Fig.7.1: mechanical design (milestones), then performance estimation (models).
+FLOW = (("I", "mechanical design: milestones", "§7.2 Fig.7.1 (pre-sizing)"),
+        ("II", "lumped model: search and steady speeds", "§7.2 Fig.7.1, chapter 5"),
+        ("III", "lumped model: load curve, noise estimate", "§7.2 Fig.7.1, §2.2.4, §6.2"),
+        ("IV", "hybrid FEM/lumped check (not run: no modes file)", "§7.2 Fig.7.1, §5.3"))
+
+CSV_FIELDS = ("design", "actuator", "oscillating_mass", "moving_mass", "normal_force", "signal",
+              "frequency", "dead_time", "forward_speed", "backward_speed", "speed_error",
+              "mass", "peak_current", "dba")
+
+
+def motor_toml(table: dict) -> str:
+    """A motor table (:func:`.search.motor_table`) as TOML: scalars, ``{ value, source }``
+    inline tables, then sub-tables."""
+    lines: list[str] = []
+
+    def scalar(value) -> str:
+        if isinstance(value, dict):
+            return "{ " + ", ".join(f"{k} = {scalar(v)}" for k, v in value.items()) + " }"
+        return _toml_value(value)
+
+    def section(prefix: str, body: dict) -> None:
+        plain = {k: v for k, v in body.items()
+                 if not isinstance(v, dict) or "value" in v}
+        nested = {k: v for k, v in body.items() if isinstance(v, dict) and "value" not in v}
+        if prefix:
+            lines.append(f"\n[{prefix}]")
+        lines.extend(f"{key} = {scalar(value)}" for key, value in plain.items())
+        for key, value in nested.items():
+            section(f"{prefix}.{key}" if prefix else key, value)
+
+    section("", table)
+    return "\n".join(lines).lstrip() + "\n"
+
+
+def _row(result: DesignResult, index: int | None, candidate: Candidate) -> dict:
+    case, r = candidate.case, candidate.result
+    return {"design": "" if index is None else f"design-{index:02d}",
+            "actuator": case["actuator"], "oscillating_mass": case["oscillating_mass"],
+            "moving_mass": case["moving_mass"], "normal_force": case["normal_force"],
+            "signal": case["signal"], "frequency": case["frequency"],
+            "dead_time": case["dead_fraction"] / case["frequency"],
+            "forward_speed": r["forward_speed"], "backward_speed": r["backward_speed"],
+            "speed_error": candidate.speed_error,
+            "mass": candidate.mass(result.settings.actuators),
+            "peak_current": r["peak_current"], "dba": r["dba"]}
+
+
+def write_outputs(result: DesignResult, folder, *, count: int = 3, overwrite: bool = False,
+                  load_curves: bool = True, datasheets: bool = False,
+                  progress: bool = False) -> list[Path]:
+    """Write the front, the best ``count`` designs and their reports to ``folder``."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise OutputExistsError(f"{folder} exists and is not a folder")
+    folder.mkdir(parents=True, exist_ok=True)
+    best = result.best(count)
+    names = [f"design-{i:02d}" for i in range(1, len(best) + 1)]
+    files = ["pareto.csv", "pareto.json"] + [
+        f"{n}{suffix}" for n in names
+        for suffix in (".toml", ".html", "-loadcurve.png", "-displacements.png")]
+    targets = {name: writable_path(folder / name, overwrite) for name in files}
+    if datasheets:
+        for n in names:
+            sheet = folder / f"{n}-datasheet"
+            if sheet.exists() and not overwrite:
+                raise OutputExistsError(f"{sheet} exists; pass --overwrite to replace it")
+    written = []
+    rows = []
+    front = result.front
+    index_of = {id(c): i for i, c in enumerate(best, start=1)}
+    for candidate in front:
+        rows.append(_row(result, index_of.get(id(candidate)), candidate))
+    with targets["pareto.csv"].open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=CSV_FIELDS)
+        writer.writeheader()
+        writer.writerows(rows)
+    written.append(targets["pareto.csv"])
+    summary = {"specification": result.spec.name, "objectives": list(result.objectives),
+               "seed": result.seed, "budget": result.budget,
+               "evaluated": len(result.candidates),
+               "simulated": sum(c.simulated for c in result.candidates),
+               "front": rows}
+    targets["pareto.json"].write_text(json.dumps(to_jsonable(summary), indent=2) + "\n")
+    written.append(targets["pareto.json"])
+    for name, candidate in zip(names, best):
+        written += _design_files(result, candidate, name, targets, folder, load_curves,
+                                 datasheets, progress)
+    return written
+
+
+def _design_files(result, candidate, name, targets, folder, load_curves, datasheets, progress):
+    from ..experiments.loadcurve import load_curves as curves_of, plot_load_curves
+    from ..simulate import simulate
+
+    spec = result.spec
+    actuator = result.settings.actuators[candidate.case["actuator"]]
+    table = motor_table(spec, actuator, candidate.case)
+    table["name"] = f"{spec.name}-{name}"
+    targets[f"{name}.toml"].write_text(
+        f"# {name} of the specification {spec.name} (`stickslip design`).\n" + motor_toml(table))
+    written = [targets[f"{name}.toml"]]
+    motor = design_motor(spec, actuator, candidate.case)
+    run = simulate(motor, periods=12)
+    run.plot(targets[f"{name}-displacements.png"], periods=4)
+    written.append(targets[f"{name}-displacements.png"])
+    curves = None
+    if load_curves:
+        try:
+            curves = curves_of(motor)
+            plot_load_curves(curves, targets[f"{name}-loadcurve.png"])
+            written.append(targets[f"{name}-loadcurve.png"])
+        except StickslipError as error:
+            curves = str(error)
+    if datasheets:
+        from ..experiments.datasheet import write_datasheet
+
+        written.append(write_datasheet(motor, folder / f"{name}-datasheet", progress=progress))
+    page = targets[f"{name}.html"]
+    page.write_text(_html(result, candidate, name, curves, datasheets))
+    written.append(page)
+    return written
+
+
+def performance_rows(result: DesignResult, candidate: Candidate, curves) -> list[tuple]:
+    """(quantity, predicted, target, unit, passed, Fig.7.1 step) of a design."""
+    spec, r = result.spec, candidate.result
+    rows = [("no-load speed, forward", abs(r["forward_speed"]) * 1e3,
+             f"{spec.speed.value * 1e3:.4g} ± {spec.speed.tolerance:.0%}", "mm/s",
+             spec.speed.within(abs(r["forward_speed"])), "II"),
+            ("no-load speed, backward", abs(r["backward_speed"]) * 1e3,
+             f"{spec.backward_speed.value * 1e3:.4g} ± {spec.backward_speed.tolerance:.0%}",
+             "mm/s", spec.backward_speed.within(abs(r["backward_speed"])), "II"),
+            ("peak drive current (smooth parts)", r["peak_current"],
+             f"≤ {spec.current_limit:.3g}", "A", r["peak_current"] <= spec.current_limit, "II")]
+    if isinstance(curves, dict):
+        for direction, label in ((1, "forward"), (-1, "backward")):
+            force = curves[direction].blocked_force
+            target = "—" if spec.force is None else f"≥ {spec.force.low:.3g}"
+            passed = None if spec.force is None else force >= spec.force.low
+            rows.append((f"blocked force, {label}", force, target, "N", passed, "III"))
+    elif isinstance(curves, str):
+        rows.append(("blocked force", math.nan, curves, "N", None, "III"))
+    if math.isfinite(r["dba"]):
+        target = "—" if spec.dba is None else f"≤ {spec.dba:.3g}"
+        unit = "dBA" if spec.calibration else "dBA re arbitrary"
+        rows.append((f"sound level at {spec.distance * 100:.3g} cm", r["dba"], target, unit,
+                     None if spec.dba is None else r["dba"] <= spec.dba, "III"))
+    return rows
+
+
+def _cell(value) -> str:
+    if isinstance(value, str):
+        return html.escape(value)
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "—"
+    return f"{value:.4g}"
+
+
+def _verdict(passed) -> str:
+    return "—" if passed is None else ("passed" if passed else "violated")
+
+
+def _html(result: DesignResult, candidate: Candidate, name: str, curves, datasheet) -> str:
+    spec = result.spec
+    actuator = result.settings.actuators[candidate.case["actuator"]]
+    spec_level = ms.actuator_milestones(spec, actuator)
+    candidate_level = screen(spec, actuator, candidate.case)
+    milestone_rows = "\n".join(
+        f"<tr><td>I</td><td>{level}</td><td>{html.escape(m.key)}</td><td>{html.escape(m.title)}"
+        f"</td><td>{_verdict(m.passed)}</td><td class='num'>{m.margin:+.2f}</td>"
+        f"<td>{html.escape(m.detail)}</td><td>{html.escape(m.section)}</td></tr>"
+        for level, rows in (("spec", spec_level), ("design", candidate_level)) for m in rows)
+    performance = "\n".join(
+        f"<tr><td>{step}</td><td>{html.escape(q)}</td><td class='num'>{_cell(v)}</td>"
+        f"<td>{_cell(t)}</td><td>{html.escape(u)}</td><td>{_verdict(p)}</td></tr>"
+        for q, v, t, u, p, step in performance_rows(result, candidate, curves))
+    case = candidate.case
+    flow = "\n".join(f"<li><b>{step}</b> {html.escape(text)} <i>({html.escape(src)})</i></li>"
+                     for step, text, src in FLOW)
+    figures = [(f"{name}-displacements.png", "displacements of the OM and MM (step II)")]
+    if isinstance(curves, dict):
+        figures.append((f"{name}-loadcurve.png", "load and power curves (step III)"))
+    figure_html = "\n".join(f"<figure><img src='{f}' alt='{html.escape(c)}'><figcaption>"
+                            f"{html.escape(c)}</figcaption></figure>" for f, c in figures)
+    sheet = (f"<p>Full datasheet: <a href='{name}-datasheet/index.html'>{name}-datasheet</a>"
+             f"</p>" if datasheet else "")
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{html.escape(spec.name)} {name}</title>
+<style>
+body {{ font-family: sans-serif; max-width: 1150px; margin: 2em auto; color: #222; }}
+table {{ border-collapse: collapse; margin-bottom: 2em; }}
+td, th {{ border-bottom: 1px solid #ddd; padding: 0.3em 0.7em; text-align: left; }}
+td.num {{ text-align: right; font-variant-numeric: tabular-nums; }}
+figure {{ display: inline-block; width: 48%; margin: 0.5%; vertical-align: top; }}
+figure img {{ width: 100%; }}
+</style></head><body>
+<h1>{html.escape(spec.name)}: {name}</h1>
+<p>{html.escape(actuator.name)} ({html.escape(actuator.ceramic_text)} ceramic), OM
+{case['oscillating_mass'] * 1e3:.4g} g, MM {case['moving_mass'] * 1e3:.4g} g, F_N
+{case['normal_force']:.4g} N, {html.escape(case['signal'])} at {case['frequency']:.4g} Hz with
+{case['dead_fraction']:.3g} patterns of dead time. Motor file: <code>{name}.toml</code>
+(<code>stickslip simulate --config {name}.toml</code>).</p>
+<h2>Flow of Fig.7.1</h2><ol>{flow}</ol>
+<h2>Milestones</h2>
+<table><tr><th>step</th><th>level</th><th>milestone</th><th>rule</th><th>result</th>
+<th>margin</th><th>detail</th><th>thesis</th></tr>
+{milestone_rows}</table>
+<h2>Predicted performance against the specification</h2>
+<table><tr><th>step</th><th>quantity</th><th>predicted</th><th>target</th><th>unit</th>
+<th>result</th></tr>
+{performance}</table>
+<h2>Figures</h2>
+{figure_html}
+{sheet}
+</body></html>
+"""
