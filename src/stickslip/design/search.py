@@ -282,7 +282,8 @@ def variables(spec: Spec, catalogue) -> list[tuple[str, float, float]]:
             result.append(("frequency", low, max(high, 2 * low)))
     elif spec.frequency.tolerance > 0:
         result.append(("frequency", spec.frequency.low, spec.frequency.high))
-    result.append(("dead_fraction", *spec.dead_time))
+    if spec.dead_time[1] > spec.dead_time[0]:
+        result.append(("dead_fraction", *spec.dead_time))
     return result
 
 
@@ -296,7 +297,7 @@ def decode(x, names, spec: Spec, catalogue) -> dict:
             "signal": spec.signals[min(int(values["signal"]), len(spec.signals) - 1)],
             "frequency": round(values.get("frequency", spec.frequency.value
                                           if spec.frequency else 0.0), 3),
-            "dead_fraction": round(values["dead_fraction"], 4)}
+            "dead_fraction": round(values.get("dead_fraction", spec.dead_time[0]), 4)}
     return case
 
 

@@ -134,13 +134,14 @@ def _target(raw, unit: str, name: str) -> Target:
     return Target(positive(quantity(raw, unit, name), name), tolerance)
 
 
-def _range(raw, unit: str, name: str) -> tuple[float, float] | None:
+def _range(raw, unit: str, name: str, fixed: bool = False) -> tuple[float, float] | None:
+    """[low, high] with 0 <= low < high (``fixed``: low == high too, a value held fixed)."""
     if raw is None:
         return None
     if not isinstance(raw, list) or len(raw) != 2:
         raise ConfigError(f"{name}: expected [low, high], got {raw!r}")
     low, high = (quantity(v, unit, name) for v in raw)
-    if not 0.0 <= low < high:
+    if not (0.0 <= low < high or (fixed and 0.0 <= low == high)):
         raise ConfigError(f"{name}: expected 0 <= low < high, got {raw!r}")
     return low, high
 
@@ -239,7 +240,8 @@ def spec_from_dict(data: dict, origin: str = "spec") -> Spec:
     for name in signals:
         if name not in SEARCH_SIGNALS:
             raise unknown_name("search signal", name, SEARCH_SIGNALS)
-    dead_time = _range(search.get("dead_time", [0.0, 4.0]), "dimensionless", "search.dead_time")
+    dead_time = _range(search.get("dead_time", [0.0, 4.0]), "dimensionless", "search.dead_time",
+                       fixed=True)
     environment = _table(data, "environment")
     folder = Path(origin).parent if origin != "spec" else Path(".")
     housing = priority.get("housing")
