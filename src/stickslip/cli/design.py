@@ -39,7 +39,9 @@ def register(subparsers) -> None:
                         help="skip the load curves of the best designs")
     parser.add_argument("--datasheet", action="store_true",
                         help="a full datasheet folder per design (slow)")
-    parser.add_argument("--workers", type=int, help="processes (default one per core)")
+    parser.add_argument("--workers", type=int, default=1,
+                        help="processes (default 1: a candidate costs tens of ms, less than "
+                             "starting a process; more pay off on long searches)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--overwrite", action="store_true",
                         help="replace existing outputs (and a store of another search)")

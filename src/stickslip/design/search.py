@@ -21,6 +21,7 @@ a steady speed).
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import math
@@ -34,7 +35,7 @@ from .. import noise
 from ..config import motor_from_dict, preset_text
 from ..errors import ConfigError, StickslipError
 from ..experiments.batch import steady_speeds
-from ..experiments.sweep import run_cases
+from ..experiments.sweep import LocalProcesses, Serial, _single_threaded, run_cases
 from ..motor import Motor
 from ..signals import make_signal
 from . import milestones as ms
@@ -254,6 +255,35 @@ class DesignResult:
         return self.front[:count]
 
 
+class PersistentProcesses(LocalProcesses):
+    """The sweep engine's local processes, kept for the whole search: a generation is a few
+    seconds of work, and spawning a pool per generation (imports, numba cache) costs more."""
+
+    def __init__(self, workers: int | None = None):
+        super().__init__(workers)
+        self.pool = None
+
+    def __enter__(self):
+        import concurrent.futures
+        import multiprocessing
+
+        self.pool = concurrent.futures.ProcessPoolExecutor(
+            self.workers, mp_context=multiprocessing.get_context("spawn"),
+            initializer=_single_threaded)
+        return self
+
+    def __exit__(self, *exc):
+        self.pool.shutdown(cancel_futures=True)
+        self.pool = None
+
+    def map(self, function, chunks):
+        import concurrent.futures
+
+        futures = {self.pool.submit(function, chunk): i for i, chunk in enumerate(chunks)}
+        for future in concurrent.futures.as_completed(futures):
+            yield futures[future], future.result()
+
+
 def _key(candidate: Candidate) -> str:
     return repr(sorted(candidate.case.items()))
 
@@ -308,7 +338,6 @@ def search(spec: Spec, catalogue: dict[str, CatalogueActuator], *, budget: int =
     passed :func:`.milestones.check_consistency`."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.problem import Problem
-    from pymoo.problems.static import StaticProblem
 
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 2:
         raise ConfigError(f"budget: must be an integer >= 2 evaluations, got {budget!r}")
@@ -333,9 +362,22 @@ def search(spec: Spec, catalogue: dict[str, CatalogueActuator], *, budget: int =
     algorithm = NSGA2(pop_size=population, eliminate_duplicates=True)
     algorithm.setup(problem, termination=("n_evals", budget), seed=seed, verbose=False)
     evaluate = functools.partial(evaluate_cases, settings)
-    sweep = dict(store=store, spec=settings.fingerprint(), workers=workers, progress=progress)
+    parallel = workers != 1 and population > 8  # chunks of 8: one chunk needs no pool
+    with contextlib.ExitStack() as stack:
+        backend = (stack.enter_context(PersistentProcesses(workers)) if parallel
+                   else Serial())
+        sweep = dict(store=store, spec=settings.fingerprint(), backend=backend,
+                     progress=progress)
+        candidates = _generations(algorithm, problem, names, spec, actuators, evaluate, sweep,
+                                  DesignResult(spec, settings, objectives, (), seed, budget))
+    return DesignResult(spec, settings, objectives, tuple(candidates), seed, budget)
+
+
+def _generations(algorithm, problem, names, spec, actuators, evaluate, sweep, partial):
+    from pymoo.problems.static import StaticProblem
+
+    objectives = partial.objectives
     candidates: list[Candidate] = []
-    partial = DesignResult(spec, settings, objectives, (), seed, budget)
     generation = 0
     while algorithm.has_next():
         offspring = algorithm.ask()
@@ -349,7 +391,7 @@ def search(spec: Spec, catalogue: dict[str, CatalogueActuator], *, budget: int =
         G = np.array([_constraints(c) for c in batch])
         algorithm.evaluator.eval(StaticProblem(problem, F=F, G=G), offspring)
         algorithm.tell(infills=offspring)
-    return DesignResult(spec, settings, objectives, tuple(candidates), seed, budget)
+    return candidates
 
 
 def _objective(result: DesignResult, candidate: Candidate, name: str) -> float:
