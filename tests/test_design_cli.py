@@ -3,6 +3,7 @@ tiny search writing loadable motor files, no overwriting."""
 
 import json
 from importlib import resources
+from pathlib import Path
 
 import pytest
 
@@ -18,18 +19,7 @@ force = "2 N"
 voltage = "150 V"
 current_limit = "1 A"
 """
-WEAK = """[APA-weak]
-stiffness = "1e4 N/m"
-free_stroke = "30 um"
-blocked_force = "0.3 N"
-capacitance = "0.1 uF"
-resonance = "2 kHz"
-ceramic = "1.65x1.65x5 mm"
-mass = "1 g"
-casing_mass = "0.5 g"
-max_voltage = "150 V"
-min_voltage = "-20 V"
-"""
+WEAK = (Path(__file__).parent / "data" / "weak-catalogue.toml").read_text()
 
 
 def run(capsys, *argv):
