@@ -82,7 +82,7 @@ def _():
     return mech.dovetail_angle(5.0, 36e-3)
 
 
-@check("table3.2-pin-radius", quantity="cylinder pin radius sized for the Table 3.2 max Hertz "
+@check("s7.2-pin-sizing-table3.2", quantity="cylinder pin radius sized for the Table 3.2 max Hertz "
        "pressure (8.8 MPa, 5 N, 10 mm long)", source="thesis Table 3.2 (R30 mm)",
        reference=30e-3, unit="m", rel_tol=0.03)
 def _():
