@@ -113,3 +113,38 @@ def test_noise_priority_selects_qst3_on_a_stiff_actuator():
     assert best[0].case["signal"] == "qst3"
     assert result.objectives[-1] == "dba"
     assert best[0].result["dba"] == min(c.result["dba"] for c in result.front)
+
+
+def test_hybrid_check_on_the_modal_twin_reproduces_the_lumped_speeds(tribometer, tmp_path):
+    """Step IV of Fig.7.1: the modes of the design's own lumped chain (an independent modal
+    route through the same physics) give the speeds of the lumped chain: exactly with
+    stiffness-proportional damping (the modal model is then exact), within a few per cent with
+    the design's damping (the off-diagonal modal damping is dropped, §5.1.2)."""
+    import dataclasses
+
+    from stickslip.design.report import hybrid_speeds
+    from stickslip.experiments.batch import steady_speeds
+    from stickslip.structure.modal_structure import lumped_modal_model
+
+    spec, result, _ = tribometer
+    best = result.best(1)[0]
+    motor = design_motor(spec, result.settings.actuators[best.case["actuator"]], best.case)
+
+    def twin(m, name):
+        return lumped_modal_model(m.structure, m.actuator.stiffness,
+                                  m.actuator.damping).save(tmp_path / name)
+
+    structure = motor.structure
+    proportional = motor.replace(structure=dataclasses.replace(
+        structure, ground_damping=motor.actuator.damping * structure.ground_stiffness
+        / motor.actuator.stiffness))
+    lumped = steady_speeds([proportional, proportional.with_drive(proportional.drive.reversed())])
+    exact = hybrid_speeds(proportional, twin(proportional, "proportional.json"))
+    assert exact[0] == pytest.approx(lumped[0].mean_speed, rel=1e-3)
+    assert exact[1] == pytest.approx(lumped[1].mean_speed, rel=1e-3)
+    modes = twin(motor, "modes.json")
+    forward, backward = hybrid_speeds(motor, modes)
+    assert forward == pytest.approx(best.result["forward_speed"], rel=0.05)
+    assert backward == pytest.approx(best.result["backward_speed"], rel=0.05)
+    write_outputs(result, tmp_path / "out", count=1, load_curves=False, modes=modes)
+    assert "hybrid model" in (tmp_path / "out" / "design-01.html").read_text()

@@ -37,6 +37,8 @@ def register(subparsers) -> None:
                         help="best designs written (default 3)")
     parser.add_argument("--no-load-curves", action="store_true",
                         help="skip the load curves of the best designs")
+    parser.add_argument("--modes", metavar="MODES.json",
+                        help="check the best designs on the hybrid model of this modes file")
     parser.add_argument("--datasheet", action="store_true",
                         help="a full datasheet folder per design (slow)")
     parser.add_argument("--workers", type=int, default=1,
@@ -108,7 +110,8 @@ def _search(args, spec, actuators) -> int:
                           f"evaluated meets the speed target within its tolerance; raise "
                           f"--budget or widen the [search] ranges")
     written = write_outputs(result, folder, count=args.designs, overwrite=args.overwrite,
-                            load_curves=not args.no_load_curves, datasheets=args.datasheet)
+                            load_curves=not args.no_load_curves, datasheets=args.datasheet,
+                            modes=args.modes)
     best = result.best(args.designs)
     if args.json:
         from ..design.report import _row

@@ -28,7 +28,8 @@ from .search import Candidate, DesignResult, design_motor, motor_table, screen
 FLOW = (("I", "mechanical design: milestones", "§7.2 Fig.7.1 (pre-sizing)"),
         ("II", "lumped model: search and steady speeds", "§7.2 Fig.7.1, chapter 5"),
         ("III", "lumped model: load curve, noise estimate", "§7.2 Fig.7.1, §2.2.4, §6.2"),
-        ("IV", "hybrid FEM/lumped check (not run: no modes file)", "§7.2 Fig.7.1, §5.3"))
+        ("IV", "hybrid FEM/lumped model: steady speeds on a modes file (with --modes)",
+         "§7.2 Fig.7.1, §5.3"))
 
 CSV_FIELDS = ("design", "actuator", "oscillating_mass", "moving_mass", "normal_force", "signal",
               "frequency", "dead_time", "forward_speed", "backward_speed", "speed_error",
@@ -72,10 +73,22 @@ def _row(result: DesignResult, index: int | None, candidate: Candidate) -> dict:
             "peak_current": r["peak_current"], "dba": r["dba"]}
 
 
+def hybrid_speeds(motor, modes) -> tuple[float, float]:
+    """Steady speeds [m/s] (forward, backward) of ``motor`` with its structure replaced by the
+    modes file ``modes`` (the hybrid FEM/lumped model of §5.3, step IV of Fig.7.1)."""
+    from ..experiments.batch import steady_speeds
+    from ..structure.modal_structure import load_modal_structure
+
+    hybrid = motor.replace(structure=load_modal_structure(modes))
+    forward, backward = steady_speeds([hybrid, hybrid.with_drive(hybrid.drive.reversed())])
+    return forward.mean_speed, backward.mean_speed
+
+
 def write_outputs(result: DesignResult, folder, *, count: int = 3, overwrite: bool = False,
-                  load_curves: bool = True, datasheets: bool = False,
+                  load_curves: bool = True, datasheets: bool = False, modes=None,
                   progress: bool = False) -> list[Path]:
-    """Write the front, the best ``count`` designs and their reports to ``folder``."""
+    """Write the front, the best ``count`` designs and their reports to ``folder``;
+    ``modes``: a modes file on which the best designs are checked by the hybrid model."""
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise OutputExistsError(f"{folder} exists and is not a folder")
@@ -111,11 +124,12 @@ def write_outputs(result: DesignResult, folder, *, count: int = 3, overwrite: bo
     written.append(targets["pareto.json"])
     for name, candidate in zip(names, best):
         written += _design_files(result, candidate, name, targets, folder, load_curves,
-                                 datasheets, progress)
+                                 datasheets, modes, progress)
     return written
 
 
-def _design_files(result, candidate, name, targets, folder, load_curves, datasheets, progress):
+def _design_files(result, candidate, name, targets, folder, load_curves, datasheets, modes,
+                  progress):
     from ..experiments.loadcurve import load_curves as curves_of, plot_load_curves
     from ..simulate import simulate
 
@@ -142,14 +156,17 @@ def _design_files(result, candidate, name, targets, folder, load_curves, datashe
         from ..experiments.datasheet import write_datasheet
 
         written.append(write_datasheet(motor, folder / f"{name}-datasheet", progress=progress))
+    hybrid = None if modes is None else hybrid_speeds(motor, modes)
     page = targets[f"{name}.html"]
-    page.write_text(_html(result, candidate, name, curves, datasheets))
+    page.write_text(_html(result, candidate, name, curves, datasheets, hybrid))
     written.append(page)
     return written
 
 
-def performance_rows(result: DesignResult, candidate: Candidate, curves) -> list[tuple]:
-    """(quantity, predicted, target, unit, passed, Fig.7.1 step) of a design."""
+def performance_rows(result: DesignResult, candidate: Candidate, curves, hybrid=None
+                     ) -> list[tuple]:
+    """(quantity, predicted, target, unit, passed, Fig.7.1 step) of a design; ``hybrid``: its
+    (forward, backward) speeds on the hybrid model."""
     spec, r = result.spec, candidate.result
     rows = [("no-load speed, forward", abs(r["forward_speed"]) * 1e3,
              f"{spec.speed.value * 1e3:.4g} ± {spec.speed.tolerance:.0%}", "mm/s",
@@ -167,6 +184,12 @@ def performance_rows(result: DesignResult, candidate: Candidate, curves) -> list
             rows.append((f"blocked force, {label}", force, target, "N", passed, "III"))
     elif isinstance(curves, str):
         rows.append(("blocked force", math.nan, curves, "N", None, "III"))
+    if hybrid is not None:
+        for speed, label, target in ((hybrid[0], "forward", spec.speed),
+                                     (hybrid[1], "backward", spec.backward_speed)):
+            rows.append((f"no-load speed, {label}, hybrid model", abs(speed) * 1e3,
+                         f"{target.value * 1e3:.4g} ± {target.tolerance:.0%}", "mm/s",
+                         target.within(abs(speed)), "IV"))
     if math.isfinite(r["dba"]):
         target = "—" if spec.dba is None else f"≤ {spec.dba:.3g}"
         unit = "dBA" if spec.calibration else "dBA re arbitrary"
@@ -187,7 +210,8 @@ def _verdict(passed) -> str:
     return "—" if passed is None else ("passed" if passed else "violated")
 
 
-def _html(result: DesignResult, candidate: Candidate, name: str, curves, datasheet) -> str:
+def _html(result: DesignResult, candidate: Candidate, name: str, curves, datasheet,
+          hybrid=None) -> str:
     spec = result.spec
     actuator = result.settings.actuators[candidate.case["actuator"]]
     spec_level = ms.actuator_milestones(spec, actuator)
@@ -200,7 +224,7 @@ def _html(result: DesignResult, candidate: Candidate, name: str, curves, datashe
     performance = "\n".join(
         f"<tr><td>{step}</td><td>{html.escape(q)}</td><td class='num'>{_cell(v)}</td>"
         f"<td>{_cell(t)}</td><td>{html.escape(u)}</td><td>{_verdict(p)}</td></tr>"
-        for q, v, t, u, p, step in performance_rows(result, candidate, curves))
+        for q, v, t, u, p, step in performance_rows(result, candidate, curves, hybrid))
     case = candidate.case
     flow = "\n".join(f"<li><b>{step}</b> {html.escape(text)} <i>({html.escape(src)})</i></li>"
                      for step, text, src in FLOW)
