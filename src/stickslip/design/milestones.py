@@ -267,7 +267,8 @@ def contact(normal_force: float) -> Milestone:
     pin = pin_size(normal_force)
     margin = 1.0 - abs(pin.max_pressure / CONTACT_PRESSURE - 1.0)
     return Milestone("contact", margin >= 0.9, margin, pin.max_pressure, CONTACT_PRESSURE, "Pa",
-                     f"pin R{pin.radius * 1e3:.3g} × {pin.length * 1e3:.3g} mm of {pin.pin_material} "
+                     f"pin R{pin.radius * 1e3:.3g} × {pin.length * 1e3:.3g} mm of "
+                     f"{pin.pin_material} "
                      f"(always sliding, §4.2) on a {pin.pad_material} pad; width "
                      f"{pin.contact_width * 1e6:.3g} µm; machine and assemble dry")
 
