@@ -131,3 +131,23 @@ def test_slip_resonance_in_series_with_the_mounting():
     k = 1.8e6 * 3.7e6 / (1.8e6 + 3.7e6)
     assert ms.slip_resonance(1.8e6, 12e-3, 3.7e6) == pytest.approx(
         math.sqrt(k / 12e-3) / (2 * math.pi))
+
+
+@given(st.floats(1e-4, 10.0), st.floats(1.01, 10.0))
+@settings(max_examples=40, deadline=None)
+def test_speed_margin_falls_as_the_target_rises(speed, factor):
+    apa = load_catalogue()["APA60S"]
+    low = ms.speed(spec(speed=f"{speed} m/s"), apa)
+    high = ms.speed(spec(speed=f"{speed * factor} m/s"), apa)
+    assert high.margin < low.margin
+    assert low.passed == (0.9 * speed <= ms.speed_limit(apa))
+
+
+@given(st.floats(1.01, 100.0))
+@settings(max_examples=20, deadline=None)
+def test_any_force_beyond_every_blocked_force_is_refused_as_force(factor):
+    catalogue = load_catalogue()
+    strongest = max(a.blocked_force for a in catalogue.values())
+    target = f"{factor * strongest / 0.9} N"  # its lower tolerance bound above every actuator
+    with pytest.raises(SpecificationError, match=r"milestone 'force'"):
+        ms.check_consistency(spec(force=target), catalogue)
