@@ -198,6 +198,36 @@ def performance_rows(result: DesignResult, candidate: Candidate, curves, hybrid=
     return rows
 
 
+def _spec_text(spec) -> str:
+    """The spec's targets in one sentence, with those the search does not use said so."""
+    parts = [f"speed {spec.speed.value * 1e3:.4g} mm/s ± {spec.speed.tolerance:.0%}"]
+    if spec.force is not None:
+        parts.append(f"{spec.force_mode} force {spec.force.value:.3g} N (milestone μ·F_N; "
+                     f"the load curve below)")
+    if spec.frequency is not None:
+        parts.append(f"frequency {spec.frequency.value:.4g} Hz")
+    if spec.normal_force is not None:
+        parts.append(f"normal force {spec.normal_force.value:.3g} N")
+    if spec.payload_mass:
+        parts.append(f"payload {spec.payload_mass * 1e3:.3g} g at "
+                     f"{math.degrees(spec.payload_angle):.3g}°")
+    parts.append(f"supply {spec.voltage[0]:g}..{spec.voltage[1]:g} V, "
+                 f"{spec.current_limit:.3g} A")
+    if spec.noise_priority:
+        parts.append("noise first")
+    unused = []
+    if spec.stroke is not None:
+        unused.append(f"stroke {spec.stroke * 1e3:.4g} mm")
+    if spec.lifetime is not None:
+        unused.append(f"lifetime {spec.lifetime:.3g} cycles")
+    text = "; ".join(parts) + "."
+    if unused:
+        text += " Recorded, not sized by this version: " + ", ".join(unused) + "."
+    if spec.notes:
+        text += f" Environment: {spec.notes}"
+    return text
+
+
 def _cell(value) -> str:
     if isinstance(value, str):
         return html.escape(value)
@@ -251,6 +281,7 @@ figure img {{ width: 100%; }}
 {case['normal_force']:.4g} N, {html.escape(case['signal'])} at {case['frequency']:.4g} Hz with
 {case['dead_fraction']:.3g} patterns of dead time. Motor file: <code>{name}.toml</code>
 (<code>stickslip simulate --config {name}.toml</code>).</p>
+<h2>Specification</h2><p>{html.escape(_spec_text(spec))}</p>
 <h2>Flow of Fig.7.1</h2><ol>{flow}</ol>
 <h2>Milestones</h2>
 <table><tr><th>step</th><th>level</th><th>milestone</th><th>rule</th><th>result</th>
