@@ -56,7 +56,7 @@ def test_noise_with_a_housing_frf(capsys, tmp_path):
 def test_signals_compare_json(capsys, tmp_path):
     tradeoff, fft = tmp_path / "tradeoff.png", tmp_path / "fft.png"
     code, out, err = run(capsys, "signals", "compare", "--preset", "SPA35XS", "--frequency",
-                         "800Hz", "--signals", "x2,qst3", "--calibrate", "80dBA:x2@800Hz",
+                         "800Hz", "--signal", "x2,qst3", "--calibrate", "80dBA:x2@800Hz",
                          "--no-forces", "--json", "--plot", str(tradeoff), "--fft-plot", str(fft))
     assert code == 0, err
     payload = json.loads(out)
@@ -86,7 +86,7 @@ def test_signals_optimise_writes_its_folder_and_resumes(capsys, tmp_path):
     (["noise", *FAST, "--signal", "square"], "unknown signal 'square'"),
     (["noise", *FAST, "--calibrate", "80:x2@1kHz"], "calibration: cannot read"),
     (["noise", *FAST, "--distance=0m"], "--distance: must be > 0"),
-    (["signals", "compare", *FAST[:4], "--signals", "qst3", "--calibrate", "80dBA:x2@1kHz"],
+    (["signals", "compare", *FAST[:4], "--signal", "qst3", "--calibrate", "80dBA:x2@1kHz"],
      "x2@1000Hz is not among the signals run"),
     (["signals", "optimise", "--preset", "SPA35XS", "--objectives", "speed,loudness", "--out",
       "x"], "unknown objective 'loudness'"),

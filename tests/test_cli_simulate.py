@@ -72,7 +72,7 @@ def test_config_file(capsys, tmp_path):
     (["--frequency", "20kHz"], "amplifier cannot follow"),
     (["--periods", "0"], "--periods must be >= 1"),
     (["--config", "/nonexistent/motor.toml"], "config file /nonexistent/motor.toml not found"),
-    (["--out", "run.csv"], "--out: unknown format '.csv'"),
+    (["--out", "run.csv"], "--out: writes .nc/.zarr, got 'run.csv'"),
 ])
 def test_bad_input_is_one_line_and_exit_2(capsys, argv, message):
     code, out, err = run(capsys, "simulate", *FAST, *argv)

@@ -73,7 +73,7 @@ def test_circuit_html_and_plot(tmp_path, capsys):
     )
     assert rc == 0
     assert "<table" in page.read_text() and figure.read_bytes()[:4] == b"\x89PNG"
-    assert f"html: {page}" in capsys.readouterr().out
+    assert f"wrote {page}" in capsys.readouterr().out
     assert main(["tribology", "circuit", "LT1", "--html", str(page)]) == 2
     assert "--overwrite" in capsys.readouterr().err
     rc = main(["tribology", "circuit", "LT1", "--html", str(page), "--overwrite", "--markdown"])

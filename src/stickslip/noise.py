@@ -489,17 +489,18 @@ def estimate_noise(motor: Motor, *, housing=None, distance: float = REFERENCE_DI
 
 def noise_estimates(motors: list[Motor], *, housing=None, distance: float = REFERENCE_DISTANCE,
                     calibration: Calibration | None = None, include_friction: bool = False,
-                    periods: int | None = None) -> list[NoiseEstimate]:
+                    periods: int | None = None, progress=None) -> list[NoiseEstimate]:
     """:func:`estimate_noise` of several motors (or drives) on one scale.
 
     When the calibration signal is not among them it is run on the first motor and left out of
-    the result.
+    the result. ``progress``: a wrapper of the list of motors as they run (a tqdm bar).
     """
     positive(distance, "distance")
     if isinstance(calibration, str):
         calibration = Calibration.parse(calibration)
     options = dict(housing=housing, include_friction=include_friction, periods=periods)
-    estimates = [relative_estimate(motor, **options) for motor in motors]
+    estimates = [relative_estimate(motor, **options)
+                 for motor in (motors if progress is None else progress(motors))]
     if calibration is not None:
         if any(calibration.matches(e.signal) for e in estimates):
             estimates = calibrate(estimates, calibration)

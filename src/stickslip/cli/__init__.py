@@ -11,12 +11,13 @@ import argparse
 import importlib
 import os
 import pkgutil
+import re
 import sys
 
 from ..errors import StickslipError
 
 # Modules of this package that are helpers, not sub-commands.
-_NOT_COMMANDS = {"common"}
+_NOT_COMMANDS = {"common", "options"}
 
 
 def _command_modules():
@@ -26,9 +27,20 @@ def _command_modules():
     return [module for module in modules if hasattr(module, "register")]
 
 
+# A negative value, with or without a unit: "-50V", "-5N/m", "-1", "-.5mm" (not an option).
+_NEGATIVE_VALUE = re.compile(r"^-\.?\d")
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit 2, as for every other user mistake
         self.exit(2, f"stickslip: error: {message}\n")
+
+    def _parse_optional(self, arg_string):
+        # argparse takes "-50V" for an unknown option (it knows only bare negative numbers), so
+        # `--voltage -50V` would need `--voltage=-50V`: no option of stickslip starts with a digit.
+        if _NEGATIVE_VALUE.match(arg_string):
+            return None
+        return super()._parse_optional(arg_string)
 
 
 def build_parser() -> argparse.ArgumentParser:

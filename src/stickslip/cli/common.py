@@ -1,29 +1,15 @@
-"""Arguments and output helpers shared by the sub-commands."""
+"""Output helpers shared by the sub-commands (the options themselves are in :mod:`.options`)."""
 
 from __future__ import annotations
 
 import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import OutputExistsError
-
-
-def add_motor_arguments(parser) -> None:
-    """``--preset NAME`` or ``--config FILE`` (mutually exclusive)."""
-    group = parser.add_mutually_exclusive_group()
-    group.add_argument("--preset", help="built-in motor preset (see `stickslip presets`)")
-    group.add_argument("--config", metavar="FILE", help="motor description in TOML")
-
-
-def add_output_arguments(parser, json_flag: bool = True, plot: bool = True) -> None:
-    if json_flag:
-        parser.add_argument("--json", action="store_true", help="print one JSON object")
-    if plot:
-        parser.add_argument("--plot", metavar="FILE", help="write a figure (PNG, or HTML)")
-    parser.add_argument("--overwrite", action="store_true", help="replace existing output files")
 
 
 def writable_path(path, overwrite: bool) -> Path:
@@ -34,6 +20,14 @@ def writable_path(path, overwrite: bool) -> Path:
     if not target.parent.exists():
         raise OutputExistsError(f"folder {target.parent} does not exist")
     return target
+
+
+def write_dataset(dataset, path: Path) -> None:
+    """An xarray Dataset to ``path``: a zarr store for ``.zarr``, else netCDF-4 (h5netcdf)."""
+    if Path(path).suffix == ".zarr":
+        dataset.to_zarr(path, mode="w")
+    else:
+        dataset.to_netcdf(path, engine="h5netcdf")
 
 
 def to_jsonable(value):
@@ -56,3 +50,36 @@ def to_jsonable(value):
 
 def print_json(payload) -> None:
     print(json.dumps(to_jsonable(payload), indent=2))
+
+
+def print_warning(message: str) -> None:
+    """One line on stderr, as errors are printed."""
+    print(f"stickslip: warning: {message}", file=sys.stderr)
+
+
+# Display units: how every command prints a quantity (SI value times 1/scale).
+DISPLAY_UNITS = {
+    "m": 1.0, "cm": 1e-2, "mm": 1e-3, "µm": 1e-6, "nm": 1e-9,
+    "m/s": 1.0, "mm/s": 1e-3, "µm/s": 1e-6,
+    "s": 1.0, "ms": 1e-3, "µs": 1e-6,
+    "Hz": 1.0, "kHz": 1e3,
+    "V": 1.0, "A": 1.0, "mA": 1e-3,
+    "N": 1.0, "mN": 1e-3, "N/m": 1.0,
+    "W": 1.0, "mW": 1e-3,
+    "Pa": 1.0, "MPa": 1e6, "GPa": 1e9,
+    "F": 1.0, "µF": 1e-6, "nF": 1e-9, "H": 1.0, "Ω": 1.0,
+    "°": math.pi / 180, "rad": 1.0, "": 1.0,
+}
+
+
+def in_unit(value: float, unit: str) -> float:
+    """``value`` (SI) as a number in the display ``unit`` (a key of DISPLAY_UNITS)."""
+    if unit not in DISPLAY_UNITS:
+        raise KeyError(f"display unit {unit!r} is not in DISPLAY_UNITS")
+    return value / DISPLAY_UNITS[unit]
+
+
+def shown(value: float, unit: str, spec: str = ".6g") -> str:
+    """``value`` (SI) printed in the display ``unit``: ``shown(7.23e-5, "µm", ".3g")`` is
+    ``"72.3 µm"``. One spelling everywhere: µm, µs, mA, °, Ω (never "um", "deg", "ohm")."""
+    return f"{in_unit(value, unit):{spec}} {unit}".rstrip()

@@ -5,8 +5,9 @@ from __future__ import annotations
 from ..contact.hertz import GEOMETRIES, bristle_stiffness_estimate, hertz_contact
 from ..contact.materials import Material, material_pair
 from ..errors import ConfigError
-from ..units import quantity
-from .common import print_json
+from ..units import positive
+from .common import print_json, shown
+from .options import add_motor_options, load_motor_from, motor_source, read_quantity
 
 
 def register(subparsers) -> None:
@@ -16,12 +17,14 @@ def register(subparsers) -> None:
     hertz = commands.add_parser(
         "hertz",
         help="Hertz contact width, pressures and stiffnesses",
-        description="Hertz contact of a cylinder or sphere (body 1, pin) on a flat (body 2, pad).",
+        description="Hertz contact of a cylinder or sphere (body 1, pin) on a flat (body 2, pad), "
+        "pressed by the normal force of the motor's contact (--preset/--config) or --force.",
     )
+    add_motor_options(hertz)
     hertz.add_argument("--geometry", choices=GEOMETRIES, required=True)
     hertz.add_argument("--radius", required=True, help="pin radius, e.g. 30mm")
     hertz.add_argument("--length", help="cylinder length along its axis, e.g. 10mm")
-    hertz.add_argument("--force", required=True, help="normal force, e.g. 5N")
+    hertz.add_argument("--force", help="normal force, e.g. 5N (default: the motor's preload)")
     hertz.add_argument(
         "--pair", metavar="PIN/PAD", help="tabulated materials, e.g. composite/ti6al4v"
     )
@@ -50,7 +53,7 @@ def _bodies(args) -> tuple[Material, Material]:
             Material(
                 id=f"body {body}",
                 name=f"body {body}",
-                youngs_modulus=quantity(modulus, "Pa", f"--e{body}"),
+                youngs_modulus=read_quantity(modulus, "modulus", f"--e{body}"),
                 poisson_ratio=ratio,
                 source="command line",
             )
@@ -60,15 +63,20 @@ def _bodies(args) -> tuple[Material, Material]:
 
 def run_hertz(args) -> int:
     pin, pad = _bodies(args)
+    motor = load_motor_from(args)
+    force = motor.contact.normal_force if args.force is None else positive(
+        read_quantity(args.force, "force", "--force"), "--force")
     contact = hertz_contact(
         args.geometry,
-        radius=quantity(args.radius, "m", "--radius"),
-        normal_force=quantity(args.force, "N", "--force"),
+        radius=read_quantity(args.radius, "length", "--radius"),
+        normal_force=force,
         body1=pin,
         body2=pad,
-        length=None if args.length is None else quantity(args.length, "m", "--length"),
+        length=None if args.length is None else read_quantity(args.length, "length", "--length"),
     )
     payload = {
+        "motor": motor.name,
+        **motor_source(args, motor),
         "pin": pin.name,
         "pad": pad.name,
         **contact.as_dict(),
@@ -81,16 +89,18 @@ def run_hertz(args) -> int:
         "contact width (2b)" if contact.geometry == "cylinder" else "contact diameter (2a)"
     )
     rows = [
-        ("pin / pad", f"{pin.name} / {pad.name}", ""),
-        ("effective modulus E*", f"{contact.effective_modulus / 1e9:.3g}", "GPa"),
-        (width_label, f"{contact.contact_width * 1e6:.3g}", "um"),
-        ("max pressure p0", f"{contact.max_pressure / 1e6:.3g}", "MPa"),
-        ("mean pressure", f"{contact.mean_pressure / 1e6:.3g}", "MPa"),
-        ("approach", f"{contact.approach * 1e6:.3g}", "um"),
-        ("normal stiffness", f"{contact.normal_stiffness:.3g}", "N/m"),
-        ("tangential stiffness (~ LuGre sigma_0)", f"{contact.tangential_stiffness:.3g}", "N/m"),
+        ("pin / pad", f"{pin.name} / {pad.name}"),
+        (f"normal force ({motor.name if args.force is None else '--force'})",
+         shown(force, "N", ".3g")),
+        ("effective modulus E*", shown(contact.effective_modulus, "GPa", ".3g")),
+        (width_label, shown(contact.contact_width, "µm", ".3g")),
+        ("max pressure p0", shown(contact.max_pressure, "MPa", ".3g")),
+        ("mean pressure", shown(contact.mean_pressure, "MPa", ".3g")),
+        ("approach", shown(contact.approach, "µm", ".3g")),
+        ("normal stiffness", shown(contact.normal_stiffness, "N/m", ".3g")),
+        ("tangential stiffness (~ LuGre σ0)", shown(contact.tangential_stiffness, "N/m", ".3g")),
     ]
-    width = max(len(label) for label, _, _ in rows)
-    for label, value, unit in rows:
-        print(f"{label:<{width}}  {value} {unit}".rstrip())
+    width = max(len(label) for label, _ in rows)
+    for label, value in rows:
+        print(f"{label:<{width}}  {value}")
     return 0

@@ -5,7 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import OutputExistsError
-from .common import add_motor_arguments
+from .options import (add_motor_options, add_output_options, add_progress_option,
+                      load_motor_from, report_written, show_progress)
 
 
 def register(subparsers) -> None:
@@ -14,19 +15,16 @@ def register(subparsers) -> None:
         description="Compute a motor's speed map, load and power curves, transfer function and "
                     "admittance and write DIR/index.html with the figures and a table of "
                     "headline numbers.")
-    add_motor_arguments(parser)
-    parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    add_motor_options(parser)
     parser.add_argument("--workers", type=int, help="processes (default: one per core)")
-    parser.add_argument("--overwrite", action="store_true", help="replace an existing datasheet")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_output_options(parser, out="DIR", out_required=True, plot=None, json=False,
+                       out_help="output folder of index.html and its figures")
+    add_progress_option(parser)
     parser.set_defaults(handler=run)
 
 
 def run(args) -> int:
-    from ..config import load_motor
-    from ..experiments.datasheet import write_datasheet
-
-    from ..experiments.datasheet import FIGURES
+    from ..experiments.datasheet import FIGURES, write_datasheet
 
     folder = Path(args.out)
     if folder.exists() and not folder.is_dir():
@@ -34,7 +32,8 @@ def run(args) -> int:
     for name in ("index.html", *FIGURES):
         if (folder / name).exists() and not args.overwrite:
             raise OutputExistsError(f"{folder / name} exists; pass --overwrite to replace it")
-    motor = load_motor(preset=args.preset, config=args.config)
-    page = write_datasheet(motor, folder, workers=args.workers, progress=not args.quiet)
-    print(f"{motor.name}: datasheet {page}")
+    motor = load_motor_from(args)
+    page = write_datasheet(motor, folder, workers=args.workers, progress=show_progress(args))
+    print(f"{motor.name}: datasheet")
+    report_written(args, page, *(folder / name for name in FIGURES if (folder / name).exists()))
     return 0

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-from ..units import linspace_spec
-from .common import add_motor_arguments, add_output_arguments, print_json, writable_path
+from .common import print_json, shown
+from .options import (add_motor_options, add_output_options, load_motor_from, motor_source,
+                      output_targets, read_grid, report_written)
 
-DEFAULT_FREQUENCIES = "10Hz:20kHz:2000"
+DEFAULT_FREQUENCIES = "10Hz:20kHz:2000log"
 
 
 def register(subparsers) -> None:
@@ -15,25 +16,25 @@ def register(subparsers) -> None:
                     "oscillating-mass speed per volt over a frequency grid (Fig.5.7): resonance "
                     "peaks and the stuck modes' frequencies. --json prints resonances [Hz], "
                     "modes [Hz] and the arrays frequency [Hz], magnitude [m/s/V], phase [deg].")
-    add_motor_arguments(parser)
-    parser.add_argument("--frequencies", default=DEFAULT_FREQUENCIES,
-                        help=f"START:STOP:N grid (default {DEFAULT_FREQUENCIES})")
+    add_motor_options(parser)
+    parser.add_argument("--frequencies", default=DEFAULT_FREQUENCIES, metavar="START:STOP:N[log]",
+                        help=f"frequency grid, linear or logarithmic (default "
+                             f"{DEFAULT_FREQUENCIES})")
     parser.add_argument("--modal", metavar="MODES.json",
                         help="also the transfer function of the motor on these modes (modal "
                              "superposition, Eq.5.3-5.10), compared with its own (Fig.5.12)")
     parser.add_argument("--coupling", choices=("two-way", "one-input"), default="two-way",
                         help="coupling of the modal structure (default two-way)")
-    add_output_arguments(parser)
+    add_output_options(parser)
     parser.set_defaults(handler=run)
 
 
 def run(args) -> int:
-    from ..config import load_motor
     from ..experiments.frf import frf, plot_frf
 
-    frequencies = linspace_spec(args.frequencies, "Hz", "--frequencies")
-    target = None if args.plot is None else writable_path(args.plot, args.overwrite)
-    motor = load_motor(preset=args.preset, config=args.config)
+    frequencies = read_grid(args.frequencies, "frequency", "--frequencies")
+    target = output_targets(args)["plot"]
+    motor = load_motor_from(args)
     dataset = frf(motor, frequencies)
     compared = None
     if args.modal is not None:
@@ -47,8 +48,7 @@ def run(args) -> int:
     if args.json:
         payload = {
             "motor": motor.name,
-            "preset": None if args.config else motor.name,
-            "config": args.config,
+            **motor_source(args, motor),
             "structure": dataset.attrs["structure"],
             "resonances": resonances,
             "modes": modes,
@@ -63,9 +63,11 @@ def run(args) -> int:
                                 "magnitude": compared["magnitude"].values,
                                 "phase": compared["phase"].values}
         print_json(payload)
+        report_written(args, target)
         return 0
     print(f"{motor.name}: oscillating-mass speed per volt, contact as a spring, "
-          f"{frequencies[0]:.4g} to {frequencies[-1]:.4g} Hz ({frequencies.size} points)")
+          f"{shown(frequencies[0], 'Hz')} to {shown(frequencies[-1], 'Hz')} "
+          f"({frequencies.size} points)")
     print("  resonance peaks   " + "".join(f"{f:10.0f} Hz" for f in resonances))
     print("  stuck modes       " + "".join(f"{f:10.0f} Hz" for f in modes))
     print(f"  largest |v/V|     {dataset['magnitude'].values.max():10.4g} m/s/V")
@@ -73,6 +75,5 @@ def run(args) -> int:
         print(f"  {compared.attrs['structure']}:")
         print("  resonance peaks   " + "".join(f"{f:10.0f} Hz" for f in compared.attrs["resonances"]))
         print("  stuck modes       " + "".join(f"{f:10.0f} Hz" for f in compared.attrs["modes"]))
-    if target is not None:
-        print(f"  wrote {target}")
+    report_written(args, target)
     return 0

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 from ..errors import ConfigError
-from ..units import positive, quantity
-from .common import add_motor_arguments, add_output_arguments, print_json, writable_path
+from ..units import positive
+from .common import in_unit, print_json, shown
+from .options import (add_drive_options, add_motor_options, add_output_options,
+                      add_progress_option, motor_source, motor_with_drive, output_targets,
+                      progress, read_quantity, report_written)
 
 DIRECTION_KEYS = {1: "forward", -1: "backward"}
 
@@ -21,49 +24,54 @@ def register(subparsers) -> None:
                     "spring_stiffness [N/m], periods and the arrays force [N], speed [m/s], "
                     "power [W]; forces and speeds are magnitudes, the signed_* values are along "
                     "the axis.")
-    add_motor_arguments(parser)
+    add_motor_options(parser)
+    add_drive_options(parser)
     parser.add_argument("--spring", help="spring stiffness, e.g. 200N/m (default: soft enough "
                                          "for the curve not to depend on it)")
     parser.add_argument("--periods", type=int,
                         help="drive periods against the spring (default: long enough to stall)")
-    add_output_arguments(parser)
+    add_output_options(parser)
+    add_progress_option(parser)
     parser.set_defaults(handler=run)
 
 
 def run(args) -> int:
-    from ..config import load_motor
-    from ..experiments.loadcurve import load_curves, plot_load_curves
+    from ..experiments.loadcurve import load_curve, plot_load_curves
 
     spring = None if args.spring is None else positive(
-        quantity(args.spring, "N/m", "--spring"), "--spring")
+        read_quantity(args.spring, "stiffness", "--spring"), "--spring")
     if args.periods is not None and args.periods < 2:
         raise ConfigError(f"--periods must be >= 2, got {args.periods}")
-    target = None if args.plot is None else writable_path(args.plot, args.overwrite)
-    motor = load_motor(preset=args.preset, config=args.config)
-    curves = load_curves(motor, spring_stiffness=spring, periods=args.periods)
+    target = output_targets(args)["plot"]
+    motor = motor_with_drive(args)
+    # load_curves, one direction at a time for the progress bar
+    curves = {direction: load_curve(motor, direction, spring_stiffness=spring,
+                                    periods=args.periods)
+              for direction in progress(DIRECTION_KEYS, args, "load curves")}
     if target is not None:
         plot_load_curves(curves, target)
     if args.json:
         print_json({
             "motor": motor.name,
-            "preset": None if args.config else motor.name,
-            "config": args.config,
+            **motor_source(args, motor),
             "signal": motor.drive.to_dict(),
             **{DIRECTION_KEYS[d]: curve.to_dict() for d, curve in curves.items()},
         })
+        report_written(args, target)
         return 0
     drive = motor.drive
-    delay = f", dead time {drive.dead_time * 1e3:.3g} ms" if drive.dead_time else ""
-    print(f"{motor.name}: {drive.name} at {drive.frequency:.4g} Hz, {drive.amplitude:.4g} V"
-          f"{delay}; spring {curves[1].spring_stiffness:.4g} N/m")
-    rows = [("no-load speed", "mm/s", lambda c: c.no_load_speed * 1e3),
+    delay = f", dead time {shown(drive.dead_time, 'ms', '.3g')}" if drive.dead_time else ""
+    print(f"{motor.name}: {drive.name} at {shown(drive.frequency, 'Hz')}, "
+          f"{shown(drive.amplitude, 'V')}{delay}; spring "
+          f"{shown(curves[1].spring_stiffness, 'N/m')}")
+    rows = [("no-load speed", "mm/s", lambda c: c.no_load_speed),
             ("blocked force", "N", lambda c: c.blocked_force),
-            ("max power", "mW", lambda c: c.max_power * 1e3),
+            ("max power", "mW", lambda c: c.max_power),
             ("force at max power", "N", lambda c: c.max_power_force)]
     print(f"  {'':<20}{'forward':>10}{'backward':>10}")
     for label, unit, value in rows:
-        print(f"  {label:<20}{value(curves[1]):10.4g}{value(curves[-1]):10.4g}  {unit}")
+        print(f"  {label:<20}{in_unit(value(curves[1]), unit):10.4g}"
+              f"{in_unit(value(curves[-1]), unit):10.4g}  {unit}")
     print(f"  {'periods simulated':<20}{curves[1].periods:10d}{curves[-1].periods:10d}")
-    if target is not None:
-        print(f"  wrote {target}")
+    report_written(args, target)
     return 0

@@ -5,10 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import ConfigError
-from ..units import linspace_spec, quantity
-from .common import add_motor_arguments, print_json, writable_path
-
-DATASET_SUFFIXES = (".nc", ".zarr")
+from .common import in_unit, print_json, write_dataset
+from .options import (DATASET_FORMATS, FIGURE_FORMATS, add_drive_options, add_motor_options,
+                      add_output_options, add_progress_option, motor_with_drive, output_path,
+                      output_targets, read_grid, report_written, show_progress)
 
 
 def register(subparsers) -> None:
@@ -17,20 +17,19 @@ def register(subparsers) -> None:
         description="Steady-state mean speed at every (frequency, voltage) in both directions, "
                     "in parallel; an interrupted map resumes where it stopped when rerun with "
                     "the same arguments.")
-    add_motor_arguments(parser)
-    parser.add_argument("--frequencies", required=True, metavar="START:STOP:N",
+    add_motor_options(parser)
+    add_drive_options(parser, exclude=("frequency", "voltage", "direction"))
+    parser.add_argument("--frequencies", required=True, metavar="START:STOP:N[log]",
                         help="pattern frequencies, e.g. 100Hz:3kHz:30")
-    parser.add_argument("--voltages", required=True, metavar="START:STOP:N",
+    parser.add_argument("--voltages", required=True, metavar="START:STOP:N[log]",
                         help="voltages ΔV, e.g. 10V:150V:15")
     parser.add_argument("--directions", choices=("both", "1", "-1"), default="both")
-    parser.add_argument("--delay", help="dead time after each pattern (default: the motor's)")
-    parser.add_argument("--out", required=True, metavar="FILE", help="result Dataset (.nc or .zarr)")
-    parser.add_argument("--plot", metavar="FILE", help="heatmap PNG")
-    parser.add_argument("--curves", metavar="FILE", help="speed-vs-frequency PNG (Fig.2.8)")
     parser.add_argument("--workers", type=int, help="processes (default: one per core)")
-    parser.add_argument("--json", action="store_true", help="print a JSON summary")
-    parser.add_argument("--overwrite", action="store_true", help="replace existing output files")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_output_options(parser, out=DATASET_FORMATS, out_required=True,
+                       out_help="the speed map Dataset")
+    parser.add_argument("--curves", metavar="FILE",
+                        help=f"speed-vs-frequency figure, Fig.2.8 ({'/'.join(FIGURE_FORMATS)})")
+    add_progress_option(parser)
     parser.set_defaults(handler=run)
 
 
@@ -40,37 +39,30 @@ def partial_store(out: Path) -> Path:
 
 
 def run(args) -> int:
-    from ..config import load_motor
     from ..experiments.speedmap import plot_speed_curves, plot_speed_map, speed_map
 
-    frequencies = linspace_spec(args.frequencies, "Hz", "--frequencies")
-    voltages = linspace_spec(args.voltages, "V", "--voltages")
+    frequencies = read_grid(args.frequencies, "frequency", "--frequencies")
+    voltages = read_grid(args.voltages, "voltage", "--voltages")
     if frequencies[0] <= 0:
         raise ConfigError("--frequencies: must be > 0")
-    out = Path(args.out)
-    if out.suffix not in DATASET_SUFFIXES:
-        raise ConfigError(f"--out: unknown format {out.suffix!r}; use .nc or .zarr")
     if args.workers is not None and args.workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
-    targets = [writable_path(p, args.overwrite) for p in (args.out, args.plot, args.curves)
-               if p is not None]
-    motor = load_motor(preset=args.preset, config=args.config)
-    dead_time = None if args.delay is None else quantity(args.delay, "s", "--delay")
+    targets = output_targets(args)
+    out = targets["out"]
+    curves = output_path(args.curves, FIGURE_FORMATS, "--curves", args.overwrite)
+    motor = motor_with_drive(args)
     directions = (1, -1) if args.directions == "both" else (int(args.directions),)
     store = partial_store(out)
     if args.overwrite and store.exists():
         store.unlink()
-    dataset = speed_map(motor, frequencies, voltages, directions=directions, dead_time=dead_time,
-                        store=store, workers=args.workers, progress=not args.quiet)
-    if out.suffix == ".zarr":
-        dataset.to_zarr(out, mode="w")
-    else:
-        dataset.to_netcdf(out, engine="h5netcdf")
+    dataset = speed_map(motor, frequencies, voltages, directions=directions, store=store,
+                        workers=args.workers, progress=show_progress(args))
+    write_dataset(dataset, out)
     store.unlink()
-    if args.plot:
-        plot_speed_map(dataset, args.plot)
-    if args.curves:
-        plot_speed_curves(dataset, args.curves)
+    if targets["plot"] is not None:
+        plot_speed_map(dataset, targets["plot"])
+    if curves is not None:
+        plot_speed_curves(dataset, curves)
     speeds = dataset["mean_speed"]
     summary = {
         "motor": motor.name, "out": str(out), "points": int(speeds.size),
@@ -82,9 +74,9 @@ def run(args) -> int:
     if args.json:
         print_json(summary)
     else:
-        print(f"{motor.name}: {speeds.size} points -> {out}")
+        print(f"{motor.name}: {speeds.size} points")
         for d in directions:
-            print(f"  direction {d:+d}: max |speed| {summary['max_speed'][d] * 1e3:.3g} mm/s")
-        for path in targets[1:]:
-            print(f"  wrote {path}")
+            print(f"  direction {d:+d}: max |speed| "
+                  f"{in_unit(summary['max_speed'][d], 'mm/s'):.3g} mm/s")
+    report_written(args, out, targets["plot"], curves)
     return 0

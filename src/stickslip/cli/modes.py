@@ -15,8 +15,8 @@ from pathlib import Path
 from ..errors import ConfigError
 from ..structure.modal import DEFAULT_THRESHOLD, DIRECTIONS, TRANSLATIONS, ModalModel, cempf, \
     plot_cempf
-from ..units import quantity
-from .common import print_json, writable_path
+from .common import print_json
+from .options import add_output_options, output_targets, read_quantity, report_written
 
 
 def register(subparsers) -> None:
@@ -51,9 +51,7 @@ def register(subparsers) -> None:
                        help=f"participation to reach (default {DEFAULT_THRESHOLD})")
     table.add_argument("--direction", choices=DIRECTIONS,
                        help="direction (default: the model's actuation axis)")
-    table.add_argument("--plot", metavar="FILE", help="write the CEMPF figure (PNG)")
-    table.add_argument("--json", action="store_true", help="print one JSON object")
-    table.add_argument("--overwrite", action="store_true", help="replace an existing figure")
+    add_output_options(table)
     table.set_defaults(handler=run_cempf)
 
 
@@ -72,9 +70,8 @@ def _add_model_arguments(parser) -> None:
                         help="centre of the rotational participation factors (default origin)")
     parser.add_argument("--quality-factor", type=float, metavar="Q",
                         help="quality factor of every mode (default 10; thesis Q = 5-15)")
-    parser.add_argument("--out", required=True, metavar="MODES.json", help="modes file to write")
-    parser.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_output_options(parser, out=(".json",), out_required=True, plot=None,
+                       out_help="modes file to write")
 
 
 def _point(text: str | None, name: str):
@@ -83,7 +80,7 @@ def _point(text: str | None, name: str):
     parts = text.split(",")
     if len(parts) != 3:
         raise ConfigError(f"{name}: expected X,Y,Z, got {text!r}")
-    return tuple(quantity(part.strip(), "m", name) for part in parts)
+    return tuple(read_quantity(part.strip(), "length", name) for part in parts)
 
 
 def _node_pair(text: str | None):
@@ -121,20 +118,22 @@ def _finish(model: ModalModel, args, out: Path) -> int:
     }
     if args.json:
         print_json(summary)
+        report_written(args, out)
         return 0
-    print(f"{len(model.modes)} modes from {model.source} -> {out}")
+    print(f"{len(model.modes)} modes from {model.source}")
     print(f"{'mode':>5} {'frequency [Hz]':>15} {'m_eff ' + model.direction + ' [kg]':>14} "
           f"{'fraction':>9}")
     for row in summary["modes"]:
         print(f"{row['number']:>5} {row['frequency']:>15.6g} {row['effective_mass']:>14.4g} "
               f"{row['fraction']:>9.1%}")
+    report_written(args, out)
     return 0
 
 
 def run_import(args) -> int:
     from ..fem.importers import read_modes
 
-    out = writable_path(args.out, args.overwrite)
+    out = output_targets(args)["out"]
     reference = _point(args.reference_point, "--reference-point") or (0.0, 0.0, 0.0)
     if args.modes is not None and args.modes < 1:
         raise ConfigError(f"--modes: must be >= 1, got {args.modes}")
@@ -148,7 +147,7 @@ def run_fem(args) -> int:
     from ..fem.geometries import load_geometry
     from ..fem.solver import frequency_analysis
 
-    out = writable_path(args.out, args.overwrite)
+    out = output_targets(args)["out"]
     reference = _point(args.reference_point, "--reference-point") or (0.0, 0.0, 0.0)
     if args.modes is not None and args.modes < 1:
         raise ConfigError(f"--modes: must be >= 1, got {args.modes}")
@@ -169,7 +168,7 @@ def run_fem(args) -> int:
 
 def run_cempf(args) -> int:
     model = ModalModel.load(args.modes_file)
-    plot = writable_path(args.plot, args.overwrite) if args.plot else None
+    plot = output_targets(args)["plot"]
     table = cempf(model, args.direction)
     retained = table.retained(args.threshold)
     if plot is not None:
@@ -190,6 +189,7 @@ def run_cempf(args) -> int:
         payload["plot"] = str(plot)
     if args.json:
         print_json(payload)
+        report_written(args, plot)
         return 0
     print(f"CEMPF along {table.direction} of {model.source} (fractions of the "
           f"{table.normalised_by}, {table.reference_mass:.6g})")
@@ -204,4 +204,5 @@ def run_cempf(args) -> int:
         print(f"threshold {args.threshold:.0%}: keep modes {', '.join(map(str, retained))}")
     if table.normalised_by == "listed modes":
         print("note: the file has no total_mass, so fractions are of the listed modes' sum")
+    report_written(args, plot)
     return 0

@@ -1,6 +1,6 @@
 """``stickslip signals``: compare drive signals (Fig.6.13) and search for better ones.
 
-    stickslip signals compare --preset SPA35XS --signals x2,x2-delay,qst2,qst3 --frequency 800Hz \\
+    stickslip signals compare --preset SPA35XS --signal x2,x2-delay,qst2,qst3 --frequency 800Hz \\
         [--calibrate "80dBA:x2@800Hz"] [--json] [--plot TRADEOFF.png] [--fft-plot FFT.png]
     stickslip signals optimise --preset SPA35XS --objectives speed,dba[,force] [--max-dba 70] \\
         [--budget 200] [--seed 1] --out DIR [--overwrite]
@@ -11,9 +11,12 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import OutputExistsError
-from ..units import positive, quantity
-from .common import add_motor_arguments, print_json
-from .noise import add_drive_arguments, drive_signals, png_target, split_names
+from .common import print_json
+from .noise import add_noise_options, noise_options
+from .options import (FIGURE_FORMATS, add_drive_options, add_motor_options, add_output_options,
+                      add_progress_option, drive_overrides, drive_signals, load_motor_from,
+                      output_path, output_targets, progress, report_written, show_progress,
+                      warn_if_against_direction)
 
 DEFAULT_SIGNALS = "x2,x2-delay,qst2,qst3"
 STORE = "evaluations.jsonl"
@@ -33,17 +36,14 @@ def register(subparsers) -> None:
         description="Run each signal on the motor; tabulate both directions' speed and blocked "
                     "force, the peak current and the sound level; plot the trade-off (Fig.6.13) "
                     "and the signals' spectra (Fig.6.11).")
-    add_motor_arguments(compare)
-    compare.add_argument("--signals", default=DEFAULT_SIGNALS,
-                         help=f"comma-separated names or signal files (default {DEFAULT_SIGNALS})")
-    add_drive_arguments(compare, signals_flag=False)
-    _add_noise_arguments(compare)
+    add_motor_options(compare)
+    add_drive_options(compare, several=True)  # --signal default: DEFAULT_SIGNALS
+    add_noise_options(compare)
     compare.add_argument("--no-forces", action="store_true",
                          help="skip the load curves (blocked forces), the slow part")
-    compare.add_argument("--json", action="store_true", help="print one JSON object")
-    compare.add_argument("--plot", metavar="FILE", help="trade-off figure (PNG)")
-    compare.add_argument("--fft-plot", metavar="FILE", help="signals and their spectra (PNG)")
-    compare.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    add_output_options(compare)
+    compare.add_argument("--fft-plot", metavar="FILE", help="signals and their spectra (" + "/".join(FIGURE_FORMATS) + ")")
+    add_progress_option(compare)
     compare.set_defaults(handler=run_compare)
 
     optimise = commands.add_parser(
@@ -52,7 +52,8 @@ def register(subparsers) -> None:
                     "--harmonics harmonics) for the best speed / force / noise trade-off within "
                     "the amplifier's voltage and current limits. Resumable: the evaluated "
                     f"candidates are kept in DIR/{STORE}.")
-    add_motor_arguments(optimise)
+    add_motor_options(optimise)
+    add_drive_options(optimise, exclude=("signal", "voltage", "delay", "direction"))
     optimise.add_argument("--objectives", default="speed,dba",
                           help="two or three of speed, force, dba (default speed,dba)")
     optimise.add_argument("--max-dba", type=float, help="constraint on the sound level [dBA]")
@@ -60,63 +61,41 @@ def register(subparsers) -> None:
     optimise.add_argument("--population", type=int, help="per generation (default min(20, budget))")
     optimise.add_argument("--harmonics", type=int, default=3, help="harmonics (default 3)")
     optimise.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
-    optimise.add_argument("--frequency", help="pattern frequency (default the motor's)")
-    _add_noise_arguments(optimise)
+    add_noise_options(optimise)
     optimise.add_argument("--workers", type=int, help="processes (default one per core)")
-    optimise.add_argument("--out", metavar="DIR", required=True, help="output folder")
-    optimise.add_argument("--json", action="store_true", help="print one JSON object")
-    optimise.add_argument("--overwrite", action="store_true",
-                          help="replace existing outputs (and a store of other settings)")
+    add_output_options(optimise, out="DIR", out_required=True, plot=None,
+                       out_help="output folder, with the front and its signal files")
+    add_progress_option(optimise)
     optimise.set_defaults(handler=run_optimise)
 
 
-def _add_noise_arguments(parser) -> None:
-    parser.add_argument("--housing", metavar="FILE", help="housing FRF (.csv) or modes (.toml)")
-    parser.add_argument("--distance", default="0.3m", help="microphone distance (default 0.3m)")
-    parser.add_argument("--calibrate", metavar="LEVEL:SIGNAL@F",
-                        help='one measured level, e.g. "80dBA:x2@1kHz"')
-    parser.add_argument("--friction-path", action="store_true",
-                        help="add the friction force, the secondary path (§6.1.2)")
-    parser.add_argument("--periods", type=int, help="periods of each noise record (default 8)")
-
-
-def _noise_options(args) -> dict:
-    from .. import noise
-
-    return {"housing": None if args.housing is None else noise.load_housing(args.housing),
-            "distance": positive(quantity(args.distance, "m", "--distance"), "--distance"),
-            "calibration": None if args.calibrate is None
-            else noise.Calibration.parse(args.calibrate),
-            "include_friction": args.friction_path}
-
-
 def run_compare(args) -> int:
-    from ..config import load_motor
     from ..experiments.compare import compare_signals, plot_signal_spectra, plot_tradeoff
 
-    plot = None if args.plot is None else png_target(args.plot, args.overwrite, "--plot")
-    fft_plot = None if args.fft_plot is None else png_target(args.fft_plot, args.overwrite,
-                                                             "--fft-plot")
-    options = _noise_options(args)
-    motor = load_motor(preset=args.preset, config=args.config)
-    signals = drive_signals(motor, split_names([args.signals]), args)
-    comparison = compare_signals(motor, signals, forces=not args.no_forces, **options)
-    if plot is not None:
-        plot_tradeoff(comparison, plot)
+    targets = output_targets(args)
+    fft_plot = output_path(args.fft_plot, FIGURE_FORMATS, "--fft-plot", args.overwrite)
+    options = noise_options(args)
+    motor = load_motor_from(args)
+    if not args.signal:  # the comparison of Fig.6.13, not the motor's own drive alone
+        args.signal = [DEFAULT_SIGNALS]
+    signals = drive_signals(motor, args)
+    comparison = compare_signals(motor, signals, forces=not args.no_forces, **options,
+                                 progress=lambda items: progress(items, args, "signals"))
+    for row in comparison.rows:
+        warn_if_against_direction(motor.with_drive(row.signal), row.speed_forward)
+    if targets["plot"] is not None:
+        plot_tradeoff(comparison, targets["plot"])
     if fft_plot is not None:
         plot_signal_spectra(signals, fft_plot)
     if args.json:
         print_json(comparison.to_dict())
-        return 0
-    print(comparison.table())
-    for path in (plot, fft_plot):
-        if path is not None:
-            print(f"wrote {path}")
+    else:
+        print(comparison.table())
+    report_written(args, targets["plot"], fft_plot)
     return 0
 
 
 def run_optimise(args) -> int:
-    from ..config import load_motor
     from ..experiments.optimise import optimise_signals, write_outputs
 
     folder = Path(args.out)
@@ -126,16 +105,16 @@ def run_optimise(args) -> int:
         raise OutputExistsError(f"{folder / 'pareto.csv'} exists; pass --overwrite to replace it")
     if not folder.parent.exists():
         raise OutputExistsError(f"folder {folder.parent} does not exist")
-    options = _noise_options(args)
-    motor = load_motor(preset=args.preset, config=args.config)
-    frequency = None if args.frequency is None else positive(
-        quantity(args.frequency, "Hz", "--frequency"), "--frequency")
+    options = noise_options(args)
+    motor = load_motor_from(args)
+    frequency = drive_overrides(args).get("frequency")
     folder.mkdir(exist_ok=True)
     result = optimise_signals(
-        motor, objectives=split_names([args.objectives]), harmonics=args.harmonics,
+        motor, objectives=[name.strip() for name in args.objectives.split(",") if name.strip()], harmonics=args.harmonics,
         budget=args.budget, population=args.population, seed=args.seed, frequency=frequency,
         max_dba=args.max_dba, periods=args.periods, store=folder / STORE,
-        discard_other_store=args.overwrite, workers=args.workers, **options)
+        discard_other_store=args.overwrite, workers=args.workers,
+        progress=show_progress(args), **options)
     written = write_outputs(result, folder, overwrite=args.overwrite)
     verdict = result.against("qst3")
     if args.json:
@@ -154,5 +133,5 @@ def run_optimise(args) -> int:
               f"{evaluation.result['dba']:7.1f} {result.unit}")
     print(f"  against QST-3f on (speed, dBA): {verdict['not_dominated']} of {verdict['front']} "
           f"front signals not dominated by it, {verdict['dominating']} dominate it")
-    print(f"  wrote {len(written)} files to {folder}")
+    report_written(args, *written)
     return 0

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 from ..errors import ConfigError
 from ..structure.modal_structure import COUPLINGS, ModalStructure, load_modal_structure
-from ..units import quantity
-from .common import add_motor_arguments, add_output_arguments, print_json, writable_path
+from ..units import positive
+from .common import print_json, shown, write_dataset
+from .options import (DATASET_FORMATS, add_drive_options, add_motor_options, add_output_options,
+                      motor_source, motor_with_drive, output_targets, read_quantity,
+                      report_written, warn_if_against_direction)
 
 
 def register(subparsers) -> None:
@@ -16,12 +18,8 @@ def register(subparsers) -> None:
         "simulate", help="simulate a motor and report step size and speed",
         description="Simulate a motor from rest (default preset SPA35XS with its x² drive) and "
                     "report step size, mean speed, free-oscillation frequency and peak current.")
-    add_motor_arguments(parser)
-    parser.add_argument("--signal", help="drive signal name (x2, sawtooth, qst3, ...)")
-    parser.add_argument("--frequency", help="pattern repetition frequency, e.g. 2kHz")
-    parser.add_argument("--voltage", help="peak-to-peak voltage ΔV, e.g. 150V")
-    parser.add_argument("--delay", help="dead time after each pattern, e.g. 0.5ms")
-    parser.add_argument("--direction", type=int, choices=(1, -1), help="motion direction")
+    add_motor_options(parser)
+    add_drive_options(parser)
     parser.add_argument("--periods", type=int, default=20, help="drive periods (default 20)")
     parser.add_argument("--step", help="time step, e.g. 1us (default: automatic)")
     parser.add_argument("--modal", metavar="MODES.json",
@@ -33,37 +31,8 @@ def register(subparsers) -> None:
     parser.add_argument("--contact-separation", action="store_true",
                         help="let the contact open (impact mode, §5.5.2.2) with the motor's "
                              "[contact.separation] parameters")
-    parser.add_argument("--out", metavar="FILE", help="write the time series (.nc or .zarr)")
-    add_output_arguments(parser)
+    add_output_options(parser, out=DATASET_FORMATS, out_help="write the time series")
     parser.set_defaults(handler=run)
-
-
-def motor_with_drive(args):
-    """The motor of --preset/--config with the drive options of the command line applied."""
-    from ..config import load_motor
-    from ..signals import make_signal
-
-    motor = load_motor(preset=args.preset, config=args.config)
-    drive = motor.drive
-    changed = any(v is not None for v in (args.signal, args.frequency, args.voltage, args.delay,
-                                          args.direction))
-    if not changed:
-        return motor
-    name = args.signal or drive.name
-    if name == drive.name:  # keep the signal's own parameters (slow-phase fraction, ...)
-        options = {k: v for k, v in drive.to_dict().items() if k != "type"}
-    else:
-        options = {"frequency": drive.frequency, "amplitude": drive.amplitude,
-                   "dead_time": drive.dead_time, "direction": drive.direction}
-    if args.frequency is not None:
-        options["frequency"] = quantity(args.frequency, "Hz", "--frequency")
-    if args.voltage is not None:
-        options["amplitude"] = quantity(args.voltage, "V", "--voltage")
-    if args.delay is not None:
-        options["dead_time"] = quantity(args.delay, "s", "--delay")
-    if args.direction is not None:
-        options["direction"] = args.direction
-    return motor.with_drive(make_signal(name, **options))
 
 
 def with_modal_structure(motor, args):
@@ -97,52 +66,37 @@ def run(args) -> int:
 
     if args.periods < 1:
         raise ConfigError(f"--periods must be >= 1, got {args.periods}")
-    step = None if args.step is None else quantity(args.step, "s", "--step")
-    if args.out is not None and Path(args.out).suffix not in DATASET_SUFFIXES:
-        raise ConfigError(f"--out: unknown format {Path(args.out).suffix!r}; use .nc or .zarr")
-    outputs = [p for p in (args.plot, args.out) if p is not None]
-    targets = {p: writable_path(p, args.overwrite) for p in outputs}
+    step = None if args.step is None else positive(read_quantity(args.step, "time", "--step"),
+                                                   "--step")
+    targets = output_targets(args)
     motor = with_contact_separation(with_modal_structure(motor_with_drive(args), args), args)
     result = simulate(motor, periods=args.periods, step=step)
     metrics = result.metrics()
-    if args.out is not None:
-        _write_dataset(result.dataset, targets[args.out])
-    if args.plot is not None:
-        result.plot(targets[args.plot])
+    if targets["out"] is not None:
+        write_dataset(result.dataset, targets["out"])
+    if targets["plot"] is not None:
+        result.plot(targets["plot"])
+    warn_if_against_direction(motor, metrics["mean_speed"])
     drive = motor.drive
     if args.json:
-        print_json({
-            "motor": motor.name,
-            "preset": None if args.config else motor.name,
-            "config": args.config,
-            "signal": drive.to_dict(),
-            "periods": args.periods,
-            **metrics,
-        })
+        print_json({"motor": motor.name, **motor_source(args, motor), "signal": drive.to_dict(),
+                    "periods": args.periods, **metrics})
+        report_written(args, targets["out"], targets["plot"])
         return 0
-    delay = f", dead time {drive.dead_time * 1e3:.3g} ms" if drive.dead_time else ""
-    print(f"{motor.name}: {drive.name} at {drive.frequency:.4g} Hz, {drive.amplitude:.4g} V"
-          f"{delay}, direction {drive.direction:+d}, {args.periods} periods")
+    delay = f", dead time {shown(drive.dead_time, 'ms', '.3g')}" if drive.dead_time else ""
+    print(f"{motor.name}: {drive.name} at {shown(drive.frequency, 'Hz')}, "
+          f"{shown(drive.amplitude, 'V')}{delay}, direction {drive.direction:+d}, "
+          f"{args.periods} periods")
     steady = ("steady from period %d" % metrics["steady_from_period"]
               if metrics["steady_state"] else "not steady yet: run more periods")
-    print(f"  step size                  {metrics['step_size'] * 1e6:10.3f} µm   ({steady})")
-    print(f"  mean speed                 {metrics['mean_speed'] * 1e3:10.3f} mm/s")
-    print(f"  free oscillation           {metrics['free_oscillation_frequency']:10.0f} Hz")
-    print(f"  peak current               {metrics['peak_current'] * 1e3:10.1f} mA")
+    print(f"  step size                  {shown(metrics['step_size'], 'µm', '10.3f')}   ({steady})")
+    print(f"  mean speed                 {shown(metrics['mean_speed'], 'mm/s', '10.3f')}")
+    print(f"  free oscillation           {shown(metrics['free_oscillation_frequency'], 'Hz', '10.0f')}")
+    print(f"  peak current               {shown(metrics['peak_current'], 'mA', '10.1f')}")
     if "separations_per_period" in metrics:
         print(f"  separations per period     {metrics['separations_per_period']:10.2f}"
-              f"     ({metrics['delay_after_slip'] * 1e6:.0f} µs after the stick-to-slip "
+              f"     ({shown(metrics['delay_after_slip'], 'µs', '.0f')} after the stick-to-slip "
               f"transition)")
-    for path in outputs:
-        print(f"  wrote {path}")
+    report_written(args, targets["out"], targets["plot"])
     return 0
 
-
-DATASET_SUFFIXES = (".nc", ".zarr")
-
-
-def _write_dataset(dataset, path: Path) -> None:
-    if path.suffix == ".zarr":
-        dataset.to_zarr(path, mode="w")
-    else:
-        dataset.to_netcdf(path, engine="h5netcdf")

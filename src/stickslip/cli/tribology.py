@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from ..tribology.circuits import load_circuit, plot_circuit, to_html, to_markdown
 from ..tribology.lifetime import compare_tests, comparison_table, plot_lifetime, read_lifetime_log
-from .common import print_json, writable_path
+from .common import print_json
+from .options import add_output_options, output_path, output_targets, report_written
 
 
 def register(subparsers) -> None:
@@ -34,10 +35,8 @@ def register(subparsers) -> None:
         default=0.25,
         help="failure below this fraction of the stable level",
     )
-    lifetime.add_argument("--plot", metavar="FILE", help="write a figure of the logs and events")
     lifetime.add_argument("--log-x", action="store_true", help="logarithmic cycles axis")
-    lifetime.add_argument("--json", action="store_true", help="print one JSON object")
-    lifetime.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    add_output_options(lifetime)
     lifetime.set_defaults(handler=run_lifetime)
 
     circuit = commands.add_parser(
@@ -50,15 +49,14 @@ def register(subparsers) -> None:
     circuit.add_argument(
         "--markdown", action="store_true", help="print the Markdown table (default)"
     )
-    circuit.add_argument("--html", metavar="OUT", help="write the table as an HTML page")
-    circuit.add_argument("--plot", metavar="FILE", help="write a timeline of friction and flows")
+    circuit.add_argument("--html", metavar="OUT", help="write the table as an HTML page (.html)")
     circuit.add_argument("--log-x", action="store_true", help="logarithmic cycles axis for --plot")
-    circuit.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    add_output_options(circuit, json=False)
     circuit.set_defaults(handler=run_circuit)
 
 
 def run_lifetime(args) -> int:
-    plot_path = writable_path(args.plot, args.overwrite) if args.plot else None
+    plot_path = output_targets(args)["plot"]
     logs = [read_lifetime_log(path) for path in args.logs]
     events = compare_tests(
         logs,
@@ -78,14 +76,13 @@ def run_lifetime(args) -> int:
         )
     else:
         print(comparison_table(events))
-        if plot_path is not None:
-            print(f"figure: {plot_path}")
+    report_written(args, plot_path)
     return 0
 
 
 def run_circuit(args) -> int:
-    html_path = writable_path(args.html, args.overwrite) if args.html else None
-    plot_path = writable_path(args.plot, args.overwrite) if args.plot else None
+    html_path = output_path(args.html, (".html", ".htm"), "--html", args.overwrite)
+    plot_path = output_targets(args)["plot"]
     circuit = load_circuit(args.circuit)
     if html_path is not None:
         html_path.write_text(to_html(circuit), encoding="utf-8")
@@ -93,8 +90,5 @@ def run_circuit(args) -> int:
         plot_circuit(circuit, plot_path, log_x=args.log_x)
     if args.markdown or (html_path is None and plot_path is None):
         print(to_markdown(circuit), end="")
-        return 0
-    for label, path in (("html", html_path), ("figure", plot_path)):
-        if path is not None:
-            print(f"{label}: {path}")
+    report_written(args, html_path, plot_path)
     return 0

@@ -205,10 +205,11 @@ def blocked_force(motor: Motor, speed: float) -> float:
 def compare_signals(motor: Motor, signals, *, frequency: float | None = None,
                     amplitude: float | None = None, calibration=None, housing=None,
                     distance: float = noise.REFERENCE_DISTANCE, include_friction: bool = False,
-                    forces: bool = True) -> SignalComparison:
+                    forces: bool = True, progress=None) -> SignalComparison:
     """Run each of ``signals`` (names or Signal objects) on ``motor`` and tabulate them.
 
     ``forces=False`` skips the load curves (the expensive part; forces are then NaN).
+    ``progress``: a wrapper of the list of signals as they run (a tqdm bar).
     """
     drives = named_signals(motor, signals, frequency=frequency, amplitude=amplitude)
     if not drives:
@@ -225,7 +226,8 @@ def compare_signals(motor: Motor, signals, *, frequency: float | None = None,
     if calibration is not None:
         estimates = noise.calibrate(estimates, calibration)
     rows = []
-    for candidate, estimate in zip(motors, estimates):
+    pairs = list(zip(motors, estimates))
+    for candidate, estimate in (pairs if progress is None else progress(pairs)):
         drive = candidate.drive
         reverse = candidate.with_drive(drive.reversed())
         forward_speed, backward_speed = (s.mean_speed for s in steady_speeds([candidate, reverse]))

@@ -1,0 +1,327 @@
+"""The option language every command speaks: motor, drive, grids, outputs, progress.
+
+A command adds the groups it needs (``add_motor_options``, ``add_drive_options``,
+``add_output_options``, ``add_progress_option``) and maps the parsed values to library calls
+with the readers below; no command defines these options itself, so names, defaults, help texts
+and error messages are the same everywhere.
+
+* **motor**: ``--preset NAME`` or ``--config FILE.toml``; neither gives :data:`DEFAULT_PRESET`.
+* **drive**: ``--signal NAME|FILE`` (several, spaces or commas, where a command compares them),
+  ``--frequency``, ``--voltage``, ``--delay``, ``--direction``. Without ``--signal`` the drive is
+  the motor's own, with every setting (signal, frequency, voltage, dead time, direction, the
+  signal's own parameters). A signal name means the same in every command and in the library
+  (:func:`stickslip.experiments.compare.named_signals`, a ``--calibrate`` signal): the registered
+  signal with its own dead time (0 s, one pattern for the "-delay" names), at the motor's
+  frequency, voltage and direction. A signal file (what ``signals optimise`` writes) keeps its
+  own settings. The other options override, in every case.
+* **grids**: ``START:STOP:N`` (linear) or ``START:STOP:Nlog`` (logarithmic), units on the ends.
+* **outputs**: ``--out``, ``--plot`` (the formats the command writes, checked before anything
+  runs), ``--json``, ``--overwrite``; each written file is reported as ``wrote PATH`` (on stderr
+  with ``--json``, so that stdout stays one JSON object).
+* **quantities**: a bare number where a unit is expected is taken in SI only when plausible for
+  the quantity (:data:`QUANTITIES`), else a one-line error suggesting the unit.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError, FileFormatError, UnitError
+from ..units import linspace_spec, quantity
+from .common import print_warning, writable_path
+
+DEFAULT_PRESET = "SPA35XS"  # Table 5.1, the thesis' lumped/LuGre reference motor
+SIGNAL_FILE_SUFFIXES = (".toml", ".json")
+FIGURE_FORMATS = (".png", ".svg", ".pdf")  # what matplotlib's savefig writes from the suffix
+DATASET_FORMATS = (".nc", ".zarr")
+PROGRESS_AFTER = 2.0  # [s] runs expected to take longer show a progress bar
+
+
+# -- quantities --------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Quantity:
+    """What an option holds: its SI unit, and where a bare number (read in SI) is plausible."""
+
+    label: str
+    unit: str  # SI unit the value is converted to
+    plausible: tuple[float, float]  # range of |value| in SI for a bare number (0 always passes)
+    suggestions: tuple[str, ...]  # units to suggest, most usual first
+
+
+QUANTITIES = {
+    # Ranges span the motors of the thesis with margin: 0.1 Hz (the current-limit test) to the
+    # ultrasonic QST (Table 6.3, tens of kHz); ±1 kV (ΔV = 150 V, Fig.2.12); 1 ns steps to 1 s
+    # dead times; C0 of stacks ~ 0.1-10 µF (Table 3.1: 1.2 µF); Lm ~ 0.36 H.
+    "frequency": Quantity("frequency", "Hz", (1e-3, 1e7), ("Hz", "kHz")),
+    "voltage": Quantity("voltage", "V", (1e-3, 1e4), ("V",)),
+    "time": Quantity("time", "s", (1e-10, 1.0), ("ms", "us", "s")),
+    "capacitance": Quantity("capacitance", "F", (1e-13, 1e-3), ("uF", "nF", "pF")),
+    "inductance": Quantity("inductance", "H", (1e-9, 1e4), ("H", "mH")),
+    "resistance": Quantity("resistance", "ohm", (1e-4, 1e10), ("ohm", "kohm")),
+    "stiffness": Quantity("stiffness", "N/m", (1e-3, 1e11), ("N/m", "N/um")),
+    "force": Quantity("force", "N", (1e-6, 1e5), ("N", "mN")),
+    "length": Quantity("length", "m", (1e-9, 10.0), ("mm", "um", "m")),
+    "distance": Quantity("distance", "m", (1e-3, 1e3), ("m", "cm")),
+    "modulus": Quantity("elastic modulus", "Pa", (1e5, 1e13), ("GPa", "MPa")),
+}
+
+
+def _bare_number(value) -> float | None:
+    """The number ``value`` is when it carries no unit, else None."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, (int, float, np.integer, np.floating)):
+        return float(value)
+    if isinstance(value, str):
+        try:
+            return float(value.strip())
+        except ValueError:
+            return None
+    return None
+
+
+def read_quantity(value, kind: str, option: str) -> float:
+    """``value`` (text or number) as a float in the SI unit of ``kind`` (a key of QUANTITIES).
+
+    A bare number is read in SI only when plausible for the quantity; ``--c0 1.2`` (1.2 F) is
+    refused with a suggestion (``1.2uF``).
+    """
+    spec = QUANTITIES[kind]
+    number = _bare_number(value)
+    if number is not None and math.isfinite(number) and number != 0:
+        low, high = spec.plausible
+        if not low <= abs(number) <= high:
+            raise UnitError(f"{option}: a bare {number:g} would be {number:g} {spec.unit}, not a "
+                            f"plausible {spec.label}; give a unit, e.g. "
+                            f"{_suggestion(number, spec)}")
+    return quantity(value, spec.unit, option)
+
+
+def _suggestion(number: float, spec: Quantity) -> str:
+    """``number`` with the first suggested unit that makes it plausible."""
+    low, high = spec.plausible
+    for unit in spec.suggestions:
+        if low <= abs(quantity(f"{number!r} {unit}", spec.unit)) <= high:
+            return f"{number:g}{unit}"
+    return f"{number:g}{spec.suggestions[0]}"
+
+
+def read_grid(text: str, kind: str, option: str) -> np.ndarray:
+    """``START:STOP:N`` (linear) or ``START:STOP:Nlog`` (logarithmic) in the unit of ``kind``."""
+    parts = str(text).split(":")
+    if len(parts) != 3:
+        raise ConfigError(f"{option}: expected START:STOP:N or START:STOP:Nlog, got {text!r}")
+    start, stop, count = (part.strip() for part in parts)
+    logarithmic = count.lower().endswith("log")
+    if logarithmic:
+        count = count[:-3].strip()
+    for part, end in ((start, "START"), (stop, "STOP")):
+        read_quantity(part, kind, f"{option} {end}")  # plausibility of bare ends
+    values = linspace_spec(f"{start}:{stop}:{count}", QUANTITIES[kind].unit, option)
+    if not logarithmic:
+        return values
+    if values[0] <= 0:
+        raise ConfigError(f"{option}: a logarithmic grid needs START > 0, got {start!r}")
+    return np.geomspace(values[0], values[-1], values.size)
+
+
+# -- motor -------------------------------------------------------------------------------------
+def add_motor_options(parser) -> None:
+    """``--preset NAME`` or ``--config FILE`` (mutually exclusive; default SPA35XS)."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--preset", metavar="NAME",
+                       help=f"built-in motor (see `stickslip presets`; default {DEFAULT_PRESET})")
+    group.add_argument("--config", metavar="FILE", help="motor description in TOML")
+
+
+def load_motor_from(args):
+    """The motor of ``--preset``/``--config`` (the default preset when neither is given)."""
+    from ..config import load_motor
+
+    return load_motor(preset=args.preset, config=args.config, default_preset=DEFAULT_PRESET)
+
+
+def motor_source(args, motor) -> dict:
+    """``preset`` and ``config`` keys of a JSON report."""
+    return {"preset": None if args.config else motor.name, "config": args.config}
+
+
+# -- drive -------------------------------------------------------------------------------------
+DRIVE_OPTIONS = ("signal", "frequency", "voltage", "delay", "direction")
+
+
+def add_drive_options(parser, *, several: bool = False, exclude=()) -> None:
+    """The drive group (module docstring); ``several``: ``--signal`` takes a list to compare;
+    ``exclude``: options the command sets otherwise (a grid over frequency, ...)."""
+    group = parser.add_argument_group("drive (default: the motor's own drive)")
+    if "signal" not in exclude:
+        group.add_argument("--signal", nargs="+", action="extend", metavar="NAME|FILE",
+                           help="signal name (x2, x2-delay, sawtooth, qst3, ...) or signal file "
+                                "(.toml/.json, as `signals optimise` writes)"
+                                + ("; several, by spaces or commas" if several else ""))
+    if "frequency" not in exclude:
+        group.add_argument("--frequency", metavar="F", help="pattern frequency, e.g. 2kHz")
+    if "voltage" not in exclude:
+        group.add_argument("--voltage", metavar="V", help="peak-to-peak voltage ΔV, e.g. 150V")
+    if "delay" not in exclude:
+        group.add_argument("--delay", metavar="T", help="dead time after each pattern, e.g. 0.5ms")
+    if "direction" not in exclude:
+        group.add_argument("--direction", type=int, choices=(1, -1), help="direction, 1 or -1")
+    parser.set_defaults(_several_signals=several)
+
+
+def signal_names(args) -> list[str]:
+    """The ``--signal`` values, split at commas."""
+    values = getattr(args, "signal", None) or ()
+    return [name.strip() for value in values for name in value.split(",") if name.strip()]
+
+
+def drive_overrides(args) -> dict:
+    """``--frequency``/``--voltage``/``--delay``/``--direction`` as signal settings (SI)."""
+    from ..units import non_negative, positive
+
+    overrides = {}
+    if getattr(args, "frequency", None) is not None:
+        overrides["frequency"] = positive(read_quantity(args.frequency, "frequency",
+                                                        "--frequency"), "--frequency")
+    if getattr(args, "voltage", None) is not None:
+        overrides["amplitude"] = positive(read_quantity(args.voltage, "voltage", "--voltage"),
+                                          "--voltage")
+    if getattr(args, "delay", None) is not None:
+        overrides["dead_time"] = non_negative(read_quantity(args.delay, "time", "--delay"),
+                                              "--delay")
+    if getattr(args, "direction", None) is not None:
+        overrides["direction"] = args.direction
+    return overrides
+
+
+def drive_signals(motor, args) -> list:
+    """The drive signals of the command line on ``motor`` (module docstring for the defaults)."""
+    from ..signals import load_signal, make_signal, signal_from_dict
+
+    overrides = drive_overrides(args)
+    names = signal_names(args)
+    own = motor.drive
+    if len(names) > 1 and not getattr(args, "_several_signals", False):
+        raise ConfigError(f"--signal: this command runs one signal, got {len(names)}")
+    if not names:
+        return [signal_from_dict({**own.to_dict(), **overrides})]
+    signals = []
+    for name in names:
+        if Path(name).suffix.lower() in SIGNAL_FILE_SUFFIXES:
+            signals.append(signal_from_dict({**load_signal(name).to_dict(), **overrides}))
+        else:
+            settings = {"frequency": own.frequency, "amplitude": own.amplitude,
+                        "direction": own.direction, **overrides}
+            signals.append(make_signal(name, **settings))
+    return signals
+
+
+def motor_with_drive(args, motor=None):
+    """The motor of the command line (``motor``: already loaded) with its one drive signal."""
+    motor = load_motor_from(args) if motor is None else motor
+    (signal,) = drive_signals(motor, args)
+    return motor if signal == motor.drive else motor.with_drive(signal)
+
+
+# -- outputs -----------------------------------------------------------------------------------
+def add_output_options(parser, *, out: tuple | str | None = None, out_required: bool = False,
+                       plot: tuple | None = FIGURE_FORMATS, json: bool = True,
+                       out_help: str = "") -> None:
+    """``--out`` (``out``: its formats, or "DIR" for a folder), ``--plot`` (its formats),
+    ``--json``, ``--overwrite``."""
+    group = parser.add_argument_group("outputs")
+    if out is not None:
+        formats = "a folder" if out == "DIR" else "/".join(out)
+        group.add_argument("--out", metavar="DIR" if out == "DIR" else "FILE",
+                           required=out_required,
+                           help=(out_help or "write the results") + f" ({formats})")
+    if plot is not None:
+        group.add_argument("--plot", metavar="FILE", help=f"write a figure ({'/'.join(plot)})")
+    if json:
+        group.add_argument("--json", action="store_true", help="print one JSON object")
+    group.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    parser.set_defaults(_out_formats=out, _plot_formats=plot)
+
+
+def output_path(path, formats, option: str, overwrite: bool) -> Path | None:
+    """``path`` checked before anything runs: one of ``formats``, writable, not replacing a file
+    unless ``overwrite``; None stays None."""
+    if path is None:
+        return None
+    target = Path(path)
+    if formats is not None and formats != "DIR" and target.suffix.lower() not in formats:
+        raise FileFormatError(f"{option}: writes {'/'.join(formats)}, got {target.name!r}")
+    return writable_path(target, overwrite)
+
+
+def output_targets(args) -> dict:
+    """``{"out": Path|None, "plot": Path|None}`` of the output group, checked (output_path)."""
+    return {"out": output_path(getattr(args, "out", None), getattr(args, "_out_formats", None),
+                               "--out", args.overwrite),
+            "plot": output_path(getattr(args, "plot", None), getattr(args, "_plot_formats", None),
+                                "--plot", args.overwrite)}
+
+
+def report_written(args, *paths) -> None:
+    """``wrote PATH`` for every written file (stderr under ``--json``)."""
+    stream = sys.stderr if getattr(args, "json", False) else sys.stdout
+    for path in paths:
+        if path is not None:
+            print(f"wrote {path}", file=stream)
+
+
+# -- progress ----------------------------------------------------------------------------------
+def add_progress_option(parser) -> None:
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def show_progress(args) -> bool:
+    """Progress bars go to stderr, when it is a terminal and ``--quiet`` is not given."""
+    return not getattr(args, "quiet", False) and sys.stderr.isatty()
+
+
+def progress(items, args, description: str, total: int | None = None):
+    """``items`` wrapped in a tqdm bar on stderr (disabled by :func:`show_progress`)."""
+    from tqdm import tqdm
+
+    return tqdm(items, total=total, desc=description, file=sys.stderr, leave=False,
+                disable=not show_progress(args))
+
+
+# -- warnings ----------------------------------------------------------------------------------
+HARMONICS_SEEN = 20  # harmonics of the drive looked at for the mode they excite (Fig.6.11)
+
+
+def against_direction_reason(motor) -> str:
+    """Why ``motor``'s drive can move it backwards: the drive harmonic whose response through
+    the stuck motor (contact as a spring, Fig.5.7) is the largest, and the stuck mode nearest it."""
+    from ..compile import linear_part, stuck_modes
+    from ..experiments.frf import frequency_response
+
+    signal = motor.drive
+    _, a_n, b_n = signal.fourier(HARMONICS_SEEN)
+    harmonics = np.arange(1, HARMONICS_SEEN + 1) / signal.period
+    response = np.hypot(a_n, b_n) * np.abs(frequency_response(motor, harmonics))
+    k = int(np.argmax(response))
+    modes, _ = stuck_modes(motor, linear_part(motor))
+    if not modes.size:
+        return f"harmonic {k + 1} of the drive ({harmonics[k]:.4g} Hz) dominates its response"
+    mode = modes[np.argmin(np.abs(modes - harmonics[k]))]
+    return (f"harmonic {k + 1} of the drive ({harmonics[k]:.4g} Hz) excites the stuck mode at "
+            f"{mode:.4g} Hz")
+
+
+def warn_if_against_direction(motor, speed: float) -> None:
+    """One line on stderr when a steady ``speed`` [m/s] opposes the commanded direction."""
+    from ..experiments.compare import stalled
+
+    direction = motor.drive.direction
+    if speed * direction < 0 and not stalled(motor, speed):
+        print_warning(f"{motor.name} moves against the commanded direction {direction:+d} "
+                      f"({speed * 1e3:+.3g} mm/s): {against_direction_reason(motor)}")
