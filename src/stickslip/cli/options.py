@@ -299,8 +299,10 @@ HARMONICS_SEEN = 20  # harmonics of the drive looked at for the mode they excite
 
 
 def against_direction_reason(motor) -> str:
-    """Why ``motor``'s drive can move it backwards: the drive harmonic whose response through
-    the stuck motor (contact as a spring, Fig.5.7) is the largest, and the stuck mode nearest it."""
+    """Why ``motor``'s drive can move it backwards. Through the stuck motor (contact as a spring,
+    Fig.5.7) each harmonic of the drive above a stuck mode is phase-inverted, which reverses the
+    shape the oscillating mass follows; the reason names the one of those harmonics with the
+    largest response of the oscillating mass, the stuck mode below it, and its share."""
     from ..compile import linear_part, stuck_modes
     from ..experiments.frf import frequency_response
 
@@ -308,13 +310,18 @@ def against_direction_reason(motor) -> str:
     _, a_n, b_n = signal.fourier(HARMONICS_SEEN)
     harmonics = np.arange(1, HARMONICS_SEEN + 1) / signal.period
     response = np.hypot(a_n, b_n) * np.abs(frequency_response(motor, harmonics))
-    k = int(np.argmax(response))
+    share = response / max(float(response.sum()), 1e-300)
     modes, _ = stuck_modes(motor, linear_part(motor))
-    if not modes.size:
-        return f"harmonic {k + 1} of the drive ({harmonics[k]:.4g} Hz) dominates its response"
-    mode = modes[np.argmin(np.abs(modes - harmonics[k]))]
-    return (f"harmonic {k + 1} of the drive ({harmonics[k]:.4g} Hz) excites the stuck mode at "
-            f"{mode:.4g} Hz")
+    above = modes.size > 0 and harmonics > modes[0]
+    if not np.any(above):
+        k = int(np.argmax(response))
+        return (f"harmonic {k + 1} of the drive ({harmonics[k]:.4g} Hz) carries "
+                f"{share[k]:.0%} of the oscillating mass's response, below every stuck mode")
+    k = int(np.argmax(np.where(above, response, -1.0)))
+    mode = modes[modes < harmonics[k]][-1]
+    return (f"harmonic {k + 1} of the drive ({harmonics[k]:.4g} Hz, {share[k]:.0%} of the "
+            f"oscillating mass's response) lies above the stuck mode at {mode:.4g} Hz, which "
+            f"inverts its phase")
 
 
 def warn_if_against_direction(motor, speed: float) -> None:

@@ -11,7 +11,7 @@ def register(subparsers) -> None:
                                                "source of every value (thesis table/section or "
                                                "assumption).")
     parser.add_argument("--show", metavar="NAME", help="print one preset with its provenance")
-    parser.add_argument("--json", action="store_true", help="print JSON")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(handler=run)
 
 
