@@ -130,7 +130,8 @@ def test_plot_lists_the_formats_it_writes():
 def test_no_motor_given_is_spa35xs(capsys, tmp_path, command):
     code, default, err = run(capsys, *argv(command, tmp_path, "--json"))
     assert code == 0, err
-    code, named, err = run(capsys, *argv(command, tmp_path, "--json", "--overwrite",
+    again = ["--overwrite"] if option(command, "--overwrite") else []
+    code, named, err = run(capsys, *argv(command, tmp_path, "--json", *again,
                                          "--preset", "SPA35XS"))
     assert code == 0, err
     assert json.loads(default) == json.loads(named)
