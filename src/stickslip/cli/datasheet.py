@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ..errors import OutputExistsError
 from .options import (add_motor_options, add_output_options, add_progress_option,
-                      load_motor_from, report_written, show_progress)
+                      load_motor_from, read_grid, report_written, show_progress)
 
 
 def register(subparsers) -> None:
@@ -16,6 +16,10 @@ def register(subparsers) -> None:
                     "admittance and write DIR/index.html with the figures and a table of "
                     "headline numbers.")
     add_motor_options(parser)
+    parser.add_argument("--frequencies", metavar="START:STOP:N[log]",
+                        help="speed-map frequencies (default 0.1 to 1.5 times the drive's, 13)")
+    parser.add_argument("--voltages", metavar="START:STOP:N[log]",
+                        help="speed-map voltages (default 0.02 to 1 times the drive's, 10)")
     parser.add_argument("--workers", type=int, help="processes (default: one per core)")
     add_output_options(parser, out="DIR", out_required=True, plot=None, json=False,
                        out_help="output folder of index.html and its figures")
@@ -32,8 +36,12 @@ def run(args) -> int:
     for name in ("index.html", *FIGURES):
         if (folder / name).exists() and not args.overwrite:
             raise OutputExistsError(f"{folder / name} exists; pass --overwrite to replace it")
+    grids = {name: None if text is None else read_grid(text, kind, f"--{name}")
+             for name, kind, text in (("frequencies", "frequency", args.frequencies),
+                                      ("voltages", "voltage", args.voltages))}
     motor = load_motor_from(args)
-    page = write_datasheet(motor, folder, workers=args.workers, progress=show_progress(args))
+    page = write_datasheet(motor, folder, **grids, workers=args.workers,
+                           progress=show_progress(args))
     print(f"{motor.name}: datasheet")
     report_written(args, page, *(folder / name for name in FIGURES if (folder / name).exists()))
     return 0
