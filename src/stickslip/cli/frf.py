@@ -15,7 +15,7 @@ def register(subparsers) -> None:
         description="Linearise the motor with the contact as a spring (σ0) and report the "
                     "oscillating-mass speed per volt over a frequency grid (Fig.5.7): resonance "
                     "peaks and the stuck modes' frequencies. --json prints resonances [Hz], "
-                    "modes [Hz] and the arrays frequency [Hz], magnitude [m/s/V], phase [deg].")
+                    "modes [Hz] and the arrays frequency [Hz], magnitude [m/s/V], phase [°].")
     add_motor_options(parser)
     parser.add_argument("--frequencies", default=DEFAULT_FREQUENCIES, metavar="START:STOP:N[log]",
                         help=f"frequency grid, linear or logarithmic (default "

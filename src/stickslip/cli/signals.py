@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import OutputExistsError
-from .common import print_json
+from .common import print_json, shown
 from .noise import add_noise_options, noise_options
 from .options import (FIGURE_FORMATS, add_drive_options, add_motor_options, add_output_options,
                       add_progress_option, drive_overrides, drive_signals, load_motor_from,
@@ -126,10 +126,10 @@ def run_optimise(args) -> int:
     print(f"{result.motor}: {len(result.evaluations)} evaluations at {result.frequency:g} Hz, "
           f"{len(result.front)} on the front ({', '.join(result.objectives)}; {result.unit})")
     for name, reference in result.references.items():
-        print(f"  {name:<6} {reference.result['speed'] * 1e3:8.2f} mm/s "
+        print(f"  {name:<6} {shown(reference.result['speed'], 'mm/s', '8.2f')} "
               f"{reference.result['dba']:7.1f} {result.unit}")
     for evaluation in result.best():
-        print(f"  front  {evaluation.result['speed'] * 1e3:8.2f} mm/s "
+        print(f"  front  {shown(evaluation.result['speed'], 'mm/s', '8.2f')} "
               f"{evaluation.result['dba']:7.1f} {result.unit}")
     print(f"  against QST-3f on (speed, dBA): {verdict['not_dominated']} of {verdict['front']} "
           f"front signals not dominated by it, {verdict['dominating']} dominate it")
