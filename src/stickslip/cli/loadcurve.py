@@ -7,7 +7,8 @@ from ..units import positive
 from .common import in_unit, print_json, shown
 from .options import (add_drive_options, add_motor_options, add_output_options,
                       add_progress_option, motor_source, motor_with_drive, output_targets,
-                      progress, read_quantity, report_written)
+                      progress, read_quantity, report_written,
+                      warn_if_against_direction)
 
 DIRECTION_KEYS = {1: "forward", -1: "backward"}
 
@@ -36,7 +37,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..experiments.loadcurve import load_curve, plot_load_curves
+    from ..experiments.loadcurve import directed, load_curve, plot_load_curves
 
     spring = None if args.spring is None else positive(
         read_quantity(args.spring, "stiffness", "--spring"), "--spring")
@@ -48,6 +49,9 @@ def run(args) -> int:
     curves = {direction: load_curve(motor, direction, spring_stiffness=spring,
                                     periods=args.periods)
               for direction in progress(DIRECTION_KEYS, args, "load curves")}
+    for direction, curve in curves.items():
+        warn_if_against_direction(directed(motor, direction),
+                                  curve.direction * curve.no_load_speed)
     if target is not None:
         plot_load_curves(curves, target)
     if args.json:
