@@ -2,6 +2,7 @@
 errors and output reports everywhere, parametrised over the commands."""
 
 import argparse
+import functools
 import json
 import math
 import re
@@ -60,6 +61,7 @@ def leaf_commands(parser, prefix=()):
             for leaf in leaf_commands(sub, prefix + (name,))]
 
 
+@functools.lru_cache(maxsize=None)
 def command_parser(command):
     parser = build_parser()
     for name in command:
@@ -137,11 +139,16 @@ def test_no_motor_given_is_spa35xs(capsys, tmp_path, command):
     assert json.loads(default) == json.loads(named)
 
 
-def _drive_of(command, *arguments):
+@functools.lru_cache(maxsize=None)
+def spa35xs():
     from stickslip.config import load_preset
 
+    return load_preset("SPA35XS")
+
+
+def _drive_of(command, *arguments):
     args = command_parser(command).parse_args([*arguments])
-    return [s.to_dict() for s in options.drive_signals(load_preset("SPA35XS"), args)]
+    return [s.to_dict() for s in options.drive_signals(spa35xs(), args)]
 
 
 @pytest.mark.parametrize("arguments", [
@@ -157,9 +164,7 @@ def test_the_same_drive_options_give_the_same_drive_in_every_command(arguments):
 
 
 def test_the_default_drive_is_the_motors_own_with_its_dead_time():
-    from stickslip.config import load_preset
-
-    own = load_preset("SPA35XS").drive.to_dict()
+    own = spa35xs().drive.to_dict()
     assert own["dead_time"] == pytest.approx(0.5e-3)  # the preset's (assumption, Fig.6.9 c)
     for command in DRIVE:
         assert _drive_of(command) == [own]
@@ -365,3 +370,43 @@ def test_a_run_against_its_direction_says_which_mode_its_harmonics_excite(capsys
     assert "harmonic 3 of the drive (2400 Hz" in err and "stuck mode at 2300 Hz" in err
     code, out, err = run(capsys, "simulate", "--periods", "6")  # the preset's x² runs forward
     assert code == 0 and err == ""
+
+
+# -- any text in a drive option: a drive with finite settings, or one line ---------------------
+VALUE_TEXT = st.builds(
+    lambda sign, number, unit: f"{sign}{number}{unit}",
+    st.sampled_from(["", "-", "+"]),
+    st.one_of(st.floats(allow_nan=True, allow_infinity=True).map(repr),
+              st.integers(-10**30, 10**30).map(str), st.sampled_from(["", "1e999", "0x10", "."])),
+    st.sampled_from(["", "Hz", " kHz", "V", "kV", "ms", "us", "s", "kg", "N/m", "µs", "/0",
+                     " ** 99", "(", "garbage"]),
+)
+
+
+@given(flag=st.sampled_from(["--frequency", "--voltage", "--delay"]), text=VALUE_TEXT,
+       command=st.sampled_from(DRIVE))
+@settings(max_examples=300, deadline=None)
+def test_any_drive_option_text_gives_a_finite_drive_or_one_line(flag, text, command):
+    from stickslip.errors import StickslipError
+
+    parser = command_parser(command)
+    try:
+        args = parser.parse_args([flag, text])
+    except SystemExit as exit:  # argparse: "-inf" and the like look like options
+        assert exit.code == 2
+        return
+    try:
+        (signal,) = options.drive_signals(spa35xs(), args)
+    except StickslipError as error:
+        assert "\n" not in str(error) and str(error)
+        return
+    settings = signal.to_dict()
+    assert all(math.isfinite(settings[key]) for key in ("frequency", "amplitude", "dead_time"))
+    assert settings["frequency"] > 0 and settings["amplitude"] > 0 and settings["dead_time"] >= 0
+
+
+@pytest.mark.parametrize("text", [".", "0.0(", "1/0", "0.0/0", "2kHz**"])
+def test_unreadable_quantity_text_is_one_line(text):
+    # pint's parser raised AssertionError, TokenError and ZeroDivisionError on these
+    with pytest.raises(UnitError, match=r"^--frequency: cannot read .* as a quantity in Hz$"):
+        options.read_quantity(text, "frequency", "--frequency")

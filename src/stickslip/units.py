@@ -56,7 +56,7 @@ def _parse_with_unit(text: str, unit: str, name: str) -> float:
     normalised = _MICRO.sub("micro", text)
     try:
         parsed = registry.Quantity(normalised)
-    except (pint.errors.PintError, SyntaxError, ValueError, TypeError, AttributeError, KeyError):
+    except Exception:  # pint's parser on user text: tokenize, assert, zero division, recursion
         raise UnitError(f"{name}: cannot read {text!r} as a quantity in {unit}") from None
     try:
         return float(parsed.to(unit).magnitude)

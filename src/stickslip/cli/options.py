@@ -133,7 +133,8 @@ def read_grid(text: str, kind: str, option: str) -> np.ndarray:
 # -- motor -------------------------------------------------------------------------------------
 def add_motor_options(parser) -> None:
     """``--preset NAME`` or ``--config FILE`` (mutually exclusive; default SPA35XS)."""
-    group = parser.add_mutually_exclusive_group()
+    group = parser.add_argument_group(f"motor (default {DEFAULT_PRESET})")
+    group = group.add_mutually_exclusive_group()
     group.add_argument("--preset", metavar="NAME",
                        help=f"built-in motor (see `stickslip presets`; default {DEFAULT_PRESET})")
     group.add_argument("--config", metavar="FILE", help="motor description in TOML")
