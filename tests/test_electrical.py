@@ -210,10 +210,10 @@ def test_cli_plot_and_overwrite(tmp_path, capsys):
 
 @pytest.mark.parametrize("arguments, message", [
     (["--c0", "1.2uF", "--lm", "0.36H"], "missing --cm"),
-    (["--c0=-1.2uF", "--cm", "0.13uF", "--lm", "0.36H"], "--c0: must be > 0"),
+    (["--c0", "-1.2uF", "--cm", "0.13uF", "--lm", "0.36H"], "--c0: must be > 0"),
+    (["--c0", "1.2", "--cm", "0.13uF", "--lm", "0.36H"], "give a unit, e.g. 1.2uF"),
     (["--c0", "1.2 kg", "--cm", "0.13uF", "--lm", "0.36H"], "--c0: '1.2 kg' has the wrong"),
     (["--preset", "SPA35XS", "--c0", "1.2uF"], "cannot be combined with --preset"),
-    ([], "give --preset, --config, or --c0"),
 ])
 def test_cli_errors_are_one_line_and_exit_2(arguments, message, capsys):
     assert main(["admittance", *arguments]) == 2
@@ -224,7 +224,7 @@ def test_cli_errors_are_one_line_and_exit_2(arguments, message, capsys):
 
 def test_cli_preset_goes_through_the_analogy(monkeypatch, capsys):
     config = types.ModuleType("stickslip.config")
-    config.load_motor = lambda preset=None, config=None: tribometer()
+    config.load_motor = lambda preset=None, config=None, default_preset=None: tribometer()
     monkeypatch.setitem(sys.modules, "stickslip.config", config)
     assert main(["admittance", "--preset", "tribometer", "--json"]) == 0
     payload = json.loads(capsys.readouterr().out)
@@ -241,6 +241,8 @@ def test_cli_with_a_shipped_preset(capsys):
     payload = json.loads(capsys.readouterr().out)
     assert payload["resonance_frequency"] == pytest.approx(
         math.sqrt(series / mass) / (2 * math.pi))
+    assert main(["admittance", "--json"]) == 0  # no motor given: SPA35XS
+    assert json.loads(capsys.readouterr().out) == payload
     assert payload["c0"] == pytest.approx(motor.actuator.capacitance)
 
 
