@@ -229,7 +229,8 @@ def test_cli_hertz_explicit_constants_and_table(capsys):
     )
     assert rc == 0
     out = capsys.readouterr().out
-    assert "contact diameter (2a)" in out and "MPa" in out and "um" in out
+    assert "contact diameter (2a)" in out and "MPa" in out and "µm" in out
+    assert "um" not in out.replace("µm", "")  # one spelling of micrometres
 
 
 @pytest.mark.parametrize(
