@@ -410,3 +410,38 @@ def test_unreadable_quantity_text_is_one_line(text):
     # pint's parser raised AssertionError, TokenError and ZeroDivisionError on these
     with pytest.raises(UnitError, match=r"^--frequency: cannot read .* as a quantity in Hz$"):
         options.read_quantity(text, "frequency", "--frequency")
+
+
+# -- progress ----------------------------------------------------------------------------------
+PROGRESS = [c for c in REQUIRED if option(c, "--quiet") is not None]
+
+
+def test_the_long_runs_have_a_progress_bar_to_silence():
+    assert set(PROGRESS) >= {("simulate",), ("map",), ("loadcurve",), ("datasheet",),
+                             ("noise",), ("signals", "compare"), ("signals", "optimise")}
+
+
+@pytest.mark.parametrize("command", PROGRESS)
+def test_progress_bars_only_on_a_terminal_without_quiet(command, monkeypatch, tmp_path):
+    parser = command_parser(command)
+    arguments = [a.replace("{tmp}", str(tmp_path)) for a in REQUIRED[command]]
+    monkeypatch.setattr("sys.stderr.isatty", lambda: True)
+    assert options.show_progress(parser.parse_args(arguments))
+    assert not options.show_progress(parser.parse_args([*arguments, "--quiet"]))
+    monkeypatch.setattr("sys.stderr.isatty", lambda: False)
+    assert not options.show_progress(parser.parse_args(arguments))
+
+
+def test_a_simulation_reports_its_steps_and_the_report_changes_nothing():
+    from stickslip.simulate import simulate
+
+    plain = simulate(spa35xs(), periods=200).dataset
+    reports = []
+    watched = simulate(spa35xs(), periods=200,
+                       progress=lambda done, total: reports.append((done, total))).dataset
+    for name in plain.data_vars:
+        np.testing.assert_array_equal(watched[name].values, plain[name].values)
+    steps = plain.sizes["time"] - 1
+    assert reports[-1] == (steps, steps)
+    done = [d for d, _ in reports]
+    assert done == sorted(done) and all(t == steps for _, t in reports)

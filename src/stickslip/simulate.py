@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import concurrent.futures
+
 import numpy as np
 import xarray as xr
 
@@ -39,10 +41,13 @@ class Result:
 
 
 def simulate(motor: Motor, periods: int = DEFAULT_PERIODS, step: float | None = None,
-             output_every: int = 1) -> Result:
-    """Simulate ``periods`` drive periods from rest; ``step`` [s] None = automatic."""
+             output_every: int = 1, progress=None) -> Result:
+    """Simulate ``periods`` drive periods from rest; ``step`` [s] None = automatic.
+
+    ``progress``: called as ``progress(steps_done, steps)`` while the stepper runs (a progress
+    bar; the stepper then runs in a thread of its own)."""
     compiled = compile_motor(motor, periods, step)
-    x, force, z = run_compiled(compiled, output_every)
+    x, force, z = run_compiled(compiled, output_every, progress)
     return Result(to_dataset(compiled, x, force, z, output_every), motor)
 
 
@@ -64,12 +69,26 @@ def convergence_check(motor: Motor, periods: int = DEFAULT_PERIODS, step: float 
             "observed_orders": orders}
 
 
-def run_compiled(compiled: CompiledMotor, output_every: int = 1):
+PROGRESS_POLL = 0.1  # [s] between two reports of the steps done
+
+
+def run_compiled(compiled: CompiledMotor, output_every: int = 1, progress=None):
     part, grid = compiled.part, compiled.grid
-    x, force, z, status, failed = integrate(
-        grid.step_set, grid.h_values, *compiled.matrices, part.C_relative,
-        part.C_relative_position, compiled.piezo_force, part.initial_state, part.law_ids,
-        part.law_params, part.normal_force, part.normal_source, output_every)
+    done = np.zeros(1, dtype=np.int64)
+    arguments = (grid.step_set, grid.h_values, *compiled.matrices, part.C_relative,
+                 part.C_relative_position, compiled.piezo_force, part.initial_state,
+                 part.law_ids, part.law_params, part.normal_force, part.normal_source,
+                 output_every, done)
+    if progress is None:
+        x, force, z, status, failed = integrate(*arguments)
+    else:  # the stepper releases the GIL: this thread reads `done` while it runs
+        with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+            future = pool.submit(integrate, *arguments)
+            while not future.done():
+                progress(int(done[0]), grid.step_set.size)
+                concurrent.futures.wait([future], timeout=PROGRESS_POLL)
+            x, force, z, status, failed = future.result()
+        progress(int(done[0]), grid.step_set.size)
     raise_for_status(status, failed, compiled)
     return x, force, z
 

@@ -24,6 +24,7 @@ and error messages are the same everywhere.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import sys
 from dataclasses import dataclass
@@ -288,11 +289,30 @@ def show_progress(args) -> bool:
 
 
 def progress(items, args, description: str, total: int | None = None):
-    """``items`` wrapped in a tqdm bar on stderr (disabled by :func:`show_progress`)."""
+    """``items`` wrapped in a tqdm bar on stderr (disabled by :func:`show_progress`), drawn
+    once the run has lasted PROGRESS_AFTER seconds."""
     from tqdm import tqdm
 
     return tqdm(items, total=total, desc=description, file=sys.stderr, leave=False,
-                disable=not show_progress(args))
+                disable=not show_progress(args), delay=PROGRESS_AFTER)
+
+
+@contextlib.contextmanager
+def progress_callback(args, description: str, unit: str = "step"):
+    """A ``report(done, total)`` callback drawing a tqdm bar, as :func:`progress`; None when
+    bars are off (the library then runs without reporting)."""
+    if not show_progress(args):
+        yield None
+        return
+    from tqdm import tqdm
+
+    with tqdm(total=0, desc=description, unit=unit, file=sys.stderr, leave=False,
+              delay=PROGRESS_AFTER) as bar:
+        def report(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
+
+        yield report
 
 
 # -- warnings ----------------------------------------------------------------------------------

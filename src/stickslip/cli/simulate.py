@@ -9,8 +9,9 @@ from ..structure.modal_structure import COUPLINGS, ModalStructure, load_modal_st
 from ..units import positive
 from .common import print_json, shown, write_dataset
 from .options import (DATASET_FORMATS, add_drive_options, add_motor_options, add_output_options,
-                      motor_source, motor_with_drive, output_targets, read_quantity,
-                      report_written, warn_if_against_direction)
+                      add_progress_option, motor_source, motor_with_drive, output_targets,
+                      progress_callback, read_quantity, report_written,
+                      warn_if_against_direction)
 
 
 def register(subparsers) -> None:
@@ -32,6 +33,7 @@ def register(subparsers) -> None:
                         help="let the contact open (impact mode, §5.5.2.2) with the motor's "
                              "[contact.separation] parameters")
     add_output_options(parser, out=DATASET_FORMATS, out_help="write the time series")
+    add_progress_option(parser)
     parser.set_defaults(handler=run)
 
 
@@ -70,7 +72,8 @@ def run(args) -> int:
                                                    "--step")
     targets = output_targets(args)
     motor = with_contact_separation(with_modal_structure(motor_with_drive(args), args), args)
-    result = simulate(motor, periods=args.periods, step=step)
+    with progress_callback(args, "simulate") as report:
+        result = simulate(motor, periods=args.periods, step=step, progress=report)
     metrics = result.metrics()
     if targets["out"] is not None:
         write_dataset(result.dataset, targets["out"])

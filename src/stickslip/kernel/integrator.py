@@ -41,10 +41,17 @@ def _dot(a, b):
 KERNEL_FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
 
 
-@njit(cache=True, fastmath=KERNEL_FASTMATH)
+# Steps between two writes of the steps done (``done[0]``), which a progress bar reads from
+# another thread while the stepper runs without the GIL.
+PROGRESS_EVERY = 4096
+
+
+@njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
 def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
-         law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out):
-    """Integrate ``n_steps`` steps; store every ``stride``-th state. Returns (status, step)."""
+         law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out, done):
+    """Integrate ``n_steps`` steps; store every ``stride``-th state. Returns (status, step).
+
+    ``done[0]`` holds the steps integrated so far (every PROGRESS_EVERY steps, and at the end)."""
     n = x0.size
     nc = law_ids.size
     x = x0.copy()
@@ -135,33 +142,40 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
             force_out[record] = force
             z_out[record] = z
             record += 1
+        if (k + 1) % PROGRESS_EVERY == 0:
+            done[0] = k + 1
+    done[0] = n_steps
     return OK, n_steps
 
 
 def integrate(step_set, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
-              law_ids, params, normal_force, normal_source, stride=1):
-    """Integrate one compiled motor. Returns (x, force, z, status, failed_step)."""
+              law_ids, params, normal_force, normal_source, stride=1, done=None):
+    """Integrate one compiled motor. Returns (x, force, z, status, failed_step).
+
+    ``done``: an int64 array of one element the stepper updates with the steps integrated (for
+    a progress bar in another thread; the stepper releases the GIL)."""
     n_steps = step_set.size
+    done = np.zeros(1, dtype=np.int64) if done is None else done
     rows = n_steps // stride + 1
     x_out = np.empty((rows, x0.size))  # every row is written unless the run fails (status)
     force_out = np.zeros((rows, law_ids.size))
     z_out = np.zeros((rows, law_ids.size))
     status, step = _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx,
                         piezo, x0, law_ids, params, normal_force, normal_source, stride, x_out,
-                        force_out, z_out)
+                        force_out, z_out, done)
     return x_out, force_out, z_out, status, step
 
 
 @njit(parallel=True, cache=True)
 def _run_batch(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
                law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out,
-               status, failed):
+               status, failed, done):
     for c in prange(x0.shape[0]):
         status[c], failed[c] = _run(step_set[c], n_steps[c], h_values[c], Phi[c], Gp0[c],
                                     Gp1[c], Gc0[c], G_hold[c], Ge[c], Cv[c], Cx[c], piezo[c],
                                     x0[c], law_ids[c], params[c], normal_force[c],
                                     normal_source[c], stride[c], x_out[c], force_out[c],
-                                    z_out[c])
+                                    z_out[c], done[c])
 
 
 def integrate_batch(cases, rows):
@@ -181,5 +195,5 @@ def integrate_batch(cases, rows):
                cases["Gp0"], cases["Gp1"], cases["Gc0"], cases["G_hold"], cases["Ge"], cases["Cv"],
                cases["Cx"], cases["piezo"], cases["x0"], cases["law_ids"], cases["params"],
                cases["normal_force"], cases["normal_source"], cases["stride"], x_out, force_out,
-               z_out, status, failed)
+               z_out, status, failed, np.zeros((count, 1), dtype=np.int64))
     return x_out, force_out, z_out, status, failed
