@@ -50,7 +50,7 @@ PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals
 JSON = [c for c in REQUIRED if c not in (("datasheet",), ("tribology", "circuit"))]
 # Cheap enough to run to the end in the suite (< ~1 s each once compiled).
 CHEAP = [("simulate",), ("frf",), ("admittance",), ("noise",),
-         ("signals", "compare"), ("map",)]
+         ("signals", "compare"), ("map",), ("tribology", "circuit")]
 
 
 def leaf_commands(parser, prefix=()):
@@ -255,6 +255,8 @@ def test_every_written_file_is_reported_as_wrote_path(capsys, tmp_path, command)
     for path in tmp_path.iterdir():
         if path.suffix == ".nc":
             path.unlink()
+    if option(command, "--json") is None:
+        return
     code, out, err = run(capsys, *argv(command, tmp_path, "--plot", str(figure), "--json"))
     assert code == 0 and json.loads(out) is not None  # stdout stays one JSON document
     assert f"wrote {figure}\n" in err
