@@ -447,3 +447,12 @@ def test_a_simulation_reports_its_steps_and_the_report_changes_nothing():
     assert reports[-1] == (steps, steps)
     done = [d for d, _ in reports]
     assert done == sorted(done) and all(t == steps for _, t in reports)
+
+
+def test_workers_is_one_option_with_one_error(capsys, tmp_path):
+    commands = [("map",), ("datasheet",), ("signals", "optimise")]
+    assert len({option(c, "--workers").help for c in commands}) == 1
+    for command in commands:
+        err = _one_line_error(capsys, command, tmp_path, "--workers", "0")
+        assert "--workers must be >= 1, got 0" in err, command
+        assert not any(tmp_path.iterdir()), command  # refused before anything is written

@@ -6,7 +6,8 @@ from pathlib import Path
 
 from ..errors import OutputExistsError
 from .options import (add_motor_options, add_output_options, add_progress_option,
-                      load_motor_from, read_grid, report_written, show_progress)
+                      add_workers_option, load_motor_from, read_grid, report_written,
+                      show_progress, workers)
 
 
 def register(subparsers) -> None:
@@ -20,7 +21,7 @@ def register(subparsers) -> None:
                         help="speed-map frequencies (default 0.1 to 1.5 times the drive's, 13)")
     parser.add_argument("--voltages", metavar="START:STOP:N[log]",
                         help="speed-map voltages (default 0.02 to 1 times the drive's, 10)")
-    parser.add_argument("--workers", type=int, help="processes (default: one per core)")
+    add_workers_option(parser)
     add_output_options(parser, out="DIR", out_required=True, plot=None, json=False,
                        out_help="output folder of index.html and its figures")
     add_progress_option(parser)
@@ -40,7 +41,7 @@ def run(args) -> int:
              for name, kind, text in (("frequencies", "frequency", args.frequencies),
                                       ("voltages", "voltage", args.voltages))}
     motor = load_motor_from(args)
-    page = write_datasheet(motor, folder, **grids, workers=args.workers,
+    page = write_datasheet(motor, folder, **grids, workers=workers(args),
                            progress=show_progress(args))
     print(f"{motor.name}: datasheet")
     report_written(args, page, *(folder / name for name in FIGURES if (folder / name).exists()))

@@ -7,8 +7,9 @@ from pathlib import Path
 from ..errors import ConfigError
 from .common import in_unit, print_json, write_dataset
 from .options import (DATASET_FORMATS, FIGURE_FORMATS, add_drive_options, add_motor_options,
-                      add_output_options, add_progress_option, motor_with_drive, output_path,
-                      output_targets, read_grid, report_written, show_progress)
+                      add_output_options, add_progress_option, add_workers_option,
+                      motor_with_drive, output_path, output_targets, read_grid, report_written,
+                      show_progress, workers)
 
 
 def register(subparsers) -> None:
@@ -24,7 +25,7 @@ def register(subparsers) -> None:
     parser.add_argument("--voltages", required=True, metavar="START:STOP:N[log]",
                         help="voltages ΔV, e.g. 10V:150V:15")
     parser.add_argument("--directions", choices=("both", "1", "-1"), default="both")
-    parser.add_argument("--workers", type=int, help="processes (default: one per core)")
+    add_workers_option(parser)
     add_output_options(parser, out=DATASET_FORMATS, out_required=True,
                        out_help="the speed map Dataset")
     parser.add_argument("--curves", metavar="FILE",
@@ -45,8 +46,6 @@ def run(args) -> int:
     voltages = read_grid(args.voltages, "voltage", "--voltages")
     if frequencies[0] <= 0:
         raise ConfigError("--frequencies: must be > 0")
-    if args.workers is not None and args.workers < 1:
-        raise ConfigError(f"--workers must be >= 1, got {args.workers}")
     targets = output_targets(args)
     out = targets["out"]
     curves = output_path(args.curves, FIGURE_FORMATS, "--curves", args.overwrite)
@@ -56,7 +55,7 @@ def run(args) -> int:
     if args.overwrite and store.exists():
         store.unlink()
     dataset = speed_map(motor, frequencies, voltages, directions=directions, store=store,
-                        workers=args.workers, progress=show_progress(args))
+                        workers=workers(args), progress=show_progress(args))
     write_dataset(dataset, out)
     store.unlink()
     if targets["plot"] is not None:

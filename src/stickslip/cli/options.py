@@ -283,6 +283,18 @@ def add_progress_option(parser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+def add_workers_option(parser) -> None:
+    parser.add_argument("--workers", type=int, metavar="N",
+                        help="processes (default: one per core)")
+
+
+def workers(args) -> int | None:
+    """``--workers`` checked (>= 1; None: one per core)."""
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError(f"--workers must be >= 1, got {args.workers}")
+    return args.workers
+
+
 def show_progress(args) -> bool:
     """Progress bars go to stderr, when it is a terminal and ``--quiet`` is not given."""
     return not getattr(args, "quiet", False) and sys.stderr.isatty()

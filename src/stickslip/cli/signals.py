@@ -14,9 +14,9 @@ from ..errors import OutputExistsError
 from .common import print_json, shown
 from .noise import add_noise_options, noise_options
 from .options import (FIGURE_FORMATS, add_drive_options, add_motor_options, add_output_options,
-                      add_progress_option, drive_overrides, drive_signals, load_motor_from,
-                      output_path, output_targets, progress, report_written, show_progress,
-                      warn_if_against_direction)
+                      add_progress_option, add_workers_option, drive_overrides, drive_signals,
+                      load_motor_from, output_path, output_targets, progress, report_written,
+                      show_progress, warn_if_against_direction, workers)
 
 DEFAULT_SIGNALS = "x2,x2-delay,qst2,qst3"
 STORE = "evaluations.jsonl"
@@ -62,7 +62,7 @@ def register(subparsers) -> None:
     optimise.add_argument("--harmonics", type=int, default=3, help="harmonics (default 3)")
     optimise.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
     add_noise_options(optimise)
-    optimise.add_argument("--workers", type=int, help="processes (default one per core)")
+    add_workers_option(optimise)
     add_output_options(optimise, out="DIR", out_required=True, plot=None,
                        out_help="output folder, with the front and its signal files")
     add_progress_option(optimise)
@@ -108,12 +108,13 @@ def run_optimise(args) -> int:
     options = noise_options(args)
     motor = load_motor_from(args)
     frequency = drive_overrides(args).get("frequency")
+    processes = workers(args)
     folder.mkdir(exist_ok=True)
     result = optimise_signals(
         motor, objectives=[name.strip() for name in args.objectives.split(",") if name.strip()], harmonics=args.harmonics,
         budget=args.budget, population=args.population, seed=args.seed, frequency=frequency,
         max_dba=args.max_dba, periods=args.periods, store=folder / STORE,
-        discard_other_store=args.overwrite, workers=args.workers,
+        discard_other_store=args.overwrite, workers=processes,
         progress=show_progress(args), **options)
     written = write_outputs(result, folder, overwrite=args.overwrite)
     verdict = result.against("qst3")
