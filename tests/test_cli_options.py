@@ -456,3 +456,18 @@ def test_workers_is_one_option_with_one_error(capsys, tmp_path):
         err = _one_line_error(capsys, command, tmp_path, "--workers", "0")
         assert "--workers must be >= 1, got 0" in err, command
         assert not any(tmp_path.iterdir()), command  # refused before anything is written
+
+
+@given(text=st.one_of(st.text(max_size=30), st.builds(
+    lambda a, b, n: f"{a}:{b}:{n}", st.sampled_from(["0", "1", "-1", "1kHz", "1e12", "nan", "x"]),
+    st.sampled_from(["2", "10kHz", "-5", "inf", "1e3V", ""]),
+    st.sampled_from(["3", "0", "-2", "10log", "1e3", "99999999999999", "log", "2.5", "+4"]))))
+@settings(max_examples=300, deadline=None)
+def test_any_grid_text_is_a_finite_ordered_grid_or_one_line(text):
+    try:
+        grid = options.read_grid(text, "frequency", "--frequencies")
+    except ConfigError as error:
+        assert "\n" not in str(error) and str(error).startswith("--frequencies")
+        return
+    assert 1 <= grid.size <= options.MAX_GRID_POINTS
+    assert np.all(np.isfinite(grid)) and np.all(np.diff(grid) > 0)
