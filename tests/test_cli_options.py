@@ -39,15 +39,18 @@ REQUIRED = {
     ("modes", "import"): ["{tmp}/job.dat", "--out", "{tmp}/modes.json"],
     ("modes", "fem"): ["--geometry", "cantilever", "--out", "{tmp}/modes.json"],
     ("modes", "cempf"): ["{tmp}/modes.json"],
+    ("validate",): ["--quick", "--only", "cli-frf-default-grid-first-resonance", "--out",
+                    "{tmp}/report"],
 }
 MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", "admittance",
                                          "datasheet", "noise", "signals", "contact")]
 DRIVE = [("simulate",), ("loadcurve",), ("noise",), ("signals", "compare")]
 SIGNAL = DRIVE + [("map",)]
 PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals", "optimise"),
-                                         ("contact", "hertz"),
+                                         ("contact", "hertz"), ("validate",),
                                          ("modes", "import"), ("modes", "fem"))]
-JSON = [c for c in REQUIRED if c not in (("datasheet",), ("tribology", "circuit"))]
+JSON = [c for c in REQUIRED
+        if c not in (("datasheet",), ("tribology", "circuit"), ("validate",))]
 # Cheap enough to run to the end in the suite (< ~1 s each once compiled).
 CHEAP = [("simulate",), ("frf",), ("admittance",), ("noise",),
          ("signals", "compare"), ("map",), ("tribology", "circuit")]

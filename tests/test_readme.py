@@ -17,19 +17,26 @@ CHEAP = {
     ("signals", "optimise"): ["--workers", "1"],
     ("datasheet",): ["--frequencies", "1kHz:2kHz:2", "--voltages", "100V:150V:2", "--workers",
                      "1"],
+    ("validate",): ["--only", "cli-frf-default-grid-first-resonance"],
 }
 
 
-def command_lines() -> list[list[str]]:
-    """Every stickslip invocation in the README's bash blocks, in order."""
-    lines = []
+def command_blocks() -> list[list[list[str]]]:
+    """The stickslip invocations of each of the README's bash blocks, in order."""
+    blocks = []
     for block in re.findall(r"```bash\n(.*?)```", README, flags=re.S):
+        lines = []
         for line in block.splitlines():
             for part in line.split("&&"):
-                words = shlex.split(part)
+                words = shlex.split(part, comments=True)
                 if words and Path(words[0]).name == "stickslip":
                     lines.append(words[1:])
-    return lines
+        blocks.append(lines)
+    return blocks
+
+
+def command_lines() -> list[list[str]]:
+    return [words for block in command_blocks() for words in block]
 
 
 def command_of(words):
@@ -46,12 +53,19 @@ def test_the_readme_shows_every_command():
     shown = {command_of(words) for words in command_lines()}
     documented = {command[0] for command in shown}
     assert documented >= {"simulate", "presets", "map", "loadcurve", "frf", "admittance",
-                          "datasheet", "noise", "signals", "contact", "tribology", "modes"}
+                          "datasheet", "noise", "signals", "contact", "tribology", "modes",
+                          "validate"}
 
 
 def test_the_readme_command_lines_run_as_written(tmp_path, monkeypatch, capsys):
-    monkeypatch.chdir(tmp_path)
-    for words in command_lines():
+    for index, block in enumerate(command_blocks()):  # each block in an empty folder
+        (tmp_path / str(index)).mkdir()
+        monkeypatch.chdir(tmp_path / str(index))
+        _run_block(block, capsys)
+
+
+def _run_block(block, capsys):
+    for words in block:
         command = command_of(words)
         code = main([*words, *CHEAP.get(command, [])])
         captured = capsys.readouterr()
