@@ -130,8 +130,10 @@ def test_wrong_reference_fails_departure_is_listed_and_an_exception_is_an_error(
         raise ConfigError("no such motor 'X'\nsecond line")
 
     assert main(["validate", "--only", "test-*", "--out", str(tmp_path)]) == 1
-    out = capsys.readouterr().out
-    assert out == "4 checks: 1 pass, 1 departures, 2 fail (1 raised an error)\n"
+    summary, *written = capsys.readouterr().out.splitlines()
+    assert summary == "4 checks: 1 pass, 1 departures, 2 fail (1 raised an error)"
+    assert written[:2] == [f"wrote {tmp_path / name}" for name in ("validation.md",
+                                                                  "validation.html")]
     markdown = (tmp_path / "validation.md").read_text()
     statuses = {row.split(" | ")[0][2:]: row.split(" | ")[7] for row in table_rows(markdown)}
     assert statuses == {"test-wrong-reference": "FAIL", "test-right-reference": "pass",
@@ -193,7 +195,9 @@ def test_existing_report_is_kept_without_overwrite(tmp_path, capsys):
     assert error.count("\n") == 1
     assert (tmp_path / "validation.md").read_text() == "mine"
     assert main(["validate", "--only", "table3.2-*", "--out", str(tmp_path), "--overwrite"]) == 0
-    assert capsys.readouterr().out == "3 checks: 3 pass, 0 departures, 0 fail\n"
+    summary, *written = capsys.readouterr().out.splitlines()
+    assert summary == "3 checks: 3 pass, 0 departures, 0 fail"
+    assert all(line.startswith("wrote ") for line in written) and len(written) >= 2
     assert (tmp_path / "validation.md").read_text().startswith("# Validation report")
 
 

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import sys
 
+from .options import add_output_options, add_progress_option, report_written, show_progress
+
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
@@ -22,14 +24,14 @@ def register(subparsers) -> None:
                         help="only the cheap checks (the subset the test suite runs)")
     parser.add_argument("--only", metavar="PATTERN",
                         help="checks whose id or topic matches (glob, or a part of the name)")
-    parser.add_argument("--out", metavar="DIR", required=True,
-                        help="folder for validation.md, validation.html and the plots")
-    parser.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    add_output_options(parser, out="DIR", out_required=True, plot=None, json=False,
+                       out_help="folder for validation.md, validation.html and the plots")
+    add_progress_option(parser)
     parser.set_defaults(handler=run)
 
 
-def _progress(total: int):
-    if not sys.stderr.isatty():
+def _progress(total: int, args):
+    if not show_progress(args):
         return None
 
     def report(index, outcome):
@@ -48,7 +50,9 @@ def run(args) -> int:
     command = "stickslip validate" + (" --quick" if args.quick else "") + (
         f" --only '{args.only}'" if args.only else "") + f" --out {args.out}" + (
         " --overwrite" if args.overwrite else "")
-    outcomes = run_checks(checks, _progress(len(checks)))
-    write_report(outcomes, args.out, overwrite=args.overwrite, quick=args.quick, command=command)
+    outcomes = run_checks(checks, _progress(len(checks), args))
+    written = write_report(outcomes, args.out, overwrite=args.overwrite, quick=args.quick,
+                           command=command)
     print(summary_line(outcomes))
+    report_written(args, *written)
     return 1 if any(outcome.failed for outcome in outcomes) else 0
