@@ -6,6 +6,7 @@ import functools
 import json
 import math
 import re
+from importlib import resources
 
 import numpy as np
 import pytest
@@ -20,6 +21,7 @@ PAIR = ["--geometry", "cylinder", "--radius", "30mm", "--length", "10mm", "--pai
         "composite/ti6al4v"]
 
 # Every command with the arguments it needs to start ("{tmp}" is a fresh folder).
+SPEC = str(resources.files("stickslip") / "data" / "specs" / "tribometer.toml")
 REQUIRED = {
     ("simulate",): ["--periods", "2"],
     ("presets",): [],
@@ -39,15 +41,17 @@ REQUIRED = {
     ("modes", "import"): ["{tmp}/job.dat", "--out", "{tmp}/modes.json"],
     ("modes", "fem"): ["--geometry", "cantilever", "--out", "{tmp}/modes.json"],
     ("modes", "cempf"): ["{tmp}/modes.json"],
+    ("identify",): ["{tmp}/targets.toml", "--out", "{tmp}/fit"],
+    ("design",): [SPEC, "--check"],
     ("validate",): ["--quick", "--only", "cli-frf-default-grid-first-resonance", "--out",
                     "{tmp}/report"],
 }
 MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", "admittance",
-                                         "datasheet", "noise", "signals", "contact")]
+                                         "datasheet", "noise", "signals", "contact", "identify")]
 DRIVE = [("simulate",), ("loadcurve",), ("noise",), ("signals", "compare")]
 SIGNAL = DRIVE + [("map",)]
 PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals", "optimise"),
-                                         ("contact", "hertz"), ("validate",),
+                                         ("contact", "hertz"), ("validate",), ("identify",), ("design",),
                                          ("modes", "import"), ("modes", "fem"))]
 JSON = [c for c in REQUIRED
         if c not in (("datasheet",), ("tribology", "circuit"), ("validate",))]

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from ..errors import ConfigError
 from .common import print_json
+from .options import (add_output_options, add_progress_option, add_workers_option,
+                      report_written, show_progress, workers)
 
 STORE = "search.jsonl"
 
@@ -23,7 +24,6 @@ def register(subparsers) -> None:
                     "design-02.toml, ... (motor files for --config) and an HTML report per "
                     f"design. Resumable: evaluated candidates are kept in DIR/{STORE}.")
     parser.add_argument("spec", metavar="SPEC.toml", help="the specification file")
-    parser.add_argument("--out", metavar="DIR", help="output folder (required unless --check)")
     parser.add_argument("--explain", action="store_true",
                         help="print every milestone of every catalogue actuator")
     parser.add_argument("--check", action="store_true",
@@ -41,12 +41,12 @@ def register(subparsers) -> None:
                         help="check the best designs on the hybrid model of this modes file")
     parser.add_argument("--datasheet", action="store_true",
                         help="a full datasheet folder per design (slow)")
-    parser.add_argument("--workers", type=int, default=1,
-                        help="processes (default 1: a candidate costs tens of ms, less than "
-                             "starting a process; more pay off on long searches)")
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--overwrite", action="store_true",
-                        help="replace existing outputs (and a store of another search)")
+    add_output_options(parser, out="DIR", plot=None,
+                       out_help="folder of the front, the design-NN.toml motor files and the "
+                                "reports (required unless --check)")
+    add_workers_option(parser, default=1, why=": a candidate costs tens of ms, less than "
+                                              "starting a process; more pay off on long searches")
+    add_progress_option(parser)
     parser.set_defaults(handler=run)
 
 
@@ -103,8 +103,8 @@ def _search(args, spec, actuators) -> int:
         _discard_other_store(store, Settings(spec, tuple(actuators.values()), housing,
                                              offset).fingerprint())
     result = search(spec, actuators, budget=args.budget, population=args.population,
-                    seed=args.seed, store=store, workers=args.workers,
-                    progress=sys.stderr.isatty(), housing=housing)
+                    seed=args.seed, store=store, workers=workers(args),
+                    progress=show_progress(args), housing=housing)
     if not result.front:
         raise ConfigError(f"specification {spec.name}: no candidate of the {args.budget} "
                           f"evaluated meets the speed target within its tolerance; raise "
@@ -119,6 +119,7 @@ def _search(args, spec, actuators) -> int:
         print_json({"specification": spec.name, "evaluated": len(result.candidates),
                     "designs": [_row(result, i, c) for i, c in enumerate(best, start=1)],
                     "written": [str(p) for p in written]})
+        report_written(args, *written)
         return 0
     print(f"{spec.name}: {len(result.candidates)} candidates evaluated, front of "
           f"{len(result.front)}")
@@ -128,5 +129,5 @@ def _search(args, spec, actuators) -> int:
               f", MM {case['moving_mass'] * 1e3:.3g} g, F_N {case['normal_force']:.3g} N, "
               f"{case['signal']} {case['frequency']:.4g} Hz; speed "
               f"{r['forward_speed'] * 1e3:+.3g}/{r['backward_speed'] * 1e3:+.3g} mm/s")
-    print(f"  wrote {len(written)} files to {folder}")
+    report_written(args, *written)
     return 0

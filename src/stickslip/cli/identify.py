@@ -5,7 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import ConfigError
-from .common import add_motor_arguments, print_json
+from .common import print_json
+from .options import (DEFAULT_PRESET, add_motor_options, add_output_options,
+                      add_progress_option, add_workers_option, load_motor_from, report_written,
+                      show_progress, workers)
 
 STORE_NAME = "evaluations.partial.jsonl"
 
@@ -21,9 +24,11 @@ def register(subparsers) -> None:
                     "summary.json. An interrupted run resumes when rerun with the same "
                     "arguments.")
     parser.add_argument("targets", metavar="TARGETS.toml", help="targets file")
-    add_motor_arguments(parser)
-    parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    parser.add_argument("--workers", type=int, help="processes (default: one per core)")
+    add_motor_options(parser)
+    add_output_options(parser, out="DIR", out_required=True, plot=None,
+                       out_help="folder of the fitted motor file, tables, plots and summary")
+    add_workers_option(parser)
+    add_progress_option(parser)
     parser.add_argument("--method", choices=("differential_evolution", "multistart"),
                         default="differential_evolution",
                         help="global stage before least squares (default differential_evolution)")
@@ -33,9 +38,6 @@ def register(subparsers) -> None:
                         help="least-squares runs from the best global points (default 2)")
     parser.add_argument("--no-sensitivity", action="store_true",
                         help="skip the global sensitivity analysis (Morris)")
-    parser.add_argument("--json", action="store_true", help="print summary.json")
-    parser.add_argument("--overwrite", action="store_true", help="replace existing output files")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(handler=run)
 
 
@@ -46,31 +48,31 @@ def run(args) -> int:
     from ..identify import identify, load_targets
     from ..identify.report import check_folder, write_report
 
-    for name in ("workers", "samples", "starts"):
+    processes = workers(args)
+    for name, least in (("samples", 0), ("starts", 1)):
         value = getattr(args, name)
-        if value is not None and value < (0 if name == "samples" else 1):
-            raise ConfigError(f"--{name} must be >= {0 if name == 'samples' else 1}, got {value}")
+        if value is not None and value < least:
+            raise ConfigError(f"--{name} must be >= {least}, got {value}")
+    # The motor named on the command line first (its mistakes read as in every command), else
+    # the targets file's own motor, else the default preset.
+    motor = load_motor_from(args) if args.preset or args.config else None
     targets = load_targets(args.targets)
-    preset = args.preset
-    if preset is None and args.config is None:
-        if targets.motor is None:
-            raise ConfigError(f"{args.targets}: no motor = \"PRESET\" in it; give --preset or "
-                              f"--config")
-        preset = targets.motor
+    preset = args.preset or (None if args.config else targets.motor or DEFAULT_PRESET)
     folder = check_folder(args.out, targets.targets, args.overwrite)
-    motor = load_motor(preset=preset, config=args.config)
+    motor = motor or load_motor(preset=preset)
     text = Path(args.config).read_text(encoding="utf-8") if args.config else preset_text(preset)
     folder.mkdir(exist_ok=True)
     store = folder / STORE_NAME
     if args.overwrite and store.exists():
         store.unlink()
-    fit = identify(motor, targets, workers=args.workers, store=store, method=args.method,
+    fit = identify(motor, targets, workers=processes, store=store, method=args.method,
                    samples=args.samples,
                    starts=args.starts, sensitivity=not args.no_sensitivity,
-                   progress=not args.quiet)
+                   progress=show_progress(args))
     written = write_report(fit, folder, overwrite=True, motor_text=text)
     store.unlink()
     if args.json:
+        report_written(args, *(written[name] for name in sorted(written)))
         print_json(json.loads(Path(written["summary.json"]).read_text()))
         return 0
     print(f"{motor.name} against {targets.name}: cost {fit.cost:.4g} after {fit.evaluations} "
@@ -80,5 +82,5 @@ def run(args) -> int:
         print(f"  {f.path:<34} {fit.values[f.path]:12.5g} ± {sigma:.3g}")
     for warning in fit.warnings:
         print(f"  warning: {warning}")
-    print(f"  wrote {folder}/ ({', '.join(sorted(written))})")
+    report_written(args, *(written[name] for name in sorted(written)))
     return 0

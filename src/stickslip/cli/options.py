@@ -287,9 +287,11 @@ def add_progress_option(parser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
-def add_workers_option(parser) -> None:
-    parser.add_argument("--workers", type=int, metavar="N",
-                        help="processes (default: one per core)")
+def add_workers_option(parser, default: int | None = None, why: str = "") -> None:
+    """``--workers N``; ``default`` None is one process per core."""
+    shown = "one per core" if default is None else f"{default}{why}"
+    parser.add_argument("--workers", type=int, metavar="N", default=default,
+                        help=f"processes (default: {shown})")
 
 
 def workers(args) -> int | None:

@@ -181,6 +181,13 @@ def statistics(problem: Problem, u: np.ndarray, residual: np.ndarray,
         correlation = normalised_cov / np.outer(d, d)
     correlation[~np.isfinite(correlation)] = np.nan
     correlation[unseen, :] = correlation[:, unseen] = np.nan
+    # Members of an exactly null direction v: the limit of a nearly singular J, where the
+    # covariance tends to v vᵀ/s² and the correlation to sign(v_i v_j).
+    for null in vt[zero]:
+        members = np.nonzero(np.abs(null) > NULL_SHARE)[0]
+        for i in members:
+            for j in members:
+                correlation[i, j] = np.sign(null[i] * null[j])
     np.fill_diagonal(correlation, 1.0)
     values = problem.values(u)
     errors = np.array([f.derivative(values[f.path]) * s for f, s in zip(problem.free, sigma_u)])
