@@ -1,0 +1,126 @@
+"""Fit a preset's free parameters to its targets file (data/targets/<preset>.toml).
+
+    python scripts/fit_preset_targets.py SPA-noise [--generations 30] [--seed 1]
+
+Global stage: scipy's differential evolution over the [[free]] parameters (log-scaled where the
+bounds span a decade), on the steady-speed targets only (each generation is one batch of the
+sweep kernel, a few seconds). The other targets (blocked forces, free oscillation) are then
+evaluated at the optimum and printed with the speeds: target, model, error in uncertainties.
+This is the reproduction path of the preset values until the identification tool reads the
+same file; it writes nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import differential_evolution
+
+from stickslip.compile import free_oscillation, linear_part
+from stickslip.config import motor_from_dict, preset_text
+from stickslip.experiments.batch import steady_speeds
+from stickslip.experiments.loadcurve import load_curve
+from stickslip.signals import make_signal
+from stickslip.units import quantity
+
+TARGETS = Path(__file__).resolve().parent.parent / "src" / "stickslip" / "data" / "targets"
+SI_UNITS = {"ground_stiffness": "N/m", "casing_mass": "kg", "normal_force": "N",
+            "free_stroke": "m", "damping": "N*s/m", "ground_damping": "N*s/m",
+            "current_limit": "A", "amplitude": "V", "stiffness": "N/m"}
+TARGET_UNITS = {"speed": "m/s", "blocked_force": "N", "free_oscillation": "Hz"}
+
+
+def with_values(data: dict, free: list[dict], values) -> dict:
+    data = copy.deepcopy(data)
+    for item, value in zip(free, values):
+        *sections, key = item["path"].split(".")
+        table = data
+        for section in sections:
+            table = table.setdefault(section, {})
+        text = f"{value:.6g} {SI_UNITS[key]}"
+        if isinstance(table.get(key), dict):
+            table[key]["value"] = text
+        else:
+            table[key] = text
+    return data
+
+
+def target_motor(motor, target: dict):
+    """The motor with the target's drive (signal, frequency, voltage, dead time, direction)."""
+    drive = motor.drive
+    if not any(k in target for k in ("signal", "frequency", "voltage", "dead_time")):
+        signal = drive
+    else:
+        signal = make_signal(
+            target.get("signal", drive.name),
+            frequency=target.get("frequency", drive.frequency),
+            amplitude=target.get("voltage", drive.amplitude),
+            dead_time=target.get("dead_time"))
+    if target.get("direction", 1) == -1:
+        signal = signal.reversed()
+    return motor.with_drive(signal)
+
+
+def model_value(motor, target: dict) -> float:
+    driven = target_motor(motor, target)
+    if target["kind"] == "speed":
+        return steady_speeds([driven])[0].mean_speed
+    if target["kind"] == "blocked_force":
+        return load_curve(driven, 1).blocked_force
+    if target["kind"] == "free_oscillation":
+        return free_oscillation(driven, linear_part(driven))
+    raise ValueError(f"kind {target['kind']!r} is not evaluated by this script")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("preset")
+    parser.add_argument("--generations", type=int, default=30)
+    parser.add_argument("--seed", type=int, default=1)
+    args = parser.parse_args()
+    spec = tomllib.loads((TARGETS / f"{args.preset}.toml").read_text())
+    data = tomllib.loads(preset_text(args.preset))
+    free, targets = spec["free"], spec["target"]
+    lower = np.array([quantity(f["lower"], SI_UNITS[f["path"].rsplit(".", 1)[-1]], f["path"])
+                      for f in free])
+    upper = np.array([quantity(f["upper"], SI_UNITS[f["path"].rsplit(".", 1)[-1]], f["path"])
+                      for f in free])
+    logs = np.array([f.get("log", upper_ / lower_ > 10) for f, lower_, upper_ in
+                     zip(free, lower, upper)])
+    to_si = lambda u: np.where(logs, np.exp(u), u)  # noqa: E731
+    bounds = list(zip(np.where(logs, np.log(lower), lower), np.where(logs, np.log(upper), upper)))
+    speeds = [t for t in targets if t["kind"] == "speed"]
+    value = lambda t: quantity(t["value"], TARGET_UNITS[t["kind"]], "value")  # noqa: E731
+    sigma = lambda t: quantity(t["uncertainty"], TARGET_UNITS[t["kind"]], "uncertainty")  # noqa: E731
+
+    def cost(population):
+        population = np.atleast_2d(population.T)
+        motors = [target_motor(motor_from_dict(with_values(data, free, to_si(p)), args.preset), t)
+                  for p in population for t in speeds]
+        model = np.array([s.mean_speed for s in steady_speeds(motors)]).reshape(len(population), -1)
+        model = np.nan_to_num(model, nan=-1.0)
+        residual = (model - [value(t) for t in speeds]) / [sigma(t) for t in speeds]
+        # a speed in the wrong direction is penalised beyond any same-direction error
+        residual = np.where(model * [value(t) for t in speeds] > 0, residual, 100.0 + np.abs(residual))
+        return (residual ** 2).sum(axis=1)
+
+    result = differential_evolution(cost, bounds, vectorized=True, popsize=25, tol=1e-8,
+                                    maxiter=args.generations, seed=args.seed, polish=False)
+    fitted = to_si(result.x)
+    for f, x in zip(free, fitted):
+        print(f"{f['path']:<28} {x:.4g} {SI_UNITS[f['path'].rsplit('.', 1)[-1]]}")
+    motor = motor_from_dict(with_values(data, free, fitted), args.preset)
+    print(f"{'target':<34} {'thesis':>10} {'model':>10} {'error/σ':>8}")
+    for t in targets:
+        model = model_value(motor, t)
+        label = f"{t['kind']} {t.get('signal', '')} {t.get('frequency', '')}"
+        print(f"{label:<34} {value(t):10.4g} {model:10.4g} {(model - value(t)) / sigma(t):8.2f}")
+
+
+if __name__ == "__main__":
+    main()
