@@ -69,7 +69,7 @@ def test_config_file(capsys, tmp_path):
     (["--signal", "square"], "unknown signal 'square'"),
     (["--frequency", "5kg"], "--frequency: '5kg' has the wrong dimension, expected Hz"),
     (["--voltage", "lots"], "--voltage: cannot read 'lots'"),
-    (["--frequency", "20kHz"], "amplifier cannot follow"),
+    (["--frequency", "20kHz", "--voltage", "150V"], "amplifier cannot follow"),
     (["--periods", "0"], "--periods must be >= 1"),
     (["--config", "/nonexistent/motor.toml"], "config file /nonexistent/motor.toml not found"),
     (["--out", "run.csv"], "--out: unknown format '.csv'"),
