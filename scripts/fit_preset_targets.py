@@ -1,11 +1,12 @@
 """Fit a preset's free parameters to its targets file (data/targets/<preset>.toml).
 
-    python scripts/fit_preset_targets.py SPA-noise [--generations 30] [--seed 1]
+    python scripts/fit_preset_targets.py SPA-noise [--generations 30] [--seed 1] [--check]
 
 Global stage: scipy's differential evolution over the [[free]] parameters (log-scaled where the
 bounds span a decade), on the steady-speed targets only (each generation is one batch of the
 sweep kernel, a few seconds). The other targets (blocked forces, free oscillation) are then
 evaluated at the optimum and printed with the speeds: target, model, error in uncertainties.
+``--check`` skips the fit and prints that table for the preset as shipped.
 This is the reproduction path of the preset values until the identification tool reads the
 same file; it writes nothing.
 """
@@ -22,7 +23,8 @@ import numpy as np
 from scipy.optimize import differential_evolution
 
 from stickslip.compile import free_oscillation, linear_part
-from stickslip.config import motor_from_dict, preset_text
+from stickslip.config import load_preset, motor_from_dict, preset_text
+from stickslip.errors import StickslipError
 from stickslip.experiments.batch import steady_speeds
 from stickslip.experiments.loadcurve import load_curve
 from stickslip.signals import make_signal
@@ -32,6 +34,7 @@ TARGETS = Path(__file__).resolve().parent.parent / "src" / "stickslip" / "data" 
 SI_UNITS = {"ground_stiffness": "N/m", "casing_mass": "kg", "normal_force": "N",
             "free_stroke": "m", "damping": "N*s/m", "ground_damping": "N*s/m",
             "current_limit": "A", "amplitude": "V", "stiffness": "N/m"}
+SOFT_SPRING = 20.0  # [N/m]
 TARGET_UNITS = {"speed": "m/s", "blocked_force": "N", "free_oscillation": "Hz"}
 
 
@@ -71,7 +74,10 @@ def model_value(motor, target: dict) -> float:
     if target["kind"] == "speed":
         return steady_speeds([driven])[0].mean_speed
     if target["kind"] == "blocked_force":
-        return load_curve(driven, 1).blocked_force
+        try:
+            return load_curve(driven, 1).blocked_force
+        except StickslipError:  # the default spring cannot resolve a weak drive: a softer one
+            return load_curve(driven, 1, spring_stiffness=SOFT_SPRING).blocked_force
     if target["kind"] == "free_oscillation":
         return free_oscillation(driven, linear_part(driven))
     raise ValueError(f"kind {target['kind']!r} is not evaluated by this script")
@@ -82,6 +88,7 @@ def main() -> None:
     parser.add_argument("preset")
     parser.add_argument("--generations", type=int, default=30)
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--check", action="store_true", help="no fit: the preset as shipped")
     args = parser.parse_args()
     spec = tomllib.loads((TARGETS / f"{args.preset}.toml").read_text())
     data = tomllib.loads(preset_text(args.preset))
@@ -109,12 +116,18 @@ def main() -> None:
         residual = np.where(model * [value(t) for t in speeds] > 0, residual, 100.0 + np.abs(residual))
         return (residual ** 2).sum(axis=1)
 
+    if args.check:
+        report(load_preset(args.preset), targets, value, sigma)
+        return
     result = differential_evolution(cost, bounds, vectorized=True, popsize=25, tol=1e-8,
                                     maxiter=args.generations, seed=args.seed, polish=False)
     fitted = to_si(result.x)
     for f, x in zip(free, fitted):
         print(f"{f['path']:<28} {x:.4g} {SI_UNITS[f['path'].rsplit('.', 1)[-1]]}")
-    motor = motor_from_dict(with_values(data, free, fitted), args.preset)
+    report(motor_from_dict(with_values(data, free, fitted), args.preset), targets, value, sigma)
+
+
+def report(motor, targets, value, sigma) -> None:
     print(f"{'target':<34} {'thesis':>10} {'model':>10} {'error/σ':>8}")
     for t in targets:
         model = model_value(motor, t)
