@@ -6,7 +6,8 @@ Global stage: scipy's differential evolution over the [[free]] parameters (log-s
 bounds span a decade), on the steady-speed targets only (each generation is one batch of the
 sweep kernel, a few seconds). The other targets (blocked forces, free oscillation) are then
 evaluated at the optimum and printed with the speeds: target, model, error in uncertainties.
-``--check`` skips the fit and prints that table for the preset as shipped.
+``--check`` skips the fit and prints that table for the preset as shipped; the shipped values
+join the first generation unless ``--from-scratch``.
 This is the reproduction path of the preset values until the identification tool reads the
 same file; it writes nothing.
 """
@@ -53,6 +54,13 @@ def with_values(data: dict, free: list[dict], values) -> dict:
     return data
 
 
+def _lookup(data: dict, path: str) -> dict:
+    table = data
+    for key in path.split("."):
+        table = table[key]
+    return table
+
+
 def target_motor(motor, target: dict):
     """The motor with the target's drive (signal, frequency, voltage, dead time, direction)."""
     drive = motor.drive
@@ -77,7 +85,10 @@ def model_value(motor, target: dict) -> float:
         try:
             return load_curve(driven, 1).blocked_force
         except StickslipError:  # the default spring cannot resolve a weak drive: a softer one
-            return load_curve(driven, 1, spring_stiffness=SOFT_SPRING).blocked_force
+            try:
+                return load_curve(driven, 1, spring_stiffness=SOFT_SPRING).blocked_force
+            except (StickslipError, ValueError):  # no resolvable load curve at all
+                return math.nan
     if target["kind"] == "free_oscillation":
         return free_oscillation(driven, linear_part(driven))
     raise ValueError(f"kind {target['kind']!r} is not evaluated by this script")
@@ -89,6 +100,8 @@ def main() -> None:
     parser.add_argument("--generations", type=int, default=30)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--check", action="store_true", help="no fit: the preset as shipped")
+    parser.add_argument("--from-scratch", action="store_true",
+                        help="do not seed the first generation with the shipped values")
     args = parser.parse_args()
     spec = tomllib.loads((TARGETS / f"{args.preset}.toml").read_text())
     data = tomllib.loads(preset_text(args.preset))
@@ -119,8 +132,14 @@ def main() -> None:
     if args.check:
         report(load_preset(args.preset), targets, value, sigma)
         return
+    # The preset as shipped joins the first generation (unless --from-scratch): a rerun then
+    # refines the shipped values instead of starting over.
+    shipped = np.array([quantity(_lookup(data, f["path"])["value"],
+                                 SI_UNITS[f["path"].rsplit(".", 1)[-1]], f["path"]) for f in free])
+    start = None if args.from_scratch else np.where(logs, np.log(shipped), shipped)
     result = differential_evolution(cost, bounds, vectorized=True, popsize=25, tol=1e-8,
-                                    maxiter=args.generations, seed=args.seed, polish=False)
+                                    maxiter=args.generations, seed=args.seed, polish=False,
+                                    x0=start)
     fitted = to_si(result.x)
     for f, x in zip(free, fitted):
         print(f"{f['path']:<28} {x:.4g} {SI_UNITS[f['path'].rsplit('.', 1)[-1]]}")
