@@ -96,6 +96,14 @@ def test_spa_noise_force_ordering_of_fig_6_13(noise_forces):
         assert curve.no_load_speed == pytest.approx(FIG_6_13[name].speed, rel=SPEED_TOLERANCE)
 
 
+def test_the_comparison_resolves_qst2s_small_force_on_a_softer_spring(spa_noise, noise_forces):
+    # The default spring (sized on the actuator's stroke) is too stiff for QST-2f's 0.015 N;
+    # compare_signals measures it again on a softer one, where it agrees with the 20 N/m run.
+    row = compare_signals(spa_noise, ["qst2"], forces=True).row("qst2")
+    for force in (row.force_forward, row.force_backward):
+        assert force == pytest.approx(noise_forces["qst2"].blocked_force, rel=0.05)
+
+
 @pytest.mark.xfail(strict=True, reason=(
     "departure: hanging-mode blocked forces x² 0.10, QST-2f 0.015, QST-3f 0.08 N against "
     "2 / 0.5 / 1 N (Fig.6.13); a fitted motor that moves at the thesis' speeds loses its step "

@@ -30,12 +30,13 @@ from ..errors import ConfigError, SimulationError
 from ..motor import Motor
 from ..signals import Signal, make_signal
 from .batch import steady_speeds
-from .loadcurve import load_curve, stroke
+from .loadcurve import default_spring_stiffness, load_curve, stroke, unloaded_run
 
 # A step below this share of the actuator's stroke at the drive amplitude (Eq.1.6) counts as
 # stalled: such creep has no useful load curve (0.4 µm on SPA35XS at 150 V, 0.3 mm/s at 800 Hz),
 # and against a soft spring it would take tens of thousands of periods to stall.
 STALLED_STEP_SHARE = 0.01
+SOFTER_SPRING = 10.0  # the retry spring of a drive too weak for the default one (blocked_force)
 SPECTRUM_HARMONICS = 20  # lines of each signal in the FFT figure (Fig.6.11 shows ~20)
 _VOLTAGE_SAMPLES = 4096  # per period, to find a waveform's extremes
 
@@ -198,8 +199,19 @@ def stalled(motor: Motor, speed: float) -> bool:
 
 def blocked_force(motor: Motor, speed: float) -> float:
     """Blocked force [N] of ``motor``'s drive along the way it travels, which its steady
-    ``speed`` [m/s] tells (0 N when :func:`stalled`)."""
-    return 0.0 if stalled(motor, speed) else load_curve(motor, 1).blocked_force
+    ``speed`` [m/s] tells (0 N when :func:`stalled`).
+
+    A drive whose force is too small for the default spring to resolve its curve near zero
+    force (QST-2f on SPA-noise: 0.015 N against a 97 N/m spring) is measured again on a spring
+    SOFTER_SPRING times softer; the result does not depend on a soft enough spring.
+    """
+    if stalled(motor, speed):
+        return 0.0
+    try:
+        return load_curve(motor, 1).blocked_force
+    except SimulationError:
+        soft = default_spring_stiffness(unloaded_run(motor, 1)) / SOFTER_SPRING
+        return load_curve(motor, 1, spring_stiffness=soft).blocked_force
 
 
 def compare_signals(motor: Motor, signals, *, frequency: float | None = None,
