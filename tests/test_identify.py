@@ -186,7 +186,9 @@ def test_a_product_of_two_parameters_is_flagged_as_not_separable(spa35xs):
 
 def test_capacitance_from_the_antiresonance_matches_the_bvd_closed_form(spa35xs):
     """f_a² = f_r² (1 + C_m/C_0) (Eq.1.10): C_0 = C_m / ((f_a/f_r)² − 1) without losses."""
-    lossless = paths.with_values(spa35xs, {"actuator.damping": 0.0})
+    # the ground mount's damper is in the motional branch too (the chain's lowest mode)
+    lossless = paths.with_values(spa35xs, {"actuator.damping": 0.0,
+                                           "structure.ground_damping": 0.0})
     f_a = 3000.0
     fit = identify(lossless, [Target("antiresonance", f_a)],
                    [FreeParameter("actuator.capacitance", 1e-8, 1e-5)], **FAST)

@@ -9,7 +9,8 @@ scale (:class:`~stickslip.identify.targets.FreeParameter`). The residual of a ta
    distinct points start the local stage. Stick-slip speeds are not smooth in the parameters
    (the number and timing of slips per period change), which traps a local method alone.
 2. Local stage: :func:`scipy.optimize.least_squares` (trust-region reflective, bounds [0, 1]) with
-   a forward-difference Jacobian whose points are evaluated together.
+   a forward-difference Jacobian whose points are evaluated together, its step (FD_STEP) wider
+   than the kinks of a stick-slip speed.
 
 Every evaluation goes through the sweep engine (:func:`stickslip.experiments.sweep.run_cases`):
 in parallel on local processes, with a progress bar, and recorded in a JSON-lines store, so an
@@ -37,7 +38,15 @@ from ..motor import Motor
 from . import model, paths
 from .targets import FreeParameter, Target
 
-FD_STEP = 2e-3  # forward-difference step in the scaled coordinate u
+# Forward-difference step in the scaled coordinate u. A steady stick-slip speed is only piecewise
+# smooth in the parameters: along SPA35XS's actuator stiffness, ln v wiggles by 0.1-0.2 % with
+# kinks about 0.008 apart in u (log scale over its bounds), and the slope of one piece ranges
+# from -4 to +2 where the trend is +0.5. A step below that scale returns the slope of a piece,
+# not the trend: Gauss-Newton then crawls (at 2e-3 the three-parameter recovery of
+# tests/test_identify.py stopped at its evaluation budget 4 % off). A step spanning the kinks
+# gives the secant slope of the trend; on smooth targets (frequencies) its truncation error is
+# O(step) in the Jacobian only, which leaves the fitted point exact.
+FD_STEP = 1e-2
 FAILED_RESIDUAL = 1e3  # residual given to each entry of a run that failed
 CORRELATION_LIMIT = 0.95
 RANK_TOLERANCE = 1e-4  # smallest/largest singular value of the column-normalised Jacobian
