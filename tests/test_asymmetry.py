@@ -6,13 +6,14 @@ import math
 import numpy as np
 import pytest
 
-from stickslip.config import load_preset, motor_from_dict, preset_text
+from stickslip.config import motor_from_dict, preset_text
 from stickslip.errors import ConfigError
 from stickslip.piezo import Actuator, Amplifier, slew_windows
 from stickslip.signals import make_signal
 from stickslip.validation import asymmetry
 
-MOTOR = load_preset("SPA35XS")
+# Fig.2.12's operating point (150 V); the preset's own drive is Fig.5.6's 37.5 V.
+MOTOR = asymmetry.fig_2_12_motor()
 
 
 @pytest.fixture(scope="module")

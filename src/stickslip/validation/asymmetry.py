@@ -3,7 +3,8 @@
 Fig.2.12 measures a 10–15 % displacement asymmetry on SPA35XS; the thesis names its possible
 sources without separating them. Each source is an option of the motor (symmetric by default);
 each check states the parameter value that gives an asymmetry inside that band on the SPA35XS
-preset (x² + dead time at 2 kHz, Fig.5.6's drive) and the sense physics gives it:
+preset at Fig.2.12's operating point (its 0 V -> 150 V patterns; x² + dead time at 2 kHz,
+Fig.5.6's signal; the preset's own drive is Fig.5.6's 37.5 V) and the sense physics gives it:
 
 * amplifier rise/fall asymmetry: ``falling_current_limit`` = 0.85 A against 1 A rising (a 18 %
   slower falling response; Breguet's 2.3 µs/4 µs would be 0.575 A, which on this motor halves
@@ -31,6 +32,13 @@ from . import check
 FALLING_CURRENT_LIMIT = 0.85  # [A], rising 1 A (SPA35XS preset)
 CONTRACTION_FORCE_RATIO = 0.9
 REVERSE_NORMAL_FACTOR = 1.03
+FIG_2_12_AMPLITUDE = 150.0  # [V], Fig.2.12's 0 V -> 150 V patterns
+
+
+def fig_2_12_motor():
+    """SPA35XS at Fig.2.12's operating point: its x² drive at the full 150 V."""
+    motor = load_preset("SPA35XS")
+    return motor.with_drive(dataclasses.replace(motor.drive, amplitude=FIG_2_12_AMPLITUDE))
 
 
 def speed_asymmetry(motor) -> tuple[float, float, float]:
@@ -55,20 +63,20 @@ def asymmetric_motors(motor) -> dict:
     }
 
 
-@check("asymmetry-symmetric-spa35xs", quantity="SPA35XS speed asymmetry, symmetric motor",
+@check("asymmetry-symmetric-spa35xs", quantity="SPA35XS speed asymmetry at 150 V, symmetric motor",
        source="§2.2.3.3: theoretically totally reversible", reference=0.0, unit="%",
        abs_tol=1e-5)
 def _():
-    return speed_asymmetry(load_preset("SPA35XS"))[2]
+    return speed_asymmetry(fig_2_12_motor())[2]
 
 
 def _register(source: str, value: str, sense: str):
     @check(f"asymmetry-{source.replace(' ', '-')}-spa35xs",
-           quantity=f"SPA35XS speed asymmetry from the {source} ({value}, {sense})",
+           quantity=f"SPA35XS speed asymmetry at 150 V from the {source} ({value}, {sense})",
            source="Fig.2.12: 10-15 %", reference=0.125 if sense == "|v+| > |v-|" else -0.125,
            unit="%", abs_tol=0.025)
     def _():
-        return speed_asymmetry(asymmetric_motors(load_preset("SPA35XS"))[source])[2]
+        return speed_asymmetry(asymmetric_motors(fig_2_12_motor())[source])[2]
 
 
 _register("amplifier", f"falling_current_limit {FALLING_CURRENT_LIMIT} A", "|v+| < |v-|")
