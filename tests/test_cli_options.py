@@ -370,9 +370,10 @@ def test_frf_default_grid_is_logarithmic(capsys):
 # -- direction -------------------------------------------------------------------------------
 def test_a_run_against_its_direction_says_which_mode_its_harmonics_excite(capsys):
     # SPA35XS, stuck modes 2300 / 5999 Hz: QST-3f at 800 Hz puts its 3rd harmonic (2400 Hz)
-    # just above the first stuck mode, which inverts it, and the motor runs backwards.
+    # just above the first stuck mode, which inverts it, and the motor runs backwards. At
+    # Fig.6.9's operating point, 150 V (the preset's own drive is Fig.5.6's 37.5 V).
     code, out, err = run(capsys, "simulate", "--signal", "qst3", "--frequency", "800Hz",
-                         "--periods", "6", "--json")
+                         "--voltage", "150V", "--periods", "6", "--json")
     assert code == 0 and json.loads(out)["mean_speed"] < 0
     assert err.startswith("stickslip: warning: SPA35XS moves against the commanded direction +1")
     assert err.count("\n") == 1
