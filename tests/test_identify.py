@@ -186,7 +186,10 @@ def test_a_product_of_two_parameters_is_flagged_as_not_separable(spa35xs):
 
 def test_capacitance_from_the_antiresonance_matches_the_bvd_closed_form(spa35xs):
     """f_a² = f_r² (1 + C_m/C_0) (Eq.1.10): C_0 = C_m / ((f_a/f_r)² − 1) without losses."""
-    lossless = paths.with_values(spa35xs, {"actuator.damping": 0.0})
+    # The motional branch is the chain's lowest stuck mode (bvd_from_motor), whose modal damping
+    # takes the casing's ground damper too: both dampers go to zero for a lossless branch.
+    lossless = paths.with_values(spa35xs, {"actuator.damping": 0.0,
+                                           "structure.ground_damping": 0.0})
     f_a = 3000.0
     fit = identify(lossless, [Target("antiresonance", f_a)],
                    [FreeParameter("actuator.capacitance", 1e-8, 1e-5)], **FAST)
@@ -363,12 +366,14 @@ def test_load_curve_targets_and_signal_files(spa35xs, tmp_path):
     from stickslip.experiments.loadcurve import blocked_force_bound, load_curve
     from stickslip.signals import make_signal, save_signal
 
+    # The file's sawtooth at 150 V; the named one states the same voltage (without it, it would
+    # take the preset's own 37.5 V, Fig.5.6's drive).
     save_signal(make_signal("sawtooth", frequency=1000.0, amplitude=150.0), tmp_path / "s.toml")
     targets = targets_from_dict({"target": [
         {"kind": "blocked_force", "value": "0.5 N"},
         {"kind": "speed", "signal": "s.toml", "value": "1 mm/s"},
         {"kind": "speed", "signal": "sawtooth", "frequency": "1 kHz", "dead_time": "0 s",
-         "value": "1 mm/s"}]},
+         "voltage": "150 V", "value": "1 mm/s"}]},
         folder=tmp_path).targets
     force, file_speed, named_speed = model.evaluate(spa35xs, targets)
     assert float(force[0]) == pytest.approx(load_curve(spa35xs).blocked_force, rel=1e-12)
