@@ -64,7 +64,10 @@ def _():
     from ..config import load_preset
     from ..simulate import simulate
 
-    motor = load_preset("SPA35XS")
+    import dataclasses
+
+    motor = load_preset("SPA35XS")  # at the stated 150 V (its own drive is Fig.5.6's 37.5 V)
+    motor = motor.with_drive(dataclasses.replace(motor.drive, amplitude=DV))
     dataset = simulate(motor, periods=2).dataset
     voltage, time = dataset["voltage"].values, dataset["time"].values
     steepest = float(np.min(np.gradient(voltage, time)))  # the slewed drop

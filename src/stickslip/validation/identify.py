@@ -56,7 +56,10 @@ def _():
     from ..electrical import bvd_from_motor
     from ..identify import FreeParameter, Target, identify, paths
 
-    motor = paths.with_values(load_preset("SPA35XS"), {"actuator.damping": 0.0})
+    # Both dampers to zero: the branch is the chain's lowest stuck mode (bvd_from_motor), whose
+    # modal damping takes the casing's ground damper too.
+    motor = paths.with_values(load_preset("SPA35XS"), {"actuator.damping": 0.0,
+                                                        "structure.ground_damping": 0.0})
     fit = identify(motor, [Target("antiresonance", 3000.0)],
                    [FreeParameter("actuator.capacitance", 1e-8, 1e-5)], **FAST)
     bvd = bvd_from_motor(motor)

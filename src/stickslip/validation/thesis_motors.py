@@ -13,13 +13,14 @@ import functools
 
 import numpy as np
 
-from ..config import load_preset, preset_names
+from ..config import load_preset
 from ..signals import make_signal
 from ..simulate import simulate
 from . import Measured, check
+from .presets_chapter6 import FORCE_DEPARTURE, LEVEL_DEPARTURE
 
-# Fig.6.13 runs "a same SPA" at 800 Hz (Fig.6.9), 150 V. The chapter-6 motor on its housing is
-# the preset SPA-noise where it exists; SPA35XS (the chapter-5 motor) otherwise.
+# Fig.6.13 runs "a same SPA" at 800 Hz (Fig.6.9), 150 V: the chapter-6 motor on its housing, the
+# preset SPA-noise.
 FIG_6_13_FREQUENCY = 800.0  # [Hz]
 FIG_6_13_VOLTAGE = 150.0  # [V]
 FIG_6_13_X2_LEVEL = 80.0  # [dBA] the x² level, used as the calibration (Fig.6.13)
@@ -27,8 +28,7 @@ PERIODS = 20
 
 
 def _fig_6_13_motor(signal: str):
-    name = "SPA-noise" if "SPA-noise" in preset_names() else "SPA35XS"
-    motor = load_preset(name)
+    motor = load_preset("SPA-noise")
     return motor.with_drive(make_signal(signal, frequency=FIG_6_13_FREQUENCY,
                                         amplitude=FIG_6_13_VOLTAGE))
 
@@ -36,16 +36,18 @@ def _fig_6_13_motor(signal: str):
 @functools.lru_cache(maxsize=None)
 def _fig_6_13_run(signal: str) -> dict:
     """Speed, blocked force and uncalibrated dBA of one Fig.6.13 signal."""
-    from ..experiments.loadcurve import MOVING_SHARE, load_curve, stroke
+    from ..experiments.compare import blocked_force
+    from ..experiments.loadcurve import MOVING_SHARE, stroke
     from ..noise import relative_estimate
 
     motor = _fig_6_13_motor(signal)
     estimate = relative_estimate(motor)
     speed = estimate.mean_speed
     # A drive that does not move the slider forward at no load (the load curve's own criterion)
-    # pushes no load forward: 0 N.
+    # pushes no load forward: 0 N. A force too small for the default spring is measured on a
+    # softer one (compare.blocked_force).
     moves = speed * motor.drive.period > MOVING_SHARE * stroke(motor)
-    force = load_curve(motor).blocked_force if moves else 0.0
+    force = blocked_force(motor, speed) if moves else 0.0
     return {"motor": motor.name, "speed": speed, "force": force, "dba": estimate.dba}
 
 
@@ -81,11 +83,11 @@ def _():
     return Measured(result.metrics()["free_oscillation_frequency"], plot=plot)
 
 
-@check("fig5.6-speed", quantity="SPA35XS speed with its Fig.5.6 drive (x² + dead time, 2 kHz)",
-       source="thesis Fig.5.6 (1.4 mm/s)", reference=1.4e-3, unit="mm/s", rel_tol=0.30,
-       departure="the preset gives 9.9 mm/s, 7× Fig.5.6: its free stroke (40 µm) and dead time "
-                 "(0.5 ms) are assumptions the thesis does not state; each step advances "
-                 "≈ 10 µm where Fig.5.6 shows ≈ 1.4 µm")
+# The preset's 37.5 V is fitted to this speed (Fig.5.6 states no voltage): the check keeps the
+# fit true, it predicts nothing.
+@check("fig5.6-speed", quantity="SPA35XS speed with its Fig.5.6 drive (x² + dead time, 2 kHz, "
+       "voltage fitted to it)", source="thesis Fig.5.6 (1.4 mm/s)", reference=1.4e-3,
+       unit="mm/s", rel_tol=0.30)
 def _():
     return _spa35xs_default().metrics()["mean_speed"]
 
@@ -155,22 +157,13 @@ def _():
 
 
 # -- Fig.6.13: x², QST-2f and QST-3f at 800 Hz ----------------------------------------------------
-FIG_6_13_CAUSE = ("at 800 Hz the SPA35XS preset's stuck mode is 2.3 kHz (Fig.2.10's motor "
-                  "resonates near 500 Hz): ")
-
-
+# The measured causes on SPA-noise are those of its own checks (presets_chapter6): it is fitted
+# to Fig.6.13's speeds, and misses the forces and the QST levels.
 # signal: (name, speed [m/s], blocked force [N], speed departure, force departure)
 FIG_6_13 = {
-    "x2": ("x²", 7.5e-3, 2.0, "",
-           "the load curve stalls at ≈ 0.3 N, 15 % of the thesis' 2 N"),
-    "qst2": ("QST-2f", 1.5e-3, 0.5,
-             "QST-2f (harmonics at 800 and 1600 Hz, both below that mode) leaves the slider "
-             "stuck (≈ 0 mm/s)",
-             "QST-2f does not move the slider at no load, so it pushes no load (0 N)"),
-    "qst3": ("QST-3f", 7.5e-3, 1.0,
-             "QST-3f, whose third harmonic (2.4 kHz) is within 5 % of that mode, drives the "
-             "slider backwards (≈ −10 mm/s)",
-             "QST-3f moves the slider backwards, so it pushes no load forwards (0 N)"),
+    "x2": ("x²", 7.5e-3, 2.0, "", FORCE_DEPARTURE),
+    "qst2": ("QST-2f", 1.5e-3, 0.5, "", FORCE_DEPARTURE),
+    "qst3": ("QST-3f", 7.5e-3, 1.0, "", FORCE_DEPARTURE),
 }
 
 
@@ -180,11 +173,11 @@ def _register_fig_6_13(signal, name, speed, force, speed_departure, force_depart
 
     check(f"fig6.13-{signal}-speed", quantity=f"{name} speed at 800 Hz",
           source=f"thesis Fig.6.13 ({speed * 1e3:g} mm/s)", reference=speed, unit="mm/s",
-          rel_tol=0.30, departure=speed_departure and FIG_6_13_CAUSE + speed_departure,
+          rel_tol=0.30, departure=speed_departure,
           )(measured("speed"))
     check(f"fig6.13-{signal}-blocked-force", quantity=f"{name} blocked force at 800 Hz "
           "(hanging mode)", source=f"thesis Fig.6.13 ({force:g} N)", reference=force, unit="N",
-          rel_tol=0.50, departure=force_departure and FIG_6_13_CAUSE + force_departure,
+          rel_tol=0.50, departure=force_departure,
           )(measured("force"))
 
 
@@ -198,15 +191,15 @@ def _calibrated_level(signal: str) -> float:
 
 
 @check("fig6.13-qst2-level", quantity="QST-2f sound level, x² calibrated to 80 dBA",
-       source="thesis Fig.6.13 (61 dBA)", reference=61.0, unit="dBA", abs_tol=4.0)
+       source="thesis Fig.6.13 (61 dBA)", reference=61.0, unit="dBA", abs_tol=4.0,
+       departure=LEVEL_DEPARTURE)
 def _():
     return _calibrated_level("qst2")
 
 
 @check("fig6.13-qst3-level", quantity="QST-3f sound level, x² calibrated to 80 dBA",
        source="thesis Fig.6.13 (64 dBA)", reference=64.0, unit="dBA", abs_tol=4.0,
-       departure=FIG_6_13_CAUSE + "QST-3f's third harmonic (2.4 kHz) is within 5 % of it; "
-                 "QST-3f is only ≈ 5 dB below x² (75 dBA) instead of 16 dB, and runs backwards")
+       departure=LEVEL_DEPARTURE)
 def _():
     return _calibrated_level("qst3")
 
