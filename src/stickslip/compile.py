@@ -195,7 +195,7 @@ def automatic_step(motor: Motor, part: LinearPart) -> float:
     fastest = max(float(np.max(np.abs(np.linalg.eigvals(A)))), 1e-30)
     h = min(STEPS_PER_CONTACT_TIME / fastest,
             motor.drive.pattern_duration / MIN_STEPS_PER_PATTERN)
-    if not motor.amplifier.ideal:
+    if not motor.amplifier.ideal and motor.drive.amplitude > 0:
         slew_time = motor.amplifier.load_time(motor.actuator.capacitance, motor.drive.amplitude)
         h = min(h, slew_time / 4)
     return h
@@ -230,8 +230,10 @@ def time_grid(signal, periods: int, h_target: float, corners=()) -> TimeGrid:
     return TimeGrid(time, np.tile(one_period_sets, periods).astype(np.int64), h_values, per)
 
 
-def drive_voltage(motor: Motor, grid: TimeGrid) -> tuple[np.ndarray, np.ndarray]:
-    """(commanded, applied) voltage on the grid's times.
+def drive_voltage(motor: Motor, grid: TimeGrid,
+                  start_voltage: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(commanded, applied) voltage on the grid's times; the amplifier's output starts at
+    ``start_voltage`` (0 V from rest).
 
     The command is periodic and so is the grid: it is evaluated over one period and repeated.
     Inside the amplifier's slew windows the applied voltage is the ramp (exact).
@@ -245,7 +247,8 @@ def drive_voltage(motor: Motor, grid: TimeGrid) -> tuple[np.ndarray, np.ndarray]
     amplifier, capacitance = motor.amplifier, motor.actuator.capacitance
     rate = 0.0 if amplifier.ideal else amplifier.slew_rate(capacitance)
     periodic = slew_windows(motor.drive, amplifier, capacitance)
-    initial = slew_windows(motor.drive, amplifier, capacitance, initial=True)
+    initial = slew_windows(motor.drive, amplifier, capacitance, initial=True,
+                           start_level=start_voltage)
     for first, windows in ((True, initial), (False, periodic)):
         for window in windows:
             for k in ([0] if first else range(1 if periods > 0 else 0, periods + 1)):
@@ -254,6 +257,22 @@ def drive_voltage(motor: Motor, grid: TimeGrid) -> tuple[np.ndarray, np.ndarray]
                     grid.time < k * motor.drive.period + window.end - 1e-12 * motor.drive.period)
                 applied[inside] = window.level + window.sign * rate * (grid.time[inside] - t0)
     return command, applied
+
+
+@dataclass(frozen=True)
+class RunState:
+    """Where a run ended, to continue another run from it without a restart transient.
+
+    ``state``: the linear part's state (named ``state_names``); ``contacts``: the kernel's contact
+    state (forces and friction states, stuck flags); ``voltage``: the amplifier's output [V];
+    ``time``: when the run ended [s], counted from the start of the first run.
+    """
+
+    time: float
+    state: np.ndarray
+    contacts: tuple
+    voltage: float
+    state_names: tuple
 
 
 @dataclass
@@ -265,14 +284,15 @@ class CompiledMotor:
     voltage: np.ndarray
     piezo_force: np.ndarray
     matrices: tuple  # stacked (Φ, Γp0, Γp1, Γc0, Γc_hold, Γe) over h_values
+    start: RunState | None = None  # the state the run continues from, None: from rest
 
 
 def check_amplifier(motor: Motor) -> None:
     """Refuse a drive the amplifier cannot follow (electrical.max_frequency_at_full_voltage:
     the smooth parts within I_lim, each slewed edge short against the pattern)."""
-    if motor.amplifier.ideal:
-        return
     drive = motor.drive
+    if motor.amplifier.ideal or drive.amplitude == 0:  # a constant voltage: nothing to follow
+        return
     try:
         highest = max_frequency_at_full_voltage(drive, motor.actuator.capacitance,
                                                 motor.amplifier.current_limit)
@@ -285,19 +305,34 @@ def check_amplifier(motor: Motor) -> None:
             f"{motor.actuator.capacitance * 1e6:.3g} µF; highest frequency {highest:.4g} Hz")
 
 
-def compile_motor(motor: Motor, periods: int, step: float | None = None) -> CompiledMotor:
+def compile_motor(motor: Motor, periods: int, step: float | None = None,
+                  start: RunState | None = None) -> CompiledMotor:
+    """Arrays for the kernel: ``periods`` drive periods, from rest or from ``start``."""
     if periods < 1:
         raise ConfigError(f"periods must be >= 1, got {periods}")
     check_amplifier(motor)
     part = linear_part(motor)
+    start_voltage = 0.0
+    if start is not None:
+        if tuple(start.state_names) != tuple(part.state_names):
+            raise ConfigError(
+                f"{motor.name}: cannot continue a run whose states are "
+                f"{', '.join(start.state_names)} with one whose states are "
+                f"{', '.join(part.state_names)}")
+        if start.contacts[0].shape[1] != part.law_ids.size:
+            raise ConfigError(f"{motor.name}: cannot continue a run with "
+                              f"{start.contacts[0].shape[1]} contacts on {part.law_ids.size}")
+        part.initial_state = np.array(start.state, dtype=float)
+        start_voltage = float(start.voltage)
     h_target = automatic_step(motor, part) if step is None else step
     if not h_target > 0:
         raise ConfigError(f"step must be > 0, got {h_target:g}")
     grid = time_grid(motor.drive, periods, h_target,
-                     slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance))
-    command, voltage = drive_voltage(motor, grid)
+                     slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance,
+                                  start_level=start_voltage))
+    command, voltage = drive_voltage(motor, grid, start_voltage)
     actuator = motor.actuator
     piezo_force = actuator.force_factor * voltage
     per_h = [discretise(part, h) for h in grid.h_values]
     matrices = tuple(np.ascontiguousarray(np.stack(parts)) for parts in zip(*per_h))
-    return CompiledMotor(motor, part, grid, command, voltage, piezo_force, matrices)
+    return CompiledMotor(motor, part, grid, command, voltage, piezo_force, matrices, start)

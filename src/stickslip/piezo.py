@@ -99,9 +99,10 @@ class SlewWindow:
 
 
 def slew_windows(drive, amplifier: Amplifier, capacitance: float,
-                 initial: bool = False) -> list[SlewWindow]:
+                 initial: bool = False, start_level: float = 0.0) -> list[SlewWindow]:
     """The amplifier's slewing windows in the periodic regime (``initial``: in the first period,
-    where the amplifier starts from 0 V at t = 0).
+    where the amplifier starts from ``start_level`` at t = 0: 0 V from rest, the last applied
+    voltage when a run continues another).
 
     A drive the amplifier accepts (compile.check_amplifier) stays within I_lim on its smooth
     parts, so slewing only follows a breakpoint where the command jumps: from the voltage
@@ -114,7 +115,8 @@ def slew_windows(drive, amplifier: Amplifier, capacitance: float,
     rate = amplifier.slew_rate(capacitance)
     windows = []
     for start in np.asarray(drive.breakpoints(), dtype=float):
-        level = 0.0 if initial and start == 0.0 else float(drive.voltage(start - 1e-9 * period))
+        level = (float(start_level) if initial and start == 0.0
+                 else float(drive.voltage(start - 1e-9 * period)))
         time = start + np.linspace(0.0, period, _SLEW_SEARCH_SAMPLES + 1)[1:]
         command = drive.voltage(time)
         sign = np.sign(command[0] - level)
@@ -132,8 +134,10 @@ def slew_windows(drive, amplifier: Amplifier, capacitance: float,
     return windows
 
 
-def slew_corners(drive, amplifier: Amplifier, capacitance: float) -> np.ndarray:
+def slew_corners(drive, amplifier: Amplifier, capacitance: float,
+                 start_level: float = 0.0) -> np.ndarray:
     """Offsets within a period where the amplifier stops slewing [s] (steps end there)."""
     windows = (slew_windows(drive, amplifier, capacitance)
-               + slew_windows(drive, amplifier, capacitance, initial=True))
+               + slew_windows(drive, amplifier, capacitance, initial=True,
+                              start_level=start_level))
     return np.unique(np.mod([w.end for w in windows], drive.period))

@@ -6,7 +6,7 @@ import numpy as np
 import xarray as xr
 
 from . import metrics
-from .compile import CompiledMotor, compile_motor, free_oscillation
+from .compile import CompiledMotor, RunState, compile_motor, free_oscillation
 from .errors import SimulationError
 from .kernel.integrator import CONTACT_DIVERGED, NON_FINITE, integrate
 from .motor import Motor
@@ -15,22 +15,34 @@ DEFAULT_PERIODS = 20
 
 
 class Result:
-    """A simulated run: ``result.dataset`` (xarray), ``result.metrics()``, ``result.plot()``."""
+    """A simulated run: ``result.dataset`` (xarray), ``result.metrics()``, ``result.plot()``.
 
-    def __init__(self, dataset: xr.Dataset, motor: Motor):
+    ``result.final_state`` is where it ended: ``simulate(motor, start=result.final_state)``
+    continues it. The dataset's time starts at 0 at the start of this run (attribute
+    ``start_time``: when it started, counted from the first run it continues).
+    """
+
+    def __init__(self, dataset: xr.Dataset, motor: Motor, final_state: RunState | None = None):
         self.dataset = dataset
         self.motor = motor
+        self.final_state = final_state
 
     def metrics(self) -> dict:
+        """Headline metrics of the run (:func:`stickslip.metrics.summary`, SI units)."""
         return metrics.summary(self.dataset)
 
     def plot(self, path=None, **kwargs):
+        """Displacement plot (:func:`stickslip.plotting.plot_displacements`)."""
         from .plotting import plot_displacements
 
         return plot_displacements(self.dataset, path=path, **kwargs)
 
     def to_netcdf(self, path) -> None:
-        self.dataset.to_netcdf(path, engine="h5netcdf")
+        """Write the dataset to netCDF-4 with CF attributes (:mod:`stickslip.cf`)."""
+        from .cf import to_netcdf
+
+        to_netcdf(self.dataset, path, title=f"stickslip simulation of {self.motor.name}",
+                  metrics=self.metrics())
 
     def __repr__(self) -> str:
         m = self.metrics()
@@ -39,11 +51,19 @@ class Result:
 
 
 def simulate(motor: Motor, periods: int = DEFAULT_PERIODS, step: float | None = None,
-             output_every: int = 1) -> Result:
-    """Simulate ``periods`` drive periods from rest; ``step`` [s] None = automatic."""
-    compiled = compile_motor(motor, periods, step)
-    x, force, z = run_compiled(compiled, output_every)
-    return Result(to_dataset(compiled, x, force, z, output_every), motor)
+             output_every: int = 1, start: RunState | None = None) -> Result:
+    """Simulate ``periods`` drive periods from rest, or from ``start`` (the ``final_state`` of
+    an earlier result: the run continues it exactly); ``step`` [s] None = automatic."""
+    compiled = compile_motor(motor, periods, step, start)
+    x, force, z, contacts = run_compiled(compiled, output_every, final_state=True)
+    offset = 0.0 if start is None else start.time
+    final = None  # known only when the last step is stored
+    if compiled.grid.step_set.size % output_every == 0:
+        final = RunState(offset + float(compiled.grid.time[-1]), x[-1].copy(), contacts,
+                         float(compiled.voltage[-1]), tuple(compiled.part.state_names))
+    dataset = to_dataset(compiled, x, force, z, output_every)
+    dataset.attrs["start_time"] = offset
+    return Result(dataset, motor, final)
 
 
 def convergence_check(motor: Motor, periods: int = DEFAULT_PERIODS, step: float | None = None,
@@ -64,14 +84,19 @@ def convergence_check(motor: Motor, periods: int = DEFAULT_PERIODS, step: float 
             "observed_orders": orders}
 
 
-def run_compiled(compiled: CompiledMotor, output_every: int = 1):
+def run_compiled(compiled: CompiledMotor, output_every: int = 1, final_state: bool = False):
+    """Run the kernel on a compiled motor: (x, force, z), and the final contact state if asked.
+
+    The last row of x is the final state only when ``output_every`` divides the step count.
+    """
     part, grid = compiled.part, compiled.grid
-    x, force, z, status, failed = integrate(
+    contacts = None if compiled.start is None else compiled.start.contacts
+    x, force, z, status, failed, final = integrate(
         grid.step_set, grid.h_values, *compiled.matrices, part.C_relative,
         part.C_relative_position, compiled.piezo_force, part.initial_state, part.law_ids,
-        part.law_params, part.normal_force, part.normal_source, output_every)
+        part.law_params, part.normal_force, part.normal_source, output_every, contacts)
     raise_for_status(status, failed, compiled)
-    return x, force, z
+    return (x, force, z, final) if final_state else (x, force, z)
 
 
 def raise_for_status(status: int, failed_step: int, compiled: CompiledMotor) -> None:

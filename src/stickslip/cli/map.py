@@ -4,11 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..cf import DATASET_SUFFIXES, write_dataset
 from ..errors import ConfigError
 from ..units import linspace_spec, quantity
 from .common import add_motor_arguments, print_json, writable_path
-
-DATASET_SUFFIXES = (".nc", ".zarr")
 
 
 def register(subparsers) -> None:
@@ -62,10 +61,7 @@ def run(args) -> int:
         store.unlink()
     dataset = speed_map(motor, frequencies, voltages, directions=directions, dead_time=dead_time,
                         store=store, workers=args.workers, progress=not args.quiet)
-    if out.suffix == ".zarr":
-        dataset.to_zarr(out, mode="w")
-    else:
-        dataset.to_netcdf(out, engine="h5netcdf")
+    write_dataset(dataset, out, f"stickslip speed map of {motor.name}", what="map")
     store.unlink()
     if args.plot:
         plot_speed_map(dataset, args.plot)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+from ..cf import DATASET_SUFFIXES, write_dataset
 from ..errors import ConfigError
 from ..structure.modal_structure import COUPLINGS, ModalStructure, load_modal_structure
 from ..units import quantity
@@ -106,7 +107,8 @@ def run(args) -> int:
     result = simulate(motor, periods=args.periods, step=step)
     metrics = result.metrics()
     if args.out is not None:
-        _write_dataset(result.dataset, targets[args.out])
+        write_dataset(result.dataset, targets[args.out], f"stickslip simulation of {motor.name}",
+                      what="simulate", metrics=metrics)
     if args.plot is not None:
         result.plot(targets[args.plot])
     drive = motor.drive
@@ -137,12 +139,3 @@ def run(args) -> int:
         print(f"  wrote {path}")
     return 0
 
-
-DATASET_SUFFIXES = (".nc", ".zarr")
-
-
-def _write_dataset(dataset, path: Path) -> None:
-    if path.suffix == ".zarr":
-        dataset.to_zarr(path, mode="w")
-    else:
-        dataset.to_netcdf(path, engine="h5netcdf")

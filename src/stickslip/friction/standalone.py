@@ -60,7 +60,7 @@ def block_on_spring(law: FrictionLaw, mass: float, stiffness: float, pull_veloci
     time = np.arange(steps + 1) * (duration / steps)
     matrices = [m[None] for m in discretise(part, duration / steps)]
     pulling_force = stiffness * pull_velocity * time  # k·v_p·t enters like the piezo force
-    x, force, _, status, failed = integrate(
+    x, force, _, status, failed, _ = integrate(
         np.zeros(steps, dtype=np.int64), np.array([duration / steps]), *matrices,
         part.C_relative, part.C_relative_position, pulling_force, part.initial_state,
         part.law_ids, part.law_params, part.normal_force, part.normal_source)

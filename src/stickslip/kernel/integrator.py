@@ -43,17 +43,24 @@ KERNEL_FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH)
 def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
-         law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out):
-    """Integrate ``n_steps`` steps; store every ``stride``-th state. Returns (status, step)."""
+         law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out,
+         contact_state, stuck_state):
+    """Integrate ``n_steps`` steps; store every ``stride``-th state. Returns (status, step).
+
+    ``contact_state`` (4, nc) holds each contact's force, its two previous values (the guess of
+    the implicit solve) and its friction state z; ``stuck_state`` (nc,) whether it sticks. They
+    are read as the state at the start and, after a run that succeeds, hold the final state: a
+    run continues from where the last one ended (no restart transient).
+    """
     n = x0.size
     nc = law_ids.size
     x = x0.copy()
     xp = np.empty(n)
-    force = np.zeros(nc)
-    previous_force = np.zeros(nc)
-    older_force = np.zeros(nc)
-    z = np.zeros(nc)
-    stuck = np.ones(nc, dtype=np.bool_)
+    force = contact_state[0].copy()
+    previous_force = contact_state[1].copy()
+    older_force = contact_state[2].copy()
+    z = contact_state[3].copy()
+    stuck = stuck_state.copy()
     velocity = np.zeros(nc)
     new_force = np.zeros(nc)
     new_z = np.zeros(nc)
@@ -69,6 +76,8 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
     for j in range(nc):
         velocity[j] = _dot(Cv[j], x)
     x_out[0] = x
+    force_out[0] = force
+    z_out[0] = z
     record = 1
     for k in range(n_steps):
         s = step_set[k]
@@ -135,33 +144,51 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
             force_out[record] = force
             z_out[record] = z
             record += 1
+    contact_state[0] = force
+    contact_state[1] = previous_force
+    contact_state[2] = older_force
+    contact_state[3] = z
+    stuck_state[:] = stuck
     return OK, n_steps
 
 
+def initial_contact_state(contacts: int) -> tuple[np.ndarray, np.ndarray]:
+    """Contact state at rest: no force, no bristle deflection, every contact stuck."""
+    return np.zeros((4, contacts)), np.ones(contacts, dtype=np.bool_)
+
+
 def integrate(step_set, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
-              law_ids, params, normal_force, normal_source, stride=1):
-    """Integrate one compiled motor. Returns (x, force, z, status, failed_step)."""
+              law_ids, params, normal_force, normal_source, stride=1, contact_state=None):
+    """Integrate one compiled motor. Returns (x, force, z, status, failed_step, contact_state).
+
+    ``contact_state`` (from a previous call, or :func:`initial_contact_state`; None: at rest) is
+    the contacts' state at the start; the returned one is the state at the end.
+    """
     n_steps = step_set.size
     rows = n_steps // stride + 1
     x_out = np.empty((rows, x0.size))  # every row is written unless the run fails (status)
     force_out = np.zeros((rows, law_ids.size))
     z_out = np.zeros((rows, law_ids.size))
+    if contact_state is None:
+        contact_state = initial_contact_state(law_ids.size)
+    forces, stuck = contact_state[0].copy(), contact_state[1].copy()
     status, step = _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx,
                         piezo, x0, law_ids, params, normal_force, normal_source, stride, x_out,
-                        force_out, z_out)
-    return x_out, force_out, z_out, status, step
+                        force_out, z_out, forces, stuck)
+    return x_out, force_out, z_out, status, step, (forces, stuck)
 
 
 @njit(parallel=True, cache=True)
 def _run_batch(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
                law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out,
                status, failed):
+    nc = law_ids.shape[1]
     for c in prange(x0.shape[0]):
         status[c], failed[c] = _run(step_set[c], n_steps[c], h_values[c], Phi[c], Gp0[c],
                                     Gp1[c], Gc0[c], G_hold[c], Ge[c], Cv[c], Cx[c], piezo[c],
                                     x0[c], law_ids[c], params[c], normal_force[c],
                                     normal_source[c], stride[c], x_out[c], force_out[c],
-                                    z_out[c])
+                                    z_out[c], np.zeros((4, nc)), np.ones(nc, dtype=np.bool_))
 
 
 def integrate_batch(cases, rows):
