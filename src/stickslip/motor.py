@@ -125,11 +125,14 @@ class Motor:
     provenance: dict = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self):
-        # Drive signals span [0, ΔV]: ΔV must not exceed the actuator's maximum voltage.
-        amplitude = self.drive.amplitude
-        if amplitude > self.actuator.max_voltage * (1 + 1e-9):
+        # Drive signals span [0, ΔV] (a tabulated one its samples' range): within the actuator's.
+        low, high = self.drive.voltage_range()
+        slack = 1e-9 * self.actuator.max_voltage
+        if high > self.actuator.max_voltage + slack or low < self.actuator.min_voltage - slack:
+            what = (f"amplitude {self.drive.amplitude:g} V" if low == 0.0
+                    else f"voltages {low:g}..{high:g} V")
             raise ConfigError(
-                f"drive amplitude {amplitude:g} V exceeds the actuator's voltage range "
+                f"drive {what} exceeds the actuator's voltage range "
                 f"{self.actuator.min_voltage:g}..{self.actuator.max_voltage:g} V"
             )
 

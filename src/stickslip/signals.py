@@ -227,6 +227,10 @@ class Signal:
         rotated = np.conj(a_n - 1j * b_n) * shift
         return a0, rotated.real, -rotated.imag
 
+    def voltage_range(self) -> tuple[float, float]:
+        """(lowest, highest) voltage of the waveform [V]: it spans [0, ΔV]."""
+        return 0.0, self.amplitude
+
     def reversed(self) -> "Signal":
         """The same signal driving the other way (see the module docstring)."""
         return dataclasses.replace(self, direction=-self.direction)
@@ -488,6 +492,97 @@ class SineSignal(_SeriesSignal):
         return (1.0,), (-math.pi / 2.0,), 0.0, True
 
 
+@dataclass(frozen=True, kw_only=True)
+class TabulatedSignal(Signal):
+    """A sampled voltage waveform, e.g. a measured amplifier output, linear between samples.
+
+    ``times`` [s] (strictly increasing, shifted to start at 0) and ``voltages`` [V] are one
+    period, repeated; the period is the last time. Each sample is a breakpoint (steps end on
+    them), so the kernel sees the waveform exactly. If the last voltage differs from the first
+    the waveform jumps back at each period start. ``direction = -1`` mirrors it in voltage,
+    V -> V_min + V_max - V, which negates the actuator's acceleration as for x² (Fig.2.12); the
+    time mirror would turn a slow rise and a fast drop into a fast rise and a slow fall.
+    ``amplitude`` is the peak-to-peak span; :meth:`voltage_range` the lowest and highest sample,
+    which the motor checks against the actuator's range. ``source`` names the file it came from.
+    """
+
+    times: tuple
+    voltages: tuple
+    source: str = ""
+    name: str = field(default="tabulated", init=False)
+    frequency: float = field(default=0.0, init=False)
+    amplitude: float = field(default=0.0, init=False)
+    dead_time: float = field(default=0.0, init=False)
+
+    def __post_init__(self):
+        times = np.asarray(_finite_sequence(self.times, "times"), dtype=float)
+        voltages = np.asarray(_finite_sequence(self.voltages, "voltages"), dtype=float)
+        if times.size != voltages.size:
+            raise ConfigError(f"tabulated signal: {times.size} times but {voltages.size} voltages")
+        if times.size < 2:
+            raise ConfigError(f"tabulated signal: needs at least 2 samples, got {times.size}")
+        steps = np.diff(times)
+        if np.any(steps <= 0):
+            index = int(np.argmax(steps <= 0)) + 1
+            raise ConfigError(f"times[{index}]: must increase, got {times[index]:g} s after "
+                              f"{times[index - 1]:g} s")
+        if isinstance(self.direction, bool) or self.direction not in (1, -1):
+            raise ConfigError(f"direction: must be +1 or -1, got {self.direction!r}")
+        times = times - times[0]
+        _set(self, "times", tuple(times.tolist()))
+        _set(self, "voltages", tuple(voltages.tolist()))
+        _set(self, "direction", int(self.direction))
+        _set(self, "frequency", 1.0 / float(times[-1]))
+        _set(self, "amplitude", float(voltages.max() - voltages.min()))
+        if self.direction < 0:  # the voltage mirror
+            voltages = voltages.min() + voltages.max() - voltages
+        _set(self, "_t", times)
+        _set(self, "_v", voltages)
+
+    @property
+    def slow_phase_fraction(self) -> float:
+        raise ConfigError("a tabulated signal has no slow-phase fraction")
+
+    def voltage_range(self) -> tuple[float, float]:
+        """(lowest, highest) sample [V]."""
+        return float(np.min(self._v)), float(np.max(self._v))
+
+    def _phase(self, t):
+        period = self.period
+        local = np.mod(np.asarray(t, dtype=float), period)
+        return np.where(period - local <= _BOUNDARY_TOLERANCE * period, 0.0, local)
+
+    def voltage(self, t) -> np.ndarray:
+        return np.interp(self._phase(t), self._t, self._v)
+
+    def derivative(self, t) -> np.ndarray:
+        slopes = np.diff(self._v) / np.diff(self._t)
+        index = np.searchsorted(self._t, self._phase(t), side="right") - 1
+        return slopes[np.clip(index, 0, slopes.size - 1)]
+
+    def breakpoints(self) -> np.ndarray:
+        return np.asarray(self._t[:-1], dtype=float)
+
+    def jumps(self) -> tuple[tuple[float, float], ...]:
+        size = float(self._v[0] - self._v[-1])
+        threshold = _BOUNDARY_TOLERANCE * max(abs(self._v).max(), 1e-300)
+        return ((0.0, size),) if abs(size) > threshold else ()
+
+    def peak_slope(self) -> float:
+        return float(np.max(np.abs(np.diff(self._v) / np.diff(self._t))))
+
+    def fourier(self, harmonics: int) -> tuple[float, np.ndarray, np.ndarray]:
+        if isinstance(harmonics, bool) or not isinstance(harmonics, (int, np.integer)):
+            raise ConfigError(f"harmonics: must be an integer, got {harmonics!r}")
+        if harmonics < 1:
+            raise ConfigError(f"harmonics: must be >= 1, got {harmonics}")
+        return _numeric_fourier(self, int(harmonics))
+
+    def to_dict(self) -> dict:
+        return {"type": self.name, "times": list(self.times), "voltages": list(self.voltages),
+                "direction": self.direction, "source": self.source}
+
+
 SIGNALS: dict[str, type[Signal]] = {
     "sawtooth": SawtoothSignal,
     "x2": ParabolicSignal,
@@ -541,6 +636,32 @@ def make_signal(name: str, *, frequency, amplitude, dead_time=None, direction=1,
     )
 
 
+def changed_signal(signal: Signal, name: str | None = None, *, frequency=None, amplitude=None,
+                   dead_time=None, direction=None) -> Signal:
+    """``signal`` with some settings changed (quantities may carry units); None keeps one.
+
+    A new ``name`` takes the frequency, amplitude, dead time and direction of ``signal``; the same
+    name keeps its own parameters too (slow-phase fraction, coefficients, ...). A tabulated
+    signal can only change direction.
+    """
+    name = signal.name if name is None else name
+    if isinstance(signal, TabulatedSignal) and name == signal.name:
+        if any(v is not None for v in (frequency, amplitude, dead_time)):
+            raise ConfigError("a tabulated signal's frequency, amplitude and dead time are its "
+                              "samples'; give another signal to change them")
+        return signal if direction is None else dataclasses.replace(signal, direction=direction)
+    if name == signal.name:
+        options = {k: v for k, v in signal.to_dict().items() if k != "type"}
+    else:
+        options = {"frequency": signal.frequency, "amplitude": signal.amplitude,
+                   "dead_time": signal.dead_time, "direction": signal.direction}
+    for key, value in (("frequency", frequency), ("amplitude", amplitude),
+                       ("dead_time", dead_time), ("direction", direction)):
+        if value is not None:
+            options[key] = value
+    return make_signal(name, **options)
+
+
 def signal_from_dict(content: Mapping) -> Signal:
     """Inverse of :meth:`Signal.to_dict`; validates every value."""
     if not isinstance(content, Mapping):
@@ -550,6 +671,8 @@ def signal_from_dict(content: Mapping) -> Signal:
     if "type" not in values:
         raise ConfigError(f"signal: missing 'type' (one of: {', '.join(signal_names())})")
     name = values.pop("type")
+    if name == "tabulated":
+        return _tabulated_from_dict(values)
     for key in ("frequency", "amplitude"):
         if key not in values:
             raise ConfigError(f"signal {name!r}: missing {key!r}")
@@ -572,8 +695,11 @@ def save_signal(signal: Signal, path, *, overwrite: bool = False) -> Path:
 
 
 def load_signal(path) -> Signal:
-    """Read a signal written by :func:`save_signal` (or by hand) from a .toml or .json file."""
+    """Read a signal written by :func:`save_signal` (or by hand) from a .toml or .json file, or
+    a sampled waveform from a .csv file (:func:`load_waveform`)."""
     source = Path(path)
+    if source.suffix.lower() == ".csv":
+        return load_waveform(source)
     suffix = _file_suffix(source)
     try:
         text = source.read_text(encoding="utf-8")
@@ -585,6 +711,68 @@ def load_signal(path) -> Signal:
         kind = "TOML" if suffix == ".toml" else "JSON"
         raise FileFormatError(f"{source}: not valid {kind} ({error})") from None
     return signal_from_dict(content)
+
+
+def load_waveform(path, *, direction: int = 1) -> TabulatedSignal:
+    """A :class:`TabulatedSignal` from a CSV file of (time, voltage) samples, one period.
+
+    The header names the two columns with their units in brackets, ``time[ms],voltage[V]``
+    (units default to s and V); ``#`` lines are comments. Every value must be a finite number,
+    the times strictly increasing; errors name the file and line.
+    """
+    from .tabular import header_cell, read_rows
+
+    source, rows = read_rows(path, "a header time[UNIT],voltage[UNIT] and samples")
+    number, header = rows[0]
+    cells = [header_cell(cell) for cell in header]
+    if len(cells) != 2 or None in cells:
+        raise FileFormatError(f"{source}:{number}: expected the header time[UNIT],voltage[UNIT], "
+                              f"got {','.join(header)!r}")
+    (time_name, time_unit), (voltage_name, voltage_unit) = cells
+    scales = []
+    for name, unit, si in ((time_name, time_unit, "s"), (voltage_name, voltage_unit, "V")):
+        try:
+            scales.append(quantity(f"1 {unit}", si, f"{source}:{number}: column {name}")
+                          if unit else 1.0)
+        except ConfigError as error:
+            raise FileFormatError(str(error)) from None
+    times, voltages = [], []
+    for number, row in rows[1:]:
+        if len(row) != 2:
+            raise FileFormatError(f"{source}:{number}: expected 2 values, got {len(row)}")
+        values = []
+        for cell, column in zip(row, (time_name, voltage_name)):
+            try:
+                value = float(cell)
+            except ValueError:
+                raise FileFormatError(
+                    f"{source}:{number}: {column} {cell.strip()!r} is not a number") from None
+            if not math.isfinite(value):
+                raise FileFormatError(f"{source}:{number}: {column} must be finite, got {cell!r}")
+            values.append(value)
+        if times and values[0] * scales[0] <= times[-1]:
+            raise FileFormatError(f"{source}:{number}: {time_name} {row[0].strip()} does not "
+                                  f"increase")
+        times.append(values[0] * scales[0])
+        voltages.append(values[1] * scales[1])
+    if len(times) < 2:
+        raise FileFormatError(f"{source}: needs at least 2 samples, got {len(times)}")
+    return TabulatedSignal(times=tuple(times), voltages=tuple(voltages), direction=direction,
+                           source=str(source))
+
+
+def _tabulated_from_dict(values: dict) -> TabulatedSignal:
+    known = ("times", "voltages", "direction", "source", "file")
+    for key in values:
+        if key not in known:
+            raise ConfigError(f"signal 'tabulated': unknown parameter {key!r}; "
+                              f"known: {', '.join(known)}")
+    if "file" in values:
+        return load_waveform(values["file"], direction=values.get("direction", 1))
+    for key in ("times", "voltages"):
+        if key not in values:
+            raise ConfigError(f"signal 'tabulated': missing {key!r}")
+    return TabulatedSignal(**values)
 
 
 def stick_slip_acceleration_ratio(signal: Signal, samples: int = 20000) -> float:

@@ -57,10 +57,9 @@ def simulate(motor: Motor, periods: int = DEFAULT_PERIODS, step: float | None = 
     compiled = compile_motor(motor, periods, step, start)
     x, force, z, contacts = run_compiled(compiled, output_every, final_state=True)
     offset = 0.0 if start is None else start.time
-    final = None  # known only when the last step is stored
-    if compiled.grid.step_set.size % output_every == 0:
-        final = RunState(offset + float(compiled.grid.time[-1]), x[-1].copy(), contacts,
-                         float(compiled.voltage[-1]), tuple(compiled.part.state_names))
+    forces, stuck, x_end = contacts
+    final = RunState(offset + float(compiled.grid.time[-1]), x_end, (forces, stuck),
+                     float(compiled.voltage[-1]), tuple(compiled.part.state_names))
     dataset = to_dataset(compiled, x, force, z, output_every)
     dataset.attrs["start_time"] = offset
     return Result(dataset, motor, final)
@@ -85,10 +84,8 @@ def convergence_check(motor: Motor, periods: int = DEFAULT_PERIODS, step: float 
 
 
 def run_compiled(compiled: CompiledMotor, output_every: int = 1, final_state: bool = False):
-    """Run the kernel on a compiled motor: (x, force, z), and the final contact state if asked.
-
-    The last row of x is the final state only when ``output_every`` divides the step count.
-    """
+    """Run the kernel on a compiled motor: (x, force, z), and if asked the final state
+    (contact forces and states, stuck flags, x)."""
     part, grid = compiled.part, compiled.grid
     contacts = None if compiled.start is None else compiled.start.contacts
     x, force, z, status, failed, final = integrate(

@@ -42,29 +42,20 @@ def register(subparsers) -> None:
 def motor_with_drive(args):
     """The motor of --preset/--config with the drive options of the command line applied."""
     from ..config import load_motor
-    from ..signals import make_signal
+    from ..signals import changed_signal
 
     motor = load_motor(preset=args.preset, config=args.config)
-    drive = motor.drive
     changed = any(v is not None for v in (args.signal, args.frequency, args.voltage, args.delay,
                                           args.direction))
     if not changed:
         return motor
-    name = args.signal or drive.name
-    if name == drive.name:  # keep the signal's own parameters (slow-phase fraction, ...)
-        options = {k: v for k, v in drive.to_dict().items() if k != "type"}
-    else:
-        options = {"frequency": drive.frequency, "amplitude": drive.amplitude,
-                   "dead_time": drive.dead_time, "direction": drive.direction}
-    if args.frequency is not None:
-        options["frequency"] = quantity(args.frequency, "Hz", "--frequency")
-    if args.voltage is not None:
-        options["amplitude"] = quantity(args.voltage, "V", "--voltage")
-    if args.delay is not None:
-        options["dead_time"] = quantity(args.delay, "s", "--delay")
-    if args.direction is not None:
-        options["direction"] = args.direction
-    return motor.with_drive(make_signal(name, **options))
+    return motor.with_drive(changed_signal(
+        motor.drive, args.signal,
+        frequency=None if args.frequency is None else quantity(args.frequency, "Hz",
+                                                               "--frequency"),
+        amplitude=None if args.voltage is None else quantity(args.voltage, "V", "--voltage"),
+        dead_time=None if args.delay is None else quantity(args.delay, "s", "--delay"),
+        direction=args.direction))
 
 
 def with_modal_structure(motor, args):

@@ -44,13 +44,14 @@ KERNEL_FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
 @njit(cache=True, fastmath=KERNEL_FASTMATH)
 def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
          law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out,
-         contact_state, stuck_state):
+         contact_state, stuck_state, x_end):
     """Integrate ``n_steps`` steps; store every ``stride``-th state. Returns (status, step).
 
     ``contact_state`` (4, nc) holds each contact's force, its two previous values (the guess of
     the implicit solve) and its friction state z; ``stuck_state`` (nc,) whether it sticks. They
     are read as the state at the start and, after a run that succeeds, hold the final state: a
-    run continues from where the last one ended (no restart transient).
+    run continues from where the last one ended (no restart transient); ``x_end`` gets the
+    final state whatever the stride.
     """
     n = x0.size
     nc = law_ids.size
@@ -149,6 +150,7 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
     contact_state[2] = older_force
     contact_state[3] = z
     stuck_state[:] = stuck
+    x_end[:] = x
     return OK, n_steps
 
 
@@ -162,7 +164,7 @@ def integrate(step_set, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo,
     """Integrate one compiled motor. Returns (x, force, z, status, failed_step, contact_state).
 
     ``contact_state`` (from a previous call, or :func:`initial_contact_state`; None: at rest) is
-    the contacts' state at the start; the returned one is the state at the end.
+    the contacts' state at the start; the returned one (forces, stuck, final state x) is the state at the end.
     """
     n_steps = step_set.size
     rows = n_steps // stride + 1
@@ -172,10 +174,11 @@ def integrate(step_set, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo,
     if contact_state is None:
         contact_state = initial_contact_state(law_ids.size)
     forces, stuck = contact_state[0].copy(), contact_state[1].copy()
+    x_end = x0.copy()
     status, step = _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx,
                         piezo, x0, law_ids, params, normal_force, normal_source, stride, x_out,
-                        force_out, z_out, forces, stuck)
-    return x_out, force_out, z_out, status, step, (forces, stuck)
+                        force_out, z_out, forces, stuck, x_end)
+    return x_out, force_out, z_out, status, step, (forces, stuck, x_end)
 
 
 @njit(parallel=True, cache=True)
@@ -188,7 +191,8 @@ def _run_batch(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, 
                                     Gp1[c], Gc0[c], G_hold[c], Ge[c], Cv[c], Cx[c], piezo[c],
                                     x0[c], law_ids[c], params[c], normal_force[c],
                                     normal_source[c], stride[c], x_out[c], force_out[c],
-                                    z_out[c], np.zeros((4, nc)), np.ones(nc, dtype=np.bool_))
+                                    z_out[c], np.zeros((4, nc)), np.ones(nc, dtype=np.bool_),
+                                    np.empty(x0.shape[1]))
 
 
 def integrate_batch(cases, rows):
