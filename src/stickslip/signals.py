@@ -521,14 +521,17 @@ class TabulatedSignal(Signal):
             raise ConfigError(f"tabulated signal: {times.size} times but {voltages.size} voltages")
         if times.size < 2:
             raise ConfigError(f"tabulated signal: needs at least 2 samples, got {times.size}")
+        original = times
+        times = times - times[0]
+        # Samples closer than the boundary tolerance of the period cannot be told apart.
         steps = np.diff(times)
-        if np.any(steps <= 0):
-            index = int(np.argmax(steps <= 0)) + 1
-            raise ConfigError(f"times[{index}]: must increase, got {times[index]:g} s after "
-                              f"{times[index - 1]:g} s")
+        too_close = ~(steps > _BOUNDARY_TOLERANCE * times[-1])
+        if np.any(too_close):
+            index = int(np.argmax(too_close)) + 1
+            raise ConfigError(f"times[{index}]: must increase, got {original[index]:g} s after "
+                              f"{original[index - 1]:g} s")
         if isinstance(self.direction, bool) or self.direction not in (1, -1):
             raise ConfigError(f"direction: must be +1 or -1, got {self.direction!r}")
-        times = times - times[0]
         _set(self, "times", tuple(times.tolist()))
         _set(self, "voltages", tuple(voltages.tolist()))
         _set(self, "direction", int(self.direction))
@@ -557,7 +560,9 @@ class TabulatedSignal(Signal):
 
     def derivative(self, t) -> np.ndarray:
         slopes = np.diff(self._v) / np.diff(self._t)
-        index = np.searchsorted(self._t, self._phase(t), side="right") - 1
+        # Right-continuous; a time within the boundary tolerance of a sample counts as on it.
+        index = np.searchsorted(self._t, self._phase(t) + _BOUNDARY_TOLERANCE * self.period,
+                                side="right") - 1
         return slopes[np.clip(index, 0, slopes.size - 1)]
 
     def breakpoints(self) -> np.ndarray:
