@@ -137,8 +137,17 @@ class Motor:
             )
 
     def with_drive(self, drive) -> "Motor":
+        """A copy driven by ``drive`` (a :class:`~stickslip.signals.Signal`)."""
         return dataclasses.replace(self, drive=drive)
 
     def replace(self, **changes) -> "Motor":
         """A copy with top-level fields replaced (``actuator=``, ``slider=``, ...)."""
         return dataclasses.replace(self, **changes)
+
+    def linear_model(self, library: str = "control"):
+        """The motor linearised with the contact a spring (the model of ``stickslip frf``) as a
+        python-control or scipy.signal state-space model, see
+        :func:`stickslip.experiments.frf.linear_model`."""
+        from .experiments.frf import linear_model
+
+        return linear_model(self, library)

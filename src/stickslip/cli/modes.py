@@ -45,6 +45,25 @@ def register(subparsers) -> None:
     _add_model_arguments(fem)
     fem.set_defaults(handler=run_fem)
 
+    export = commands.add_parser(
+        "export", help="mesh and mode shapes for ParaView (VTU or XDMF)",
+        description="Write the mesh of a deck or geometry with its mode shapes as point data "
+                    "(mode_1, mode_2, ...; frequencies as field data) for ParaView: the modes "
+                    "of the embedded FEM, or those of --results (CalculiX .frd/.dat, matrices) "
+                    "on the deck's mesh.")
+    mesh = export.add_mutually_exclusive_group(required=True)
+    mesh.add_argument("deck", nargs="?", metavar="DECK.inp", help="CalculiX/Abaqus input deck")
+    mesh.add_argument("--geometry", metavar="NAME_OR_TOML",
+                      help="built-in geometry name or a geometry TOML file")
+    export.add_argument("--results", metavar="FILE",
+                        help="modes computed elsewhere on this deck's mesh (.frd, .dat, .sti)")
+    export.add_argument("--modes", type=int, metavar="N",
+                        help="number of modes (default: the deck's *FREQUENCY, else 10)")
+    export.add_argument("--out", required=True, metavar="FILE.vtu",
+                        help="file to write: .vtu (one file) or .xdmf (with its .h5)")
+    export.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
+    export.set_defaults(handler=run_export)
+
     table = commands.add_parser("cempf", help="cumulative effective mass participation")
     table.add_argument("modes_file", metavar="MODES.json")
     table.add_argument("--threshold", type=float, default=DEFAULT_THRESHOLD,
@@ -165,6 +184,32 @@ def run_fem(args) -> int:
         deck, direction = parse_inp(args.deck), args.direction or "x"
     modes = frequency_analysis(deck, args.modes, reference_point=reference)
     return _finish(modes.to_modal_model(direction, **ports), args, out)
+
+
+def run_export(args) -> int:
+    from ..fem.deck import parse_inp
+    from ..fem.export import EXPORT_SUFFIXES, export_modes
+    from ..fem.geometries import load_geometry
+    from ..fem.importers import read_modes
+    from ..fem.solver import frequency_analysis
+
+    if Path(args.out).suffix.lower() not in EXPORT_SUFFIXES:
+        raise ConfigError(f"--out: unknown format {Path(args.out).suffix!r}; use .vtu or .xdmf")
+    out = writable_path(args.out, args.overwrite)
+    if args.modes is not None and args.modes < 1:
+        raise ConfigError(f"--modes: must be >= 1, got {args.modes}")
+    deck = load_geometry(args.geometry).deck if args.geometry is not None else parse_inp(args.deck)
+    if args.results is not None:
+        modes = read_modes(args.results, n_modes=args.modes)
+    else:
+        modes = frequency_analysis(deck, args.modes)
+    export_modes(deck, modes, out)
+    print(f"{len(modes.frequencies)} modes of {deck.source} ({deck.coordinates.shape[0]} nodes, "
+          f"{deck.connectivity.shape[0]} {deck.element_type} elements): "
+          + ", ".join(f"{f:.0f} Hz" for f in modes.frequencies[:6])
+          + (" ..." if len(modes.frequencies) > 6 else ""))
+    print(f"  wrote {out}")
+    return 0
 
 
 def run_cempf(args) -> int:

@@ -52,6 +52,43 @@ def frequency_response(motor: Motor, frequencies, output: str = "oscillating_vel
     return states[:, :, 0] @ rows[output]
 
 
+LINEAR_OUTPUTS = ("oscillating_displacement", "oscillating_velocity", "moving_displacement",
+                  "moving_velocity")
+LIBRARIES = ("control", "scipy")
+
+
+def linear_model(motor: Motor, library: str = "control"):
+    """The stuck motor of :func:`stuck_transfer` as a state-space model of another library.
+
+    Input ``voltage`` [V]; outputs ``oscillating_displacement`` [m], ``oscillating_velocity``
+    [m/s], ``moving_displacement`` [m], ``moving_velocity`` [m/s]; states named as the
+    simulator's. ``library="control"``: a python-control ``StateSpace`` with those names (its
+    frequency response is that of :func:`frf`); ``"scipy"``: a ``scipy.signal.StateSpace``
+    carrying them as ``state_names``, ``input_names``, ``output_names``.
+    """
+    if library not in LIBRARIES:
+        raise ConfigError(f"library: unknown {library!r}; known: {', '.join(LIBRARIES)}")
+    A, b, rows = stuck_transfer(motor)
+    C = np.array([rows[name] for name in LINEAR_OUTPUTS])
+    B = b[:, None]
+    D = np.zeros((len(LINEAR_OUTPUTS), 1))
+    states = list(linear_part(motor).state_names)
+    if library == "scipy":
+        from scipy import signal
+
+        system = signal.StateSpace(A, B, C, D)
+        system.state_names, system.input_names = tuple(states), ("voltage",)
+        system.output_names = LINEAR_OUTPUTS
+        return system
+    try:
+        import control
+    except ImportError:
+        raise ConfigError("linear_model: python-control is not installed; "
+                          "pip install 'stickslip[interop]' or use library='scipy'") from None
+    return control.ss(A, B, C, D, states=states, inputs=["voltage"],
+                      outputs=list(LINEAR_OUTPUTS), name=motor.name)
+
+
 def static_displacement_per_volt(motor: Motor, output: str = "oscillating_displacement") -> float:
     """Quasi-static displacement per volt −c A⁻¹ b [m/V] of the stuck motor.
 

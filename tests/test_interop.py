@@ -1,0 +1,165 @@
+"""Interop: python-control / scipy.signal models, ParaView meshes, CF-annotated datasets."""
+
+import json
+import math
+import warnings
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from stickslip import load_preset
+from stickslip.cli import main
+from stickslip.errors import ConfigError
+
+MOTOR = load_preset("SPA35XS")
+
+
+def _frf_json(capsys, *extra):
+    assert main(["frf", "--json", *extra]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_linear_model_reproduces_stickslip_frf(capsys):
+    control = pytest.importorskip("control")
+    payload = _frf_json(capsys, "--frequencies", "10Hz:20kHz:400")
+    frequency = np.array(payload["frequency"])
+    model = MOTOR.linear_model()
+    assert model.input_labels == ["voltage"]
+    assert "oscillating_velocity" in model.output_labels
+    assert model.state_labels[-2:] == ["moving_displacement", "moving_velocity"]
+    response = control.frequency_response(model, 2 * np.pi * frequency)
+    velocity = model.output_labels.index("oscillating_velocity")
+    magnitude = response.magnitude[velocity, 0]
+    phase = np.degrees(np.angle(np.exp(1j * response.phase[velocity, 0])))
+    np.testing.assert_allclose(magnitude, payload["magnitude"], rtol=1e-9)
+    np.testing.assert_allclose(phase, payload["phase"], rtol=0, atol=1e-9 * 180)
+
+
+def test_linear_model_static_gain_is_the_free_stroke_per_volt():
+    # Stuck and unloaded, the moving mass follows the actuator's free stroke (Eq.1.6):
+    # the DC gain of voltage -> moving displacement is free_stroke / max_voltage.
+    control = pytest.importorskip("control")
+    model = MOTOR.linear_model()
+    gain = control.dcgain(model)[model.output_labels.index("moving_displacement")]
+    expected = MOTOR.actuator.free_stroke / MOTOR.actuator.max_voltage
+    assert float(np.squeeze(gain)) == pytest.approx(expected, rel=1e-9)
+
+
+def test_scipy_and_control_models_agree_in_time():
+    control = pytest.importorskip("control")
+    from scipy import signal
+
+    model = MOTOR.linear_model()
+    system = MOTOR.linear_model("scipy")
+    assert system.input_names == ("voltage",) and system.output_names[1] == "oscillating_velocity"
+    assert len(system.state_names) == system.A.shape[0]
+    time = np.linspace(0, 2e-3, 4001)
+    voltage = 75 * (1 - np.cos(2 * np.pi * 1000 * time))
+    _, scipy_out, _ = signal.lsim(system, voltage, time)
+    response = control.forced_response(model, time, voltage)
+    scale = np.max(np.abs(scipy_out), axis=0)
+    np.testing.assert_allclose(response.outputs.T, scipy_out, rtol=0, atol=1e-6 * scale.max())
+    assert scale[0] > 0
+
+
+def test_linear_model_names_an_unknown_library():
+    with pytest.raises(ConfigError, match="library: unknown 'octave'"):
+        MOTOR.linear_model("octave")
+
+
+def _box_volume(points, cells):
+    """Sum of the volumes of straight-edged hexahedra (corners 0-7, VTK order), five tets each."""
+    corners = points[cells[:, :8]]
+    tets = [(0, 1, 3, 4), (1, 2, 3, 6), (1, 3, 4, 6), (1, 4, 5, 6), (3, 4, 6, 7)]
+    volume = 0.0
+    for a, b, c, d in tets:
+        edges = corners[:, [b, c, d]] - corners[:, [a]]
+        volume += np.sum(np.linalg.det(edges)) / 6
+    return volume
+
+
+def test_modes_export_writes_a_vtu_with_the_mode_shapes(tmp_path, capsys):
+    meshio = pytest.importorskip("meshio")
+    from stickslip.fem.geometries import load_geometry
+    from stickslip.fem.solver import frequency_analysis
+
+    from stickslip.fem.export import export_modes, mode_name
+
+    overrides = {"length": "12 mm", "height": "3 mm", "width": "2 mm", "divisions": [4, 1, 1]}
+    out = tmp_path / "beam.vtu"
+    deck = load_geometry("cantilever", overrides).deck
+    modes = frequency_analysis(deck, 3)
+
+    export_modes(deck, modes, out)
+    mesh = meshio.read(out)
+    assert mesh.points.shape == deck.coordinates.shape
+    names = [mode_name(k, f) for k, f in enumerate(modes.frequencies, start=1)]
+    assert [n for n in mesh.point_data if n.startswith("mode_")] == names
+    for name, shape in zip(names, modes.shapes):
+        np.testing.assert_allclose(mesh.point_data[name], shape, rtol=0, atol=1e-12)
+    # The element order is right: the hexahedra tile the 12 x 3 x 2 mm box with positive volume.
+    cells = mesh.cells_dict["hexahedron20"]
+    assert _box_volume(mesh.points, cells) == pytest.approx(12e-3 * 3e-3 * 2e-3, rel=1e-9)
+    # The clamped end (x = 0) does not move.
+    clamped = np.isclose(mesh.points[:, 0], 0.0)
+    assert clamped.any() and np.all(mesh.point_data[names[0]][clamped] == 0.0)
+
+
+def test_modes_export_cli_and_xdmf(tmp_path, capsys):
+    meshio = pytest.importorskip("meshio")
+    out = tmp_path / "cantilever.xdmf"
+    assert main(["modes", "export", "--geometry", "cantilever", "--modes", "2",
+                 "--out", str(out)]) == 0
+    assert f"wrote {out}" in capsys.readouterr().out
+    mesh = meshio.read(out)
+    assert sum(name.startswith("mode_") for name in mesh.point_data) == 2
+    assert main(["modes", "export", "--geometry", "cantilever", "--out",
+                 str(tmp_path / "x.obj")]) == 2
+    assert "use .vtu or .xdmf" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("suffix", [".nc", ".zarr"])
+def test_outputs_carry_cf_attributes_read_by_cf_xarray_and_pint(tmp_path, capsys, suffix):
+    cf_xarray = pytest.importorskip("cf_xarray")  # noqa: F841 (registers the .cf accessor)
+    pint_xarray = pytest.importorskip("pint_xarray")  # noqa: F841
+    from stickslip import __version__
+    from stickslip.cf import open_dataset
+
+    out = tmp_path / f"run{suffix}"
+    assert main(["simulate", "--periods", "3", "--out", str(out)]) == 0
+    capsys.readouterr()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no zarr/xarray warning on read
+        dataset = open_dataset(out)
+    assert dataset.attrs["Conventions"] == "CF-1.10"
+    assert dataset.attrs["source"] == f"stickslip {__version__}"
+    assert dataset.attrs["title"] and "simulate" in dataset.attrs["history"]
+    assert dataset.attrs["metric_mean_speed_units"] == "m/s"
+    assert math.isfinite(dataset.attrs["metric_mean_speed"])
+    for name in dataset.variables:
+        assert "units" in dataset[name].attrs, name
+    assert dataset.cf["time"].name == "time"  # cf-xarray finds the time axis
+    assert dataset.cf.axes["T"] == ["time"]
+    quantified = dataset.pint.quantify()
+    speed = quantified["moving_velocity"].pint.to("mm/s")
+    assert str(speed.pint.units) == "millimeter / second"
+    np.testing.assert_allclose(speed.pint.magnitude, dataset["moving_velocity"].values * 1e3)
+
+
+def test_protocol_output_is_cf_and_has_the_step_index(tmp_path, capsys):
+    pytest.importorskip("pint_xarray")
+    protocol = tmp_path / "p.toml"
+    protocol.write_text('[[steps]]\nkind = "drive"\nperiods = 2\n'
+                        '[[steps]]\nkind = "hold"\nduration = "0.5 ms"\n')
+    out = tmp_path / "p.zarr"
+    assert main(["run", str(protocol), "--out", str(out)]) == 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        dataset = xr.open_zarr(out, consolidated=True).load()
+    assert set(np.unique(dataset["step"].values)) == {0, 1}
+    assert list(dataset["step_kind"].values) == ["drive", "hold"]
+    assert dataset.attrs["metric_step1_kind"] == "hold"
+    assert dataset.attrs["metric_step0_distance"] == pytest.approx(
+        float(dataset["step_distance"][0]))
+    dataset.pint.quantify()  # every unit string parses
