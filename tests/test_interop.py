@@ -1,5 +1,6 @@
 """Interop: python-control / scipy.signal models, ParaView meshes, CF-annotated datasets."""
 
+import functools
 import json
 import math
 import warnings
@@ -7,6 +8,8 @@ import warnings
 import numpy as np
 import pytest
 import xarray as xr
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from stickslip import load_preset
 from stickslip.cli import main
@@ -163,3 +166,53 @@ def test_protocol_output_is_cf_and_has_the_step_index(tmp_path, capsys):
     assert dataset.attrs["metric_step0_distance"] == pytest.approx(
         float(dataset["step_distance"][0]))
     dataset.pint.quantify()  # every unit string parses
+
+
+def test_the_protocol_and_interop_checks_pass():
+    from stickslip.validation import all_checks
+
+    checks = [c for c in all_checks() if c.topic == "protocols_interop"]
+    assert {c.id for c in checks} >= {"protocol-continuation", "tabulated-sawtooth",
+                                      "linear-model-dc-gain", "linear-model-vs-frf"}
+    for item in checks:
+        value = item.compute()
+        value = getattr(value, "value", value)
+        assert item.within(value), (item.id, value)
+
+
+@functools.lru_cache(maxsize=1)
+def _registry():
+    import pint
+
+    return pint.UnitRegistry()  # building one takes ~0.5 s: once per test session
+
+
+UNITS = [("kHz", "Hz", 1e3), ("mm", "m", 1e-3), ("um", "m", 1e-6), ("gram", "kg", 1e-3),
+         ("mN", "N", 1e-3), ("uF", "F", 1e-6), ("ms", "s", 1e-3), ("kV", "V", 1e3)]
+
+
+@settings(max_examples=200, deadline=None)
+@given(magnitude=st.floats(min_value=-1e12, max_value=1e12, allow_nan=False),
+       unit=st.sampled_from(UNITS))
+def test_a_pint_quantity_is_accepted_where_a_unit_string_is(magnitude, unit):
+    from stickslip.units import quantity
+
+    name, si, factor = unit
+    registry = _registry()
+    value = quantity(registry.Quantity(magnitude, name), si, "x")
+    assert value == pytest.approx(quantity(f"{magnitude!r} {name}", si, "x"), rel=1e-12,
+                                  abs=1e-300)
+    assert value == pytest.approx(magnitude * factor, rel=1e-12, abs=1e-300)
+
+
+def test_a_wrong_pint_quantity_is_a_unit_error():
+    from stickslip.errors import UnitError
+    from stickslip.units import quantity
+
+    registry = _registry()
+    with pytest.raises(UnitError, match="wrong dimension, expected m"):
+        quantity(registry.Quantity(2, "kHz"), "m", "x")
+    with pytest.raises(UnitError, match="expected a scalar quantity"):
+        quantity(registry.Quantity(np.array([1.0, 2.0]), "m"), "m", "x")
+    with pytest.raises(ConfigError, match="must be finite"):
+        quantity(registry.Quantity(math.inf, "m"), "m", "x")

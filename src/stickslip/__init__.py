@@ -10,7 +10,9 @@
 __version__ = "0.1.0"
 
 from .config import load_motor, load_preset, preset_names  # noqa: E402
+from .protocols import Protocol, Step, load_protocol, run_protocol  # noqa: E402
 from .signals import make_signal  # noqa: E402
 from .simulate import Result, simulate  # noqa: E402
 
-__all__ = ["Result", "load_motor", "load_preset", "make_signal", "preset_names", "simulate"]
+__all__ = ["Protocol", "Result", "Step", "load_motor", "load_preset", "load_protocol",
+           "make_signal", "preset_names", "run_protocol", "simulate"]

@@ -29,7 +29,10 @@ def quantity(value, unit: str, name: str = "value") -> float:
     """Convert ``value`` (number or string with a unit) to a float in the SI ``unit``.
 
     ``unit`` is the SI unit expected, e.g. ``"kg"``, ``"N/m"``, ``"Hz"``; its dimension is checked.
+    A pint ``Quantity`` (of any registry) is accepted wherever a string with a unit is.
     """
+    if _is_pint_quantity(value):
+        return _from_pint(value, unit, name)
     if isinstance(value, bool):
         raise UnitError(f"{name}: expected a number or a quantity in {unit}, got {value!r}")
     if isinstance(value, numbers.Real):
@@ -44,6 +47,30 @@ def quantity(value, unit: str, name: str = "value") -> float:
             number = _parse_with_unit(text, unit, name)
     else:
         raise UnitError(f"{name}: expected a number or a quantity in {unit}, got {value!r}")
+    if not math.isfinite(number):
+        raise ConfigError(f"{name}: must be finite, got {value!r}")
+    return number
+
+
+def _is_pint_quantity(value) -> bool:
+    """True for a pint Quantity, without importing pint for plain numbers and strings."""
+    return type(value).__module__.startswith("pint") and hasattr(value, "magnitude") \
+        and hasattr(value, "units")
+
+
+def _from_pint(value, unit: str, name: str) -> float:
+    """A scalar pint Quantity in the SI ``unit`` (converted in the Quantity's own registry)."""
+    import pint
+
+    magnitude = value.magnitude
+    if isinstance(magnitude, bool) or not isinstance(magnitude, numbers.Real):
+        raise UnitError(f"{name}: expected a scalar quantity in {unit}, got {value!r}")
+    try:
+        number = float(value.to(unit).magnitude)
+    except pint.errors.DimensionalityError:
+        raise UnitError(f"{name}: {value:~P} has the wrong dimension, expected {unit}") from None
+    except (pint.errors.PintError, ValueError, TypeError):
+        raise UnitError(f"{name}: cannot convert {value!r} to {unit}") from None
     if not math.isfinite(number):
         raise ConfigError(f"{name}: must be finite, got {value!r}")
     return number
