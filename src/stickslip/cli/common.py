@@ -18,6 +18,16 @@ def add_motor_arguments(parser) -> None:
     group.add_argument("--config", metavar="FILE", help="motor description in TOML")
 
 
+def add_drive_arguments(parser) -> None:
+    """``--signal``, ``--frequency``, ``--voltage``, ``--delay``, ``--direction``: changes to the
+    motor's own drive (see :func:`stickslip.cli.simulate.motor_with_drive`)."""
+    parser.add_argument("--signal", help="drive signal name (x2, sawtooth, qst3, ...)")
+    parser.add_argument("--frequency", help="pattern repetition frequency, e.g. 2kHz")
+    parser.add_argument("--voltage", help="peak-to-peak voltage ΔV, e.g. 150V")
+    parser.add_argument("--delay", help="dead time after each pattern, e.g. 0.5ms")
+    parser.add_argument("--direction", type=int, choices=(1, -1), help="motion direction")
+
+
 def add_output_arguments(parser, json_flag: bool = True, plot: bool = True) -> None:
     if json_flag:
         parser.add_argument("--json", action="store_true", help="print one JSON object")

@@ -9,7 +9,8 @@ from ..cf import DATASET_SUFFIXES, write_dataset
 from ..errors import ConfigError
 from ..structure.modal_structure import COUPLINGS, ModalStructure, load_modal_structure
 from ..units import quantity
-from .common import add_motor_arguments, add_output_arguments, print_json, writable_path
+from .common import (add_drive_arguments, add_motor_arguments, add_output_arguments, print_json,
+                     writable_path)
 
 
 def register(subparsers) -> None:
@@ -18,11 +19,7 @@ def register(subparsers) -> None:
         description="Simulate a motor from rest (default preset SPA35XS with its x² drive) and "
                     "report step size, mean speed, free-oscillation frequency and peak current.")
     add_motor_arguments(parser)
-    parser.add_argument("--signal", help="drive signal name (x2, sawtooth, qst3, ...)")
-    parser.add_argument("--frequency", help="pattern repetition frequency, e.g. 2kHz")
-    parser.add_argument("--voltage", help="peak-to-peak voltage ΔV, e.g. 150V")
-    parser.add_argument("--delay", help="dead time after each pattern, e.g. 0.5ms")
-    parser.add_argument("--direction", type=int, choices=(1, -1), help="motion direction")
+    add_drive_arguments(parser)
     parser.add_argument("--periods", type=int, default=20, help="drive periods (default 20)")
     parser.add_argument("--step", help="time step, e.g. 1us (default: automatic)")
     parser.add_argument("--modal", metavar="MODES.json",
