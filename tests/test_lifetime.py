@@ -12,6 +12,7 @@ from stickslip.tribology.lifetime import (
     friction_coefficient_from_acceleration,
     plot_lifetime,
     read_lifetime_log,
+    synthetic_lt1_speed,
 )
 
 RUNNING_IN_END = 5e4  # cycles, where the synthetic rise ends
@@ -21,12 +22,7 @@ DROP = 3e5  # cycles, where the synthetic drop is placed
 def fig_4_16_speed(cycles, seed=0, noise=0.4e-3):
     """A log shaped like Fig.4.16 (LT1) [m/s]: 15 -> 20 mm/s over the first 5e4 cycles, slow fall
     back to 15 mm/s, a sudden drop to 10 mm/s at 3e5 cycles, stable until 1e6, noise."""
-    rng = np.random.default_rng(seed)
-    rise = 15e-3 + 5e-3 * cycles / RUNNING_IN_END
-    fall = 20e-3 - 5e-3 * (cycles - RUNNING_IN_END) / (DROP - RUNNING_IN_END)
-    trend = np.where(cycles < RUNNING_IN_END, rise, fall)
-    step = 0.5 * (1 + np.tanh((cycles - DROP) / 2e3))  # the drop takes a few thousand cycles
-    return trend * (1 - step) + 10e-3 * step + rng.normal(0.0, noise, cycles.size)
+    return synthetic_lt1_speed(cycles, seed, noise, running_in_end=RUNNING_IN_END, drop=DROP)
 
 
 def fig_4_16_log(seed=0, samples=1000):
@@ -194,3 +190,32 @@ def test_friction_coefficient_without_plateau_is_an_error():
         )
     with pytest.raises(ConfigError, match="normal_force"):
         friction_coefficient_from_acceleration(time, time, 36e-3, 0.0)
+
+
+def test_the_shipped_sample_log_is_the_seeded_generator(tmp_path):
+    from stickslip.tribology.lifetime import SAMPLE_LOG, synthetic_lt1_log, write_sample_log
+
+    shipped = read_lifetime_log(SAMPLE_LOG)
+    fresh = read_lifetime_log(write_sample_log(tmp_path / "sample.csv"))
+    np.testing.assert_array_equal(shipped.cycles, fresh.cycles)
+    np.testing.assert_array_equal(shipped.columns["speed_forward"], fresh.columns["speed_forward"])
+    generated = synthetic_lt1_log()
+    np.testing.assert_allclose(shipped.columns["speed_forward"],
+                               generated.columns["speed_forward"], atol=5e-8)  # 4 decimals
+    assert "SYNTHETIC" in SAMPLE_LOG.read_text().splitlines()[0]
+
+
+def test_lifetime_command_without_a_file_analyses_the_sample(capsys):
+    import json
+
+    from stickslip.cli import main
+    from stickslip.tribology import lifetime
+
+    assert main(["tribology", "lifetime", "--json"]) == 0
+    (test,) = json.loads(capsys.readouterr().out)["tests"]
+    # Fig.4.16: running-in over the first 3e4 cycles, the drop just before 3e5 cycles.
+    assert test["running_in_end"] == pytest.approx(lifetime.LT1_RUNNING_IN_END, rel=0.10)
+    assert test["drops"] == [pytest.approx(lifetime.LT1_DROP, rel=0.05)]
+    assert test["failure"] is None
+    assert main(["tribology", "lifetime", "--sample", "--json"]) == 0
+    assert len(json.loads(capsys.readouterr().out)["tests"]) == 1

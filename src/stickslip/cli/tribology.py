@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from ..tribology.circuits import load_circuit, plot_circuit, to_html, to_markdown
-from ..tribology.lifetime import compare_tests, comparison_table, plot_lifetime, read_lifetime_log
+from ..tribology.lifetime import (SAMPLE_LOG, compare_tests, comparison_table, plot_lifetime,
+                                  read_lifetime_log)
 from .common import print_json, writable_path
 
 
@@ -18,7 +19,11 @@ def register(subparsers) -> None:
         description="Analyse lifetime-test CSV logs (cycles, speed_forward/speed_backward or "
         "speed, friction_coefficient, force; units in brackets, e.g. speed_forward[mm/s]).",
     )
-    lifetime.add_argument("logs", nargs="+", metavar="LOG.csv")
+    lifetime.add_argument("logs", nargs="*", metavar="LOG.csv",
+                          help="logs to analyse (none: the shipped synthetic sample log)")
+    lifetime.add_argument("--sample", action="store_true",
+                          help="also analyse the shipped synthetic LT1-like sample log "
+                               "(Fig.4.16 shape, not a measurement)")
     lifetime.add_argument(
         "--column", help="logged quantity to analyse (default: mean speed of both directions)"
     )
@@ -59,7 +64,10 @@ def register(subparsers) -> None:
 
 def run_lifetime(args) -> int:
     plot_path = writable_path(args.plot, args.overwrite) if args.plot else None
-    logs = [read_lifetime_log(path) for path in args.logs]
+    paths = list(args.logs)
+    if args.sample or not paths:
+        paths.append(SAMPLE_LOG)
+    logs = [read_lifetime_log(path) for path in paths]
     events = compare_tests(
         logs,
         column=args.column,
