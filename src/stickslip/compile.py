@@ -46,6 +46,7 @@ class LinearPart:
 
 
 def linear_part(motor: Motor) -> LinearPart:
+    """The full linear part of ``motor``: structure, slider and normal DOF, with its contacts."""
     structure = motor.structure.state_space(motor.actuator.stiffness, motor.actuator.damping)
     if np.any(structure.D[:2] != 0):
         raise ConfigError("structure: contact displacement/velocity must not feed through inputs")

@@ -80,15 +80,18 @@ class BVD:
 
     @property
     def resonance_frequency(self) -> float:
+        """f_r of the motional branch [Hz] (Eq.1.10)."""
         return resonance_frequency(self.motional_inductance, self.motional_capacitance)
 
     @property
     def antiresonance_frequency(self) -> float:
+        """f_a of the circuit [Hz] (Eq.1.10)."""
         return antiresonance_frequency(
             self.motional_inductance, self.motional_capacitance, self.clamped_capacitance)
 
     @property
     def response_time(self) -> float:
+        """Response time of the resonance [s] (:func:`response_time`)."""
         return response_time(self.resonance_frequency)
 
     def motional_admittance(self, frequency) -> np.ndarray:

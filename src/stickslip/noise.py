@@ -82,6 +82,7 @@ class RigidHousing:
     name = "rigid"
 
     def gain(self, frequency) -> np.ndarray:
+        """Housing gain |H(f)| at ``frequency`` [Hz]."""
         return np.asarray(frequency, dtype=float) / RIGID_REFERENCE_FREQUENCY
 
 
@@ -112,6 +113,7 @@ class ModalHousing:
             raise ConfigError("housing: a modal housing needs at least one mode")
 
     def gain(self, frequency) -> np.ndarray:
+        """Housing gain |H(f)| at ``frequency`` [Hz]."""
         f = np.asarray(frequency, dtype=float)
         response = np.zeros(f.shape, dtype=complex)
         for mode in self.modes:
@@ -134,6 +136,7 @@ class MeasuredHousing:
     name = "measured"
 
     def gain(self, frequency) -> np.ndarray:
+        """Housing gain |H(f)| at ``frequency`` [Hz]."""
         with np.errstate(divide="ignore"):
             decibels = 20 * np.log10(self.magnitude)
         interpolated = np.interp(np.log(np.asarray(frequency, dtype=float)),
@@ -334,6 +337,7 @@ class NoiseEstimate:
 
     @property
     def unit(self) -> str:
+        """Unit of the levels: dBA, or dBA re an arbitrary reference when uncalibrated."""
         return "dBA" if self.calibrated else "dBA re arbitrary"
 
     def level(self, weighting: str = "A") -> float:
@@ -342,6 +346,7 @@ class NoiseEstimate:
 
     @property
     def dba(self) -> float:
+        """A-weighted overall level."""
         return self.level("A")
 
     def path_levels(self, weighting: str = "A") -> dict[str, float]:
@@ -388,6 +393,7 @@ class NoiseEstimate:
         return self.scaled(shift, distance=distance)
 
     def to_dict(self) -> dict:
+        """Plain JSON content of the estimate: levels and third-octave bands."""
         bands = self.band_levels()
         nominal = [band.nominal for band in acoustics.third_octave_bands()]
         return {

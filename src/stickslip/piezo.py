@@ -74,6 +74,7 @@ class Amplifier:
 
     @property
     def ideal(self) -> bool:
+        """True for an amplifier without a current limit."""
         return math.isinf(self.current_limit)
 
     def slew_rate(self, capacitance: float) -> float:

@@ -306,6 +306,7 @@ class ParabolicSignal(Signal):
 
     @property
     def slow_phase_fraction(self) -> float:
+        """The whole pattern is the slow rise; the drop is instant."""
         return 1.0
 
     def _shape(self, tau):
@@ -544,6 +545,7 @@ class TabulatedSignal(Signal):
 
     @property
     def slow_phase_fraction(self) -> float:
+        """Not defined for a sampled waveform: a ConfigError."""
         raise ConfigError("a tabulated signal has no slow-phase fraction")
 
     def voltage_range(self) -> tuple[float, float]:

@@ -97,6 +97,7 @@ def run_compiled(compiled: CompiledMotor, output_every: int = 1, final_state: bo
 
 
 def raise_for_status(status: int, failed_step: int, compiled: CompiledMotor) -> None:
+    """Turn a kernel status into a one-line SimulationError naming the time and the likely cause."""
     if status == NON_FINITE:
         t = compiled.grid.time[failed_step]
         raise SimulationError(
@@ -111,6 +112,7 @@ def raise_for_status(status: int, failed_step: int, compiled: CompiledMotor) -> 
 
 
 def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> xr.Dataset:
+    """The kernel's arrays as an xarray Dataset over time, with units and the run's attributes."""
     part, motor = compiled.part, compiled.motor
     index = slice(None, None, output_every)
     time = compiled.grid.time[index]

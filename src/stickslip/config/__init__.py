@@ -27,11 +27,13 @@ _SECTIONS = {"name", "description", "reference", "actuator", "structure", "conta
 
 
 def preset_names() -> list[str]:
+    """Names of the shipped motor presets, sorted."""
     folder = resources.files(__package__) / "presets"
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
 def preset_text(name: str) -> str:
+    """The TOML text of preset ``name`` (matched without regard to case)."""
     names = preset_names()
     matches = [n for n in names if n.lower() == str(name).lower()]
     if not matches:

@@ -43,6 +43,7 @@ class HertzContact:
         return 2.0 * self.half_width
 
     def as_dict(self) -> dict:
+        """The contact's fields and its contact width, SI."""
         return {**asdict(self), "contact_width": self.contact_width}
 
 

@@ -112,11 +112,13 @@ class SignalPerformance:
 
     @property
     def label(self) -> str:
+        """Legend label: signal name, dead time and frequency."""
         delay = f" +{self.signal.dead_time * 1e3:.3g} ms" if self.signal.dead_time and \
             not self.signal.name.endswith("-delay") else ""
         return f"{self.signal.name}{delay} @ {self.signal.frequency:g} Hz"
 
     def to_dict(self) -> dict:
+        """Plain JSON content of this result (SI)."""
         return {
             "label": self.label,
             "signal": self.signal.to_dict(),
@@ -142,6 +144,7 @@ class SignalComparison:
 
     @property
     def calibrated(self) -> bool:
+        """True when the noise levels are calibrated to measured dBA."""
         return self.calibration is not None
 
     def row(self, name: str) -> SignalPerformance:
@@ -152,6 +155,7 @@ class SignalComparison:
         raise ConfigError(f"signal {name!r} is not in this comparison")
 
     def to_dict(self) -> dict:
+        """Plain JSON content of this result (SI)."""
         return {"motor": self.motor, "calibrated": self.calibrated,
                 "calibration": self.calibration, "distance": self.rows[0].noise.distance,
                 "signals": [row.to_dict() for row in self.rows],

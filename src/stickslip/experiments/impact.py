@@ -17,6 +17,7 @@ from ..simulate import simulate
 
 
 def with_separation(motor: Motor, enabled: bool) -> Motor:
+    """``motor`` with its normal degree of freedom turned on (``enabled``) or off."""
     separation = motor.contact.separation
     if separation is None:
         raise ConfigError(f"{motor.name} has no [contact.separation] parameters")

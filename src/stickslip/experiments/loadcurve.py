@@ -79,6 +79,7 @@ class LoadCurve:
         return float(self.force[np.argmax(self.power)])
 
     def to_dict(self) -> dict:
+        """Plain JSON content of the load curve (SI)."""
         return {
             "direction": self.direction,
             "no_load_speed": self.no_load_speed,

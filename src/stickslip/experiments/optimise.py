@@ -183,6 +183,7 @@ class OptimisationResult:
 
     @property
     def unit(self) -> str:
+        """Unit of the noise levels: dBA, or dBA re an arbitrary reference when uncalibrated."""
         return "dBA" if self.calibrated else "dBA re arbitrary"
 
     def admissible(self, evaluation: Evaluation) -> bool:
@@ -218,6 +219,7 @@ class OptimisationResult:
                                             .astype(int))]
 
     def signal(self, evaluation: Evaluation) -> Signal:
+        """The drive signal of ``evaluation``'s case."""
         return case_signal(self.settings, evaluation.case)
 
 

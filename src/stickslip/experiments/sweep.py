@@ -30,6 +30,7 @@ class Serial:
     """Run chunks one after the other in this process."""
 
     def map(self, function, chunks):
+        """Yield ``(index, function(chunk))`` for every chunk, in completion order."""
         for index, chunk in enumerate(chunks):
             yield index, function(chunk)
 
@@ -47,6 +48,7 @@ class LocalProcesses:
         self.workers = workers or os.cpu_count() or 1
 
     def map(self, function, chunks):
+        """Yield ``(index, function(chunk))`` for every chunk, in completion order."""
         # "spawn": forking a process whose numba threads already ran is unsafe (OpenMP).
         context = multiprocessing.get_context("spawn")
         with concurrent.futures.ProcessPoolExecutor(self.workers, mp_context=context,
@@ -91,6 +93,7 @@ class Store:
             self.done[record["key"]] = record["result"]
 
     def append(self, cases: list[dict], results: list[dict]) -> None:
+        """Record finished cases and their results, flushed to disk at once."""
         with self.path.open("a") as handle:
             for case, result in zip(cases, results):
                 key = case_key(case)

@@ -35,6 +35,8 @@ def _spaced(title: str) -> re.Pattern:
 
 
 def is_abaqus_dat(text: str) -> bool:
+    """True when ``text`` is an Abaqus frequency-analysis .dat (eigenvalue output with generalized
+    masses)."""
     return bool(_spaced("EIGENVALUE OUTPUT").search(text)) and "GENERALIZED MASS" in text
 
 

@@ -87,6 +87,7 @@ class Deck:
         raise ConfigError(f"{self.source}: no node set {name_or_id!r}")
 
     def element_positions(self, elset: str) -> np.ndarray:
+        """Rows of the elements of set ``elset`` in ``element_ids``."""
         key = elset.upper()
         if key not in self.elsets:
             raise ConfigError(f"{self.source}: no element set {elset!r}")

@@ -65,6 +65,7 @@ class Geometry:
 
     def modal_model(self, n_modes: int | None = None,
                     reference_point=(0.0, 0.0, 0.0)) -> ModalModel:
+        """The embedded FEM's modal model of this geometry, with its ports."""
         modes = frequency_analysis(self.deck, n_modes, reference_point=reference_point)
         return modes.to_modal_model(self.direction, actuator_points=self.actuator_points,
                                     contact_point=self.contact_point,
@@ -328,6 +329,7 @@ BUILDERS = {"notched_oscillator": (notched_oscillator, NOTCHED_OSCILLATOR),
 
 # ---------------------------------------------------------------------- TOML files
 def known_geometries() -> list[str]:
+    """Names of the shipped geometries, sorted."""
     folder = resources.files("stickslip.fem") / "geometries"
     return sorted(entry.name[:-5] for entry in folder.iterdir() if entry.name.endswith(".toml"))
 

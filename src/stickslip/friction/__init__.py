@@ -46,6 +46,7 @@ PARAMETER_UNITS = {
 
 
 def law_names() -> list[str]:
+    """Names of the friction laws, sorted."""
     return sorted(_LAWS)
 
 
@@ -56,6 +57,7 @@ class FrictionLaw:
 
     @classmethod
     def create(cls, name: str, **parameters) -> "FrictionLaw":
+        """The law ``name`` with its defaults overridden by ``parameters`` (validated)."""
         if name not in _LAWS:
             raise unknown_name("friction law", name, _LAWS)
         _, defaults = _LAWS[name]
@@ -93,6 +95,7 @@ class FrictionLaw:
 
     @property
     def law_id(self) -> int:
+        """Integer id of the law in the kernel."""
         return _LAWS[self.name][0]
 
     def packed(self) -> np.ndarray:
@@ -114,10 +117,12 @@ class FrictionLaw:
 
     @property
     def static_coefficient(self) -> float:
+        """Static friction coefficient μs (the dynamic one when the law has none)."""
         return self.parameters.get("static_coefficient", self.parameters["dynamic_coefficient"])
 
     @property
     def dynamic_coefficient(self) -> float:
+        """Dynamic (Coulomb) friction coefficient μd."""
         return self.parameters["dynamic_coefficient"]
 
     @property

@@ -37,9 +37,11 @@ class LumpedStructure:
 
     @property
     def rigid_casing(self) -> bool:
+        """True when the casing is fixed to the ground (infinite ground stiffness)."""
         return math.isinf(self.ground_stiffness)
 
     def state_space(self, actuator_stiffness: float, actuator_damping: float) -> StateSpace:
+        """The chain's :class:`StateSpace` for the actuator's stiffness and damping (Eq.5.1)."""
         k, c = actuator_stiffness, actuator_damping
         m_o = self.oscillating_mass
         if self.rigid_casing:

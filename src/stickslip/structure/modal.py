@@ -142,6 +142,7 @@ class Mode:
 
     @property
     def angular_frequency(self) -> float:
+        """ω = 2πf [rad/s]."""
         return 2 * math.pi * self.frequency
 
     def normalised_ports(self) -> tuple[float, float]:
@@ -190,6 +191,7 @@ class ModalModel:
 
     @property
     def frequencies(self) -> np.ndarray:
+        """Frequencies of the modes [Hz]."""
         return np.array([mode.frequency for mode in self.modes])
 
     def with_quality_factors(self, quality_factors) -> "ModalModel":
@@ -287,6 +289,7 @@ class ModalModel:
 
     # ------------------------------------------------------------------ files
     def to_dict(self) -> dict:
+        """Content of a modes file (docs/modal-format.md)."""
         data = {"format": FORMAT, "version": VERSION, "direction": self.direction,
                 "actuator_axis": self.actuator_axis}
         if self.total_mass is not None:
@@ -299,12 +302,14 @@ class ModalModel:
         return data
 
     def save(self, path) -> Path:
+        """Write the modes file to ``path``."""
         target = Path(path)
         target.write_text(json.dumps(self.to_dict(), indent=2) + "\n")
         return target
 
     @classmethod
     def from_dict(cls, data, source: str = "") -> "ModalModel":
+        """A model from the content of a modes file; errors name ``source``."""
         where = f"{source}: " if source else ""
         if not isinstance(data, dict) or not isinstance(data.get("modes"), list):
             raise FileFormatError(f"{where}not a modes file (no \"modes\" list)")
@@ -336,6 +341,7 @@ class ModalModel:
 
     @classmethod
     def load(cls, path) -> "ModalModel":
+        """Read a modes file (docs/modal-format.md)."""
         path = Path(path)
         try:
             data = json.loads(path.read_text())
@@ -378,6 +384,7 @@ class Participation:
 
     @property
     def fraction(self) -> np.ndarray:
+        """Each mode's effective mass over the reference mass."""
         return self.effective_mass / self.reference_mass
 
     @property

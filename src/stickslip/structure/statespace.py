@@ -42,6 +42,7 @@ class StateSpace:
 
     @property
     def order(self) -> int:
+        """Number of states."""
         return self.A.shape[0]
 
     def frequency_response(self, frequency) -> np.ndarray:

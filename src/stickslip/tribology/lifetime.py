@@ -217,6 +217,7 @@ class LifetimeEvents:
     last_cycle: float
 
     def as_dict(self) -> dict:
+        """Plain JSON content of the events (SI)."""
         return {
             "name": self.name,
             "column": self.column,
