@@ -28,6 +28,8 @@ _GUIDANCE = FrictionLaw.create("coulomb", static_coefficient=1.0, dynamic_coeffi
 
 @dataclass
 class LinearPart:
+    """The motor's linear dynamics with its contacts: dx/dt = A x + inputs (see the module)."""
+
     A: np.ndarray
     B_piezo: np.ndarray
     B_contact: np.ndarray  # (n, nc)
@@ -204,6 +206,8 @@ def automatic_step(motor: Motor, part: LinearPart) -> float:
 
 @dataclass
 class TimeGrid:
+    """Step boundaries of a run: times, which step length each step uses, the lengths."""
+
     time: np.ndarray  # (N+1,)
     step_set: np.ndarray  # (N,) index into h_values
     h_values: np.ndarray
@@ -278,6 +282,8 @@ class RunState:
 
 @dataclass
 class CompiledMotor:
+    """A motor ready for the kernel: linear part, time grid, voltages, discretised matrices."""
+
     motor: Motor
     part: LinearPart
     grid: TimeGrid

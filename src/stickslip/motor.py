@@ -115,6 +115,8 @@ class Slider:
 
 @dataclass(frozen=True)
 class Motor:
+    """A complete motor: actuator, structure, contact, slider, drive signal and amplifier (SI)."""
+
     name: str
     actuator: Actuator
     structure: object

@@ -1,4 +1,7 @@
-"""``stickslip capacity``: largest load the motor still moves (carrying, gravity, kicking; §2.2.4)."""
+"""``stickslip capacity``: largest load the motor still moves (carrying, gravity, kicking).
+
+The three force modes of §2.2.4 (Fig.2.13 b, c).
+"""
 
 from __future__ import annotations
 

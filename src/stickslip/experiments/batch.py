@@ -26,6 +26,8 @@ STEADY_SPREAD = 0.05  # relative spread of the measured steps that still counts 
 
 @dataclass(frozen=True)
 class SteadySpeed:
+    """Steady speed of one motor of a batch, and how the run went."""
+
     mean_speed: float  # [m/s], signed, NaN when the run failed
     step_size: float  # [m] per period, signed
     steady: bool  # the measured steps agree within STEADY_SPREAD

@@ -138,6 +138,8 @@ class SignalPerformance:
 
 @dataclass(frozen=True)
 class SignalComparison:
+    """Performance of several drive signals on one motor (Fig.6.13), one row each."""
+
     motor: str
     rows: tuple[SignalPerformance, ...]
     calibration: str | None

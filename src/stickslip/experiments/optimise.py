@@ -137,6 +137,8 @@ def evaluate_cases(settings: Settings, cases: list[dict]) -> list[dict]:
 
 @dataclass(frozen=True)
 class Evaluation:
+    """One evaluated candidate signal: its case and the results computed for it."""
+
     case: dict
     result: dict
 
@@ -169,6 +171,8 @@ def dominates(a: Evaluation, b: Evaluation, objectives) -> bool:
 
 @dataclass(frozen=True)
 class OptimisationResult:
+    """A finished signal optimisation: its settings, every evaluation and the Pareto front."""
+
     motor: str
     frequency: float
     objectives: tuple[str, ...]

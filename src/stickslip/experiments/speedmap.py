@@ -117,7 +117,7 @@ def threshold_voltages(speed: np.ndarray, voltages: np.ndarray) -> np.ndarray:
 
 
 def stuck_mode_frequencies(motor: Motor) -> np.ndarray:
-    """Frequencies |λ|/2π [Hz] of the motor's oscillatory modes with the contact stuck, ascending."""
+    """Frequencies |λ|/2π [Hz] of the oscillatory modes with the contact stuck, ascending."""
     poles = np.linalg.eigvals(stuck_system(motor, linear_part(motor)))
     return np.sort(np.abs(poles[poles.imag > 0])) / (2 * np.pi)
 

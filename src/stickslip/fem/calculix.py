@@ -113,6 +113,8 @@ def read_dat(path) -> ModeSet:
 
 @dataclass(frozen=True)
 class FrdModes:
+    """Mode shapes and frequencies read from a CalculiX .frd file."""
+
     node_ids: np.ndarray
     coordinates: np.ndarray  # (nodes, 3)
     frequencies: np.ndarray  # (modes,) Hz

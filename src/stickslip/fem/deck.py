@@ -39,6 +39,8 @@ _BOUNDARY_TYPES = {"ENCASTRE": (1, 3), "PINNED": (1, 3)}  # solids carry transla
 
 @dataclass(frozen=True)
 class Material:
+    """An isotropic elastic material of a deck (SI)."""
+
     name: str
     youngs_modulus: float  # Pa
     poisson_ratio: float

@@ -24,6 +24,8 @@ AXES = {axis: index for index, axis in enumerate(TRANSLATIONS)}
 
 @dataclass(frozen=True)
 class ModeSet:
+    """Frequencies, participation factors and (optionally) shapes of the modes of a mesh."""
+
     frequencies: np.ndarray  # (modes,) Hz
     participation: np.ndarray  # (modes, 6) Γ along x, y, z, rx, ry, rz
     effective_mass: np.ndarray  # (modes, 6) kg and kg·m²

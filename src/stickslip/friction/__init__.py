@@ -52,6 +52,8 @@ def law_names() -> list[str]:
 
 @dataclass(frozen=True)
 class FrictionLaw:
+    """A friction law by name with its coefficients (build it with :meth:`create`)."""
+
     name: str
     parameters: dict = field(default_factory=dict)
 

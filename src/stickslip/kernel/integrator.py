@@ -164,7 +164,8 @@ def integrate(step_set, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo,
     """Integrate one compiled motor. Returns (x, force, z, status, failed_step, contact_state).
 
     ``contact_state`` (from a previous call, or :func:`initial_contact_state`; None: at rest) is
-    the contacts' state at the start; the returned one (forces, stuck, final state x) is the state at the end.
+    the contacts' state at the start; the returned one (forces, stuck, final state x) is the
+    state at the end.
     """
     n_steps = step_set.size
     rows = n_steps // stride + 1

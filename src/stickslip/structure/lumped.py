@@ -21,6 +21,8 @@ from .statespace import StateSpace
 
 @dataclass(frozen=True)
 class LumpedStructure:
+    """The lumped chain of Fig.5.5: oscillating mass on the actuator, casing on a ground spring."""
+
     oscillating_mass: float  # [kg]
     casing_mass: float = 0.0  # [kg]
     ground_stiffness: float = math.inf  # [N/m], K_ground of Fig.5.5

@@ -25,6 +25,8 @@ OUTPUTS = ("contact_displacement", "contact_velocity", "housing_force")
 
 @dataclass(frozen=True)
 class StateSpace:
+    """A structure's linear model with the inputs and outputs of the module docstring."""
+
     A: np.ndarray
     B: np.ndarray
     C: np.ndarray

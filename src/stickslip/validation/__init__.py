@@ -36,6 +36,8 @@ class Measured:
 
 @dataclass(frozen=True)
 class Check:
+    """One registered check: the model's value against a reference within a tolerance."""
+
     id: str
     quantity: str
     source: str
