@@ -240,3 +240,40 @@ def test_cli_run_reports_every_step(tmp_path, capsys):
     assert "reverse 3 periods" in printed and f"wrote {out}" in printed
     assert main(["run", str(path), "--out", str(out)]) == 2  # no overwrite
     assert "exists" in capsys.readouterr().err
+
+
+values = st.one_of(st.none(), st.integers(-3, 40), st.floats(allow_nan=True, allow_infinity=True),
+                   st.text(max_size=8), st.sampled_from(["2 kHz", "120 V", "1 ms", "-0.1 N",
+                                                         "x2", "sawtooth", "0 V", "90 deg"]),
+                   st.lists(st.integers(), max_size=2))
+raw_steps = st.dictionaries(
+    st.sampled_from(["kind", "periods", "signal", "frequency", "voltage", "delay", "direction",
+                     "duration", "load", "force", "angle", "stiffness", "position", "colour"]),
+    values, max_size=6)
+
+
+@settings(max_examples=300, deadline=None)
+@given(step=raw_steps, kind=st.sampled_from(["drive", "reverse", "hold", "load", "scan", "x"]))
+def test_any_step_table_is_a_step_or_a_one_line_error(step, kind):
+    from stickslip.protocols import protocol_from_dict
+
+    content = {"steps": [{"kind": kind, **{k: v for k, v in step.items() if v is not None
+                                           and k != "kind"}}]}
+    try:
+        protocol = protocol_from_dict(content)
+    except ConfigError as error:
+        assert "\n" not in str(error) and str(error).startswith("steps[0]")
+        return
+    (item,) = protocol.steps
+    assert item.kind == kind
+    if kind == "hold":
+        assert item.duration > 0
+    else:
+        assert isinstance(item.periods, int) and item.periods >= 1
+
+
+def test_run_protocol_takes_a_file(tmp_path):
+    path = tmp_path / "p.toml"
+    path.write_text('[[steps]]\nkind = "drive"\nperiods = 2\n')
+    dataset = run_protocol(MOTOR, path)
+    assert dataset.sizes["protocol_step"] == 1

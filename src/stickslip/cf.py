@@ -4,7 +4,8 @@ Every file gets ``Conventions = "CF-1.10"``, a ``title``, a ``history`` line (UT
 stickslip version and what made it), ``source = "stickslip <version>"``; every variable and
 coordinate a ``units`` attribute (``"1"`` for a dimensionless one, as UDUNITS writes it) that
 pint and cf-xarray read; ``time`` the standard name and axis CF gives it. Run metrics are stored
-as global attributes ``metric_<name>`` (SI, the unit in ``metric_<name>_units`` where known).
+as global attributes ``metric_<name>`` (SI, the unit in ``metric_<name>_units`` where known);
+a numeric global attribute with a unit gets ``<name>_units`` too (``frequency_units = "Hz"``).
 """
 
 from __future__ import annotations
@@ -26,6 +27,13 @@ METRIC_UNITS = {
     "mean_speed": "m/s", "step_size": "m", "free_oscillation_frequency": "Hz",
     "peak_current": "A", "peak_housing_force": "N", "delay_after_slip": "s",
     "separations_per_period": "1", "duration": "s", "distance": "m",
+}
+
+# SI units of the global attributes stickslip's Datasets carry (simulate.to_dataset, frf, ...).
+ATTRIBUTE_UNITS = {
+    "frequency": "Hz", "amplitude": "V", "dead_time": "s", "period": "s", "step": "s",
+    "normal_force": "N", "free_oscillation_frequency": "Hz", "start_time": "s",
+    "resonances": "Hz", "modes": "Hz",
 }
 
 # Units of the variables that carry none of their own: indices and counts.
@@ -69,6 +77,8 @@ def annotate(dataset: xr.Dataset, title: str, *, what: str = "", metrics: dict |
         stored = attribute_value(value)
         if stored is not None:
             attrs[key] = stored
+            if key in ATTRIBUTE_UNITS and not isinstance(stored, str):
+                attrs[f"{key}_units"] = ATTRIBUTE_UNITS[key]
     attrs.update({"Conventions": CONVENTIONS, "title": title,
                   "history": f"{previous}\n{line}" if previous else line,
                   "source": f"stickslip {version}"})

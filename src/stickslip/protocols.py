@@ -240,8 +240,9 @@ def load_protocol(path) -> Protocol:
         raise type(error)(f"{source}: {error}") from None
 
 
-def run_protocol(motor: Motor, protocol: Protocol, step: float | None = None) -> xr.Dataset:
-    """Run every step of ``protocol`` on ``motor``, each from the previous one's final state.
+def run_protocol(motor: Motor, protocol, step: float | None = None) -> xr.Dataset:
+    """Run every step of ``protocol`` (a :class:`Protocol`, or the path of a protocol file) on
+    ``motor``, each from the previous one's final state.
 
     Returns one Dataset over ``time`` (from 0 at the start of the first step) with the variables
     of :func:`stickslip.simulate` and ``step``, the index of the step each sample belongs to (a
@@ -256,8 +257,10 @@ def run_protocol(motor: Motor, protocol: Protocol, step: float | None = None) ->
 
     if not isinstance(motor, Motor):
         raise ConfigError(f"motor: expected a Motor, got {type(motor).__name__}")
+    if isinstance(protocol, (str, Path)):
+        protocol = load_protocol(protocol)
     if not isinstance(protocol, Protocol):
-        raise ConfigError(f"protocol: expected a Protocol, got {type(protocol).__name__}")
+        raise ConfigError(f"protocol: expected a Protocol or a file, got {type(protocol).__name__}")
     step = protocol.time_step if step is None else positive(step, "step")
     current, state = motor, None
     pieces, rows = [], []

@@ -522,6 +522,11 @@ class TabulatedSignal(Signal):
             raise ConfigError(f"tabulated signal: {times.size} times but {voltages.size} voltages")
         if times.size < 2:
             raise ConfigError(f"tabulated signal: needs at least 2 samples, got {times.size}")
+        with np.errstate(over="ignore", invalid="ignore"):
+            spans = (times[-1] - times[0], voltages.max() - voltages.min())
+        for name, span in zip(("times", "voltages"), spans):
+            if not math.isfinite(span):
+                raise ConfigError(f"{name}: the samples span more than a float can hold")
         original = times
         times = times - times[0]
         # Samples closer than the boundary tolerance of the period cannot be told apart.
