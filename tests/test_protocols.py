@@ -277,3 +277,21 @@ def test_run_protocol_takes_a_file(tmp_path):
     path.write_text('[[steps]]\nkind = "drive"\nperiods = 2\n')
     dataset = run_protocol(MOTOR, path)
     assert dataset.sizes["protocol_step"] == 1
+
+
+EXAMPLES = __import__("pathlib").Path(__file__).resolve().parent.parent / "examples" / "protocols"
+
+
+def test_the_shipped_example_protocols_run():
+    forward = run_protocol(MOTOR, load_protocol(EXAMPLES / "forward_reverse.toml"))
+    kinds = list(forward["step_kind"].values)
+    assert kinds == ["drive", "hold", "reverse", "drive", "load", "scan"]
+    speeds = forward["step_mean_speed"].values
+    assert speeds[0] > 0 and speeds[2] < 0 and speeds[3] < 0  # the reversal is kept
+    # The sampled x²-delay (50 µs samples, a 45 µs fall at the current limit) moves the motor
+    # as the analytic x²-delay with the preset's amplifier does, within 1 %.
+    measured = run_protocol(MOTOR, load_protocol(EXAMPLES / "measured.toml"))
+    analytic = run_protocol(MOTOR, Protocol([Step.drive(10)]))
+    assert float(measured["step_mean_speed"][0]) == pytest.approx(
+        float(analytic["step_mean_speed"][0]), rel=0.01)
+    assert float(measured["step_mean_speed"][1]) < 0
