@@ -216,3 +216,20 @@ def test_a_wrong_pint_quantity_is_a_unit_error():
         quantity(registry.Quantity(np.array([1.0, 2.0]), "m"), "m", "x")
     with pytest.raises(ConfigError, match="must be finite"):
         quantity(registry.Quantity(math.inf, "m"), "m", "x")
+
+
+def test_result_to_netcdf_is_cf(tmp_path):
+    from stickslip import simulate
+    from stickslip.cf import open_dataset
+
+    result = simulate(MOTOR, periods=2)
+    result.to_netcdf(tmp_path / "r.nc")
+    dataset = open_dataset(tmp_path / "r.nc")
+    assert dataset.attrs["Conventions"] == "CF-1.10"
+    assert dataset.attrs["frequency_units"] == "Hz" and dataset.attrs["frequency"] == 2000.0
+    assert dataset.attrs["metric_step_size"] == pytest.approx(result.metrics()["step_size"])
+    # Two periods are too few to be steady: the undefined period is left out, never NaN.
+    assert dataset.attrs["metric_steady_state"] == 0
+    assert "metric_steady_from_period" not in dataset.attrs
+    np.testing.assert_array_equal(dataset["moving_displacement"],
+                                  result.dataset["moving_displacement"])

@@ -295,3 +295,16 @@ def test_the_shipped_example_protocols_run():
     assert float(measured["step_mean_speed"][0]) == pytest.approx(
         float(analytic["step_mean_speed"][0]), rel=0.01)
     assert float(measured["step_mean_speed"][1]) < 0
+
+
+def test_cli_run_json_lists_the_steps(tmp_path, capsys):
+    import json
+
+    path = tmp_path / "p.toml"
+    path.write_text('[[steps]]\nkind = "drive"\nperiods = 2\n'
+                    '[[steps]]\nkind = "hold"\nduration = "1 ms"\nvoltage = "0 V"\n')
+    assert main(["run", str(path), "--json"]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert [s["kind"] for s in payload["steps"]] == ["drive", "hold"]
+    assert payload["steps"][1]["amplitude"] == 0.0 and payload["steps"][1]["signal"] == "tabulated"
+    assert payload["steps"][1]["start"] == pytest.approx(2 * MOTOR.drive.period)
