@@ -233,3 +233,32 @@ def test_result_to_netcdf_is_cf(tmp_path):
     assert "metric_steady_from_period" not in dataset.attrs
     np.testing.assert_array_equal(dataset["moving_displacement"],
                                   result.dataset["moving_displacement"])
+
+
+@pytest.mark.skipif(__import__("shutil").which("ccx") is None,
+                    reason="CalculiX (ccx) is not on PATH: apt-get install calculix-ccx")
+def test_modes_export_of_calculix_results_on_their_deck(tmp_path, capsys):
+    import subprocess
+
+    meshio = pytest.importorskip("meshio")
+    from stickslip.fem.deck import write_inp
+    from stickslip.fem.geometries import load_geometry
+    from stickslip.fem.importers import read_modes
+
+    deck = load_geometry("cantilever", {"length": "12 mm", "height": "3 mm", "width": "2 mm",
+                                        "divisions": [4, 1, 1]}).deck
+    path = write_inp(deck, tmp_path / "beam.inp", n_modes=4)
+    subprocess.run(["ccx", "-i", "beam"], cwd=tmp_path, check=True, capture_output=True,
+                   timeout=120)
+    out = tmp_path / "beam.vtu"
+    assert main(["modes", "export", str(path), "--results", str(tmp_path / "beam.frd"),
+                 "--out", str(out)]) == 0
+    capsys.readouterr()
+    modes = read_modes(tmp_path / "beam.frd")
+    mesh = meshio.read(out)
+    shapes = [mesh.point_data[n] for n in mesh.point_data if n.startswith("mode_")]
+    assert len(shapes) == len(modes.frequencies) == 4
+    rows = {int(node): row for row, node in enumerate(modes.node_ids)}
+    order = [rows[int(node)] for node in mesh.point_data["node_id"]]
+    for shape, expected in zip(shapes, modes.shapes):
+        np.testing.assert_allclose(shape, expected[order], rtol=0, atol=1e-12)
