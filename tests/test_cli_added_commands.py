@@ -4,6 +4,8 @@ import json
 import math
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from stickslip import load_preset
 from stickslip.cli import main
@@ -82,3 +84,68 @@ def test_gravity_capacity_force_is_the_weight_along_the_axis(capsys):
     weight = (MOTOR.slider.mass + payload["capacity"]) * 9.80665 * math.sin(math.radians(30))
     assert payload["capacity_force"] == pytest.approx(weight, rel=1e-12)
     assert payload["unit"] == "kg"
+
+
+# Values these commands' own checks must sort out; random text is the unit parser's concern
+# (units.quantity), fuzzed with the parser.
+quantities = st.one_of(
+    st.sampled_from(["5N", "2km", "1e-15m^3/N/m", "7GPa", "1mm", "-3N", "0", "nan", "1e400",
+                     "2kHz", "150V", "0.5ms", "x", "", "1e-300", "1e300 N", "3 furlong",
+                     "1e-9 kHz", "1e9 Hz", "-150V", "0.001 V", "1 s"]),
+    st.floats(allow_nan=True, allow_infinity=True).map(repr))
+
+
+def _one_line_or_finite(argv, capsys):
+    code = main(argv)
+    captured = capsys.readouterr()
+    assert code in (0, 2), (argv, code)
+    if code == 2:
+        assert captured.err.count("\n") == 1 and captured.err.startswith("stickslip: error:")
+        return None
+    payload = json.loads(captured.out)
+    return payload
+
+
+@settings(max_examples=150, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(force=quantities, distance=quantities, rate=st.one_of(st.none(), quantities),
+       coefficient=st.one_of(st.none(), st.floats(allow_nan=True, allow_infinity=True)),
+       hardness=st.one_of(st.none(), quantities))
+def test_wear_is_finite_or_a_one_line_error(capsys, force, distance, rate, coefficient,
+                                            hardness):
+    argv = ["wear", f"--force={force}", f"--distance={distance}", "--json"]
+    if rate is not None:
+        argv.append(f"--wear-rate={rate}")
+    if coefficient is not None:
+        argv.append(f"--wear-coefficient={coefficient!r}")
+    if hardness is not None:
+        argv.append(f"--hardness={hardness}")
+    payload = _one_line_or_finite(argv, capsys)
+    if payload is not None:
+        for key in ("normal_force", "sliding_distance", "specific_wear_rate", "wear_volume"):
+            assert isinstance(payload[key], float) and math.isfinite(payload[key]), key
+
+
+# Drive settings within the ranges the signals accept; the extremes (a dead time 1e12 patterns
+# long, a 1e-135 Hz pattern) are the signals' own bounds, tested with them.
+drive_quantities = st.one_of(st.none(), st.sampled_from(
+    ["2kHz", "150V", "0.5ms", "x", "", "-150V", "0.001 V", "1 s", "200V", "3 furlong", "nan"]),
+    st.floats(1e-3, 1e5).map(lambda f: f"{f!r} Hz"), st.floats(-50, 200).map(lambda v: f"{v!r} V"),
+    st.floats(0, 1e-2).map(lambda t: f"{t!r} s"))
+
+
+@settings(max_examples=60, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(signal=st.sampled_from([None, "x2", "sawtooth", "qst3", "sine", "cycloid", "nope"]),
+       frequency=drive_quantities, voltage=drive_quantities, delay=drive_quantities)
+def test_power_is_finite_or_a_one_line_error(capsys, signal, frequency, voltage, delay):
+    argv = ["power", "--json"]
+    for option, value in (("--signal", signal), ("--frequency", frequency),
+                          ("--voltage", voltage), ("--delay", delay)):
+        if value is not None:
+            argv.append(f"{option}={value}")
+    payload = _one_line_or_finite(argv, capsys)
+    if payload is not None:
+        for key in ("rms_current", "peak_current", "active_power", "reactive_power",
+                    "apparent_power"):
+            assert isinstance(payload[key], float) and math.isfinite(payload[key]), key
