@@ -308,3 +308,17 @@ def test_cli_run_json_lists_the_steps(tmp_path, capsys):
     assert [s["kind"] for s in payload["steps"]] == ["drive", "hold"]
     assert payload["steps"][1]["amplitude"] == 0.0 and payload["steps"][1]["signal"] == "tabulated"
     assert payload["steps"][1]["start"] == pytest.approx(2 * MOTOR.drive.period)
+
+
+def test_impact_mode_continues_with_its_normal_force():
+    # With the contact free to open, the normal degree of freedom and the normal contact force
+    # are carried over too: 3 + 3 periods are the 6-period run.
+    from stickslip.experiments.impact import with_separation
+
+    motor = with_separation(load_preset("SPA-tribometer"), True)
+    joined = run_protocol(motor, Protocol([Step.drive(3), Step.drive(3)]))
+    single = simulate(motor, periods=6).dataset
+    for name in ("moving_displacement", "normal_force", "friction_force"):
+        scale = float(np.max(np.abs(single[name].values)))
+        np.testing.assert_allclose(joined[name], single[name], rtol=0, atol=1e-9 * scale,
+                                   err_msg=name)

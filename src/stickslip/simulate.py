@@ -140,7 +140,8 @@ def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> x
         variables["casing_displacement"] = (names["casing_displacement"], "m", "casing")
     if motor.contact.active_separation is not None:
         normal = force[:, -1].copy()  # the normal contact is the last contact
-        normal[0] = motor.contact.normal_force  # at rest, before the first step
+        if compiled.start is None:  # at rest, before the first step (a continued run has it)
+            normal[0] = motor.contact.normal_force
         variables["normal_force"] = (normal, "N", "normal contact force (0: separated)")
     data = {
         key: ("time", values, {"units": unit, "long_name": long_name})
