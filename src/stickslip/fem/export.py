@@ -4,8 +4,8 @@ The mesh of a :class:`~stickslip.fem.deck.Deck` (C3D4, C3D10, C3D8, C3D20 have t
 order already: corners, then the mid-side nodes edge by edge) carries, as point data, one
 displacement vector per mode, ``mode_<k>_<frequency>_Hz`` (e.g. ``mode_1_675.3_Hz``; shapes as
 the :class:`ModeSet` holds them, mass-normalised for the embedded solver and CalculiX; ParaView's
-*Warp By Vector* animates them), and ``node_id``. XDMF also keeps the frequencies [Hz] as field
-data ``frequencies`` (VTU has no field data in meshio).
+*Warp By Vector* animates them), and ``node_id``. The frequencies are in the names only: meshio
+writes no field data to VTU or XDMF.
 """
 
 from __future__ import annotations
@@ -40,7 +40,6 @@ def mode_mesh(deck: Deck, modes: ModeSet | None = None):
     if not np.array_equal(deck.node_ids[rows], deck.connectivity):
         raise ConfigError(f"{deck.source}: an element names a node the deck does not define")
     point_data = {"node_id": deck.node_ids.astype(np.int64)}
-    field_data = {}
     if modes is not None:
         if modes.shapes is None or modes.node_ids is None:
             raise ConfigError(f"{modes.source}: no mode shapes to export (a .dat alone holds "
@@ -53,10 +52,9 @@ def mode_mesh(deck: Deck, modes: ModeSet | None = None):
         take = np.array([position[int(node)] for node in deck.node_ids])
         for k, (shape, frequency) in enumerate(zip(modes.shapes, modes.frequencies), start=1):
             point_data[mode_name(k, frequency)] = np.ascontiguousarray(shape[take], dtype=float)
-        field_data["frequencies"] = np.asarray(modes.frequencies, dtype=float)
     return meshio.Mesh(np.asarray(deck.coordinates, dtype=float),
                        [(MESHIO_CELLS[deck.element_type], rows.astype(np.int64))],
-                       point_data=point_data, field_data=field_data)
+                       point_data=point_data)
 
 
 def export_modes(deck: Deck, modes: ModeSet | None, path) -> Path:
