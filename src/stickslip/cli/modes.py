@@ -48,7 +48,7 @@ def register(subparsers) -> None:
     export = commands.add_parser(
         "export", help="mesh and mode shapes for ParaView (VTU or XDMF)",
         description="Write the mesh of a deck or geometry with its mode shapes as point data "
-                    "(mode_1, mode_2, ...; frequencies as field data) for ParaView: the modes "
+                    "(mode_1_<f>_Hz, mode_2_<f>_Hz, ...) for ParaView: the modes "
                     "of the embedded FEM, or those of --results (CalculiX .frd/.dat, matrices) "
                     "on the deck's mesh.")
     mesh = export.add_mutually_exclusive_group(required=True)
