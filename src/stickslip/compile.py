@@ -16,7 +16,7 @@ from scipy.linalg import expm
 from .electrical import max_frequency_at_full_voltage
 from .errors import AmplifierLimitError, ConfigError
 from .friction import FrictionLaw
-from .friction.laws import COULOMB, N_PARAMETERS, NORMAL_CONTACT
+from .friction.laws import COULOMB, END_STOP, N_PARAMETERS, NORMAL_CONTACT, REVERSE_NORMAL
 from .motor import Motor
 from .piezo import slew_corners, slew_windows
 
@@ -45,6 +45,7 @@ class LinearPart:
     normal_force: np.ndarray  # nominal normal force of each contact [N]
     normal_source: np.ndarray  # index of the contact whose force is this one's F_N, or -1
     initial_state: np.ndarray  # at rest, before the drive starts
+    B_external: np.ndarray | None = None  # a time-varying external force's column, or None
 
 
 def linear_part(motor: Motor) -> LinearPart:
@@ -67,6 +68,10 @@ def linear_part(motor: Motor) -> LinearPart:
         A[ns + 1, ns] = -slider.load.stiffness / m
         constant += slider.load.stiffness * slider.load.position
     b_constant[ns + 1] = constant / m
+    B_external = None
+    if slider.load.kind == "external":
+        B_external = np.zeros(n)
+        B_external[ns + 1] = 1.0 / m
     B_piezo = np.zeros(n)
     B_piezo[:ns] = structure.B[:, 0]
     # Each contact: (force column, relative velocity row, relative displacement row, law, F_N,
@@ -77,8 +82,9 @@ def linear_part(motor: Motor) -> LinearPart:
         contacts.append([np.zeros(n), np.zeros(n), np.zeros(n), law_id, params, normal, source])
         return contacts[-1]
 
-    drive = contact(motor.contact.friction.law_id, motor.contact.friction.packed(),
-                    motor.contact.normal_force)
+    friction = motor.contact.friction.packed()
+    friction[REVERSE_NORMAL] = motor.contact.reverse_normal_change  # §2.2.3.3
+    drive = contact(motor.contact.friction.law_id, friction, motor.contact.normal_force)
     drive[0][:ns] = structure.B[:, 1]  # +F on the structure at the contact point
     drive[0][ns + 1] = -1.0 / m  # -F on the slider
     drive[1][:ns], drive[1][ns + 1] = -structure.C[1], 1.0
@@ -113,7 +119,7 @@ def linear_part(motor: Motor) -> LinearPart:
                       np.array(position_rows), C_out, structure.D[:, 0].copy(),
                       structure.D[:, 1].copy(), state_names, np.array(law_ids, dtype=np.int64),
                       np.array(params), np.array(normals, dtype=float),
-                      np.array(sources, dtype=np.int64), initial_state)
+                      np.array(sources, dtype=np.int64), initial_state, B_external)
 
 
 def _normal_parameters(separation) -> np.ndarray:
@@ -125,13 +131,16 @@ def _normal_parameters(separation) -> np.ndarray:
 def discretise(part: LinearPart, h: float):
     """Exact discretisation over a step h: (Φ, Γp0, Γp1, Γc0, Γc_hold, Γe).
 
-    The piezo force is held first-order (linear over the step). A bristle contact force too
+    The piezo force (and a time-varying external force, whose column is then a second column
+    of Γp0/Γp1) is held first-order (linear over the step). A bristle contact force too
     (second order, smooth); a Coulomb or normal-contact force is held constant at its end value
-    instead (zero-order), which keeps stick and separation exact and free of the ringing a linear
+    (an end stop too) instead (zero-order), which keeps stick and separation exact and free of the ringing a linear
     hold gives a non-smooth force.
     """
     n = part.A.shape[0]
-    inputs = np.column_stack([part.B_piezo, part.B_contact, part.b_constant])
+    driving = [part.B_piezo] if part.B_external is None else [part.B_piezo, part.B_external]
+    q = len(driving)
+    inputs = np.column_stack([*driving, part.B_contact, part.b_constant])
     m = inputs.shape[1]
     Z = np.zeros((n + 2 * m, n + 2 * m))
     Z[:n, :n] = part.A * h
@@ -141,9 +150,10 @@ def discretise(part: LinearPart, h: float):
     Phi = E[:n, :n]
     G0 = E[:n, n:n + m]
     G1 = E[:n, n + m:]
-    non_smooth = (part.law_ids == COULOMB) | (part.law_ids == NORMAL_CONTACT)
-    hold = np.where(non_smooth[None, :], G0[:, 1:-1], G1[:, 1:-1])
-    return Phi, G0[:, 0], G1[:, 0], G0[:, 1:-1], hold, G0[:, -1]
+    non_smooth = np.isin(part.law_ids, (COULOMB, NORMAL_CONTACT, END_STOP))
+    hold = np.where(non_smooth[None, :], G0[:, q:-1], G1[:, q:-1])
+    drive0, drive1 = (G0[:, 0], G1[:, 0]) if q == 1 else (G0[:, :q], G1[:, :q])
+    return Phi, drive0, drive1, G0[:, q:-1], hold, G0[:, -1]
 
 
 # Contact stiffness standing for a stuck Coulomb contact, per kg of the lighter body [N/m/kg].
@@ -198,9 +208,16 @@ def automatic_step(motor: Motor, part: LinearPart) -> float:
     fastest = max(float(np.max(np.abs(np.linalg.eigvals(A)))), 1e-30)
     h = min(STEPS_PER_CONTACT_TIME / fastest,
             motor.drive.pattern_duration / MIN_STEPS_PER_PATTERN)
-    if not motor.amplifier.ideal and motor.drive.amplitude > 0:
-        slew_time = motor.amplifier.load_time(motor.actuator.capacitance, motor.drive.amplitude)
-        h = min(h, slew_time / 4)
+    slope = motor.contact.friction.stribeck_slope(motor.contact.normal_force) if not bristles else 0.0
+    if slope > 0:
+        # Stribeck Coulomb: keep |gain·dg/dv| below 1/2 (one root of the slip equation), with
+        # the relative velocity's gain ≈ h·|dv_rel/dt per unit force|.
+        mobility = abs(float(part.C_relative[0] @ part.B_contact[:, 0]))
+        h = min(h, 0.5 / (slope * mobility))
+    if not motor.amplifier.ideal and motor.drive.amplitude > 0:  # 0 V span: a constant hold
+        slew_time = motor.actuator.capacitance * motor.drive.amplitude / max(
+            motor.amplifier.current_limit, motor.amplifier.limit(-1.0))
+        h = min(h, slew_time / 4)  # the faster of the rising and falling ramps
     return h
 
 
@@ -250,7 +267,6 @@ def drive_voltage(motor: Motor, grid: TimeGrid,
     command = np.concatenate([np.tile(one_period, periods), one_period[:1]])
     applied = command.copy()
     amplifier, capacitance = motor.amplifier, motor.actuator.capacitance
-    rate = 0.0 if amplifier.ideal else amplifier.slew_rate(capacitance)
     periodic = slew_windows(motor.drive, amplifier, capacitance)
     initial = slew_windows(motor.drive, amplifier, capacitance, initial=True,
                            start_level=start_voltage)
@@ -260,7 +276,10 @@ def drive_voltage(motor: Motor, grid: TimeGrid,
                 t0 = k * motor.drive.period + window.start
                 inside = (grid.time >= t0 - 1e-12 * motor.drive.period) & (
                     grid.time < k * motor.drive.period + window.end - 1e-12 * motor.drive.period)
-                applied[inside] = window.level + window.sign * rate * (grid.time[inside] - t0)
+                # A grid time a rounding before the window's start is its start.
+                ramp_time = np.maximum(grid.time[inside] - t0, 0.0)
+                rate = amplifier.slew_rate(capacitance, window.sign)
+                applied[inside] = window.level + window.sign * rate * ramp_time
     return command, applied
 
 
@@ -291,7 +310,16 @@ class CompiledMotor:
     voltage: np.ndarray
     piezo_force: np.ndarray
     matrices: tuple  # stacked (Φ, Γp0, Γp1, Γc0, Γc_hold, Γe) over h_values
+    external_force: np.ndarray | None = None  # [N] on the grid, a time-varying slider load
     start: RunState | None = None  # the state the run continues from, None: from rest
+
+    @property
+    def inputs(self) -> np.ndarray:
+        """The kernel's driving inputs: the piezo force, and the external force as a second
+        column when the slider has one."""
+        if self.external_force is None:
+            return self.piezo_force
+        return np.column_stack([self.piezo_force, self.external_force])
 
 
 def check_amplifier(motor: Motor) -> None:
@@ -300,15 +328,15 @@ def check_amplifier(motor: Motor) -> None:
     drive = motor.drive
     if motor.amplifier.ideal or drive.amplitude == 0:  # a constant voltage: nothing to follow
         return
+    limit = motor.amplifier.lowest_limit  # the slower of the rising and falling ramps
     try:
-        highest = max_frequency_at_full_voltage(drive, motor.actuator.capacitance,
-                                                motor.amplifier.current_limit)
+        highest = max_frequency_at_full_voltage(drive, motor.actuator.capacitance, limit)
     except ConfigError as error:
         raise AmplifierLimitError(f"the amplifier cannot follow {drive.name}: {error}") from None
     if drive.frequency > highest:
         raise AmplifierLimitError(
             f"the amplifier cannot follow {drive.name} at {drive.frequency:.4g} Hz and "
-            f"{drive.amplitude:.4g} V with {motor.amplifier.current_limit:.3g} A into "
+            f"{drive.amplitude:.4g} V with {limit:.3g} A into "
             f"{motor.actuator.capacitance * 1e6:.3g} µF; highest frequency {highest:.4g} Hz")
 
 
@@ -339,7 +367,11 @@ def compile_motor(motor: Motor, periods: int, step: float | None = None,
                                   start_level=start_voltage))
     command, voltage = drive_voltage(motor, grid, start_voltage)
     actuator = motor.actuator
-    piezo_force = actuator.force_factor * voltage
+    piezo_force = actuator.piezo_force(voltage, motor.drive.amplitude)
     per_h = [discretise(part, h) for h in grid.h_values]
     matrices = tuple(np.ascontiguousarray(np.stack(parts)) for parts in zip(*per_h))
-    return CompiledMotor(motor, part, grid, command, voltage, piezo_force, matrices, start)
+    offset = 0.0 if start is None else float(start.time)  # a time-varying load runs on
+    external = (motor.slider.load.external_force(grid.time + offset)
+                if part.B_external is not None else None)
+    return CompiledMotor(motor, part, grid, command, voltage, piezo_force, matrices, external,
+                         start)

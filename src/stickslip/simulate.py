@@ -90,7 +90,7 @@ def run_compiled(compiled: CompiledMotor, output_every: int = 1, final_state: bo
     contacts = None if compiled.start is None else compiled.start.contacts
     x, force, z, status, failed, final = integrate(
         grid.step_set, grid.h_values, *compiled.matrices, part.C_relative,
-        part.C_relative_position, compiled.piezo_force, part.initial_state, part.law_ids,
+        part.C_relative_position, compiled.inputs, part.initial_state, part.law_ids,
         part.law_params, part.normal_force, part.normal_source, output_every, contacts)
     raise_for_status(status, failed, compiled)
     return (x, force, z, final) if final_state else (x, force, z)

@@ -47,20 +47,44 @@ class LocalProcesses:
     def __init__(self, workers: int | None = None):
         self.workers = workers or os.cpu_count() or 1
 
-    def map(self, function, chunks):
-        """Yield ``(index, function(chunk))`` for every chunk, in completion order."""
+    def _pool(self) -> concurrent.futures.ProcessPoolExecutor:
         # "spawn": forking a process whose numba threads already ran is unsafe (OpenMP).
         context = multiprocessing.get_context("spawn")
-        with concurrent.futures.ProcessPoolExecutor(self.workers, mp_context=context,
-                                                    initializer=_single_threaded) as pool:
-            futures = {pool.submit(function, chunk): index for index, chunk in enumerate(chunks)}
-            try:
-                for future in concurrent.futures.as_completed(futures):
-                    yield futures[future], future.result()
-            except BaseException:
-                for future in futures:
-                    future.cancel()
-                raise
+        return concurrent.futures.ProcessPoolExecutor(self.workers, mp_context=context,
+                                                      initializer=_single_threaded)
+
+    def map(self, function, chunks):
+        """Yield ``(index, function(chunk))`` for every chunk as the processes finish them."""
+        with self._pool() as pool:
+            yield from _map_on(pool, function, chunks)
+
+
+class ProcessPool(LocalProcesses):
+    """Local processes kept alive between calls, for callers that run many small sweeps (an
+    optimiser's iterations): ``with ProcessPool(workers) as pool: run_cases(..., backend=pool)``.
+    """
+
+    def __enter__(self) -> "ProcessPool":
+        self._executor = self._pool()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._executor.shutdown(cancel_futures=True)
+
+    def map(self, function, chunks):
+        """Yield ``(index, function(chunk))`` for every chunk as the pool finishes them."""
+        yield from _map_on(self._executor, function, chunks)
+
+
+def _map_on(pool, function, chunks):
+    futures = {pool.submit(function, chunk): index for index, chunk in enumerate(chunks)}
+    try:
+        for future in concurrent.futures.as_completed(futures):
+            yield futures[future], future.result()
+    except BaseException:
+        for future in futures:
+            future.cancel()
+        raise
 
 
 class Store:
@@ -106,10 +130,12 @@ class Store:
 def run_cases(evaluate, cases: list[dict], *, store=None, spec: dict | None = None,
               backend=None, workers: int | None = None, chunk_size: int = 8,
               progress: bool = True, description: str = "") -> list[dict]:
-    """Results of ``evaluate`` for every case, in the order of ``cases``."""
+    """Results of ``evaluate`` for every case, in the order of ``cases``; ``store`` is a path or an
+    open :class:`Store`."""
     from tqdm import tqdm
 
-    record = Store(store, spec or {}) if store is not None else None
+    # A Store already open (a caller running many sweeps on one record) is used as it is.
+    record = store if isinstance(store, Store) or store is None else Store(store, spec or {})
     known = record.done if record else {}
     todo = [case for case in cases if case_key(case) not in known]
     chunks = [todo[i:i + chunk_size] for i in range(0, len(todo), chunk_size)]
