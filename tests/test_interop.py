@@ -119,7 +119,7 @@ def test_modes_export_cli_and_xdmf(tmp_path, capsys):
     assert sum(name.startswith("mode_") for name in mesh.point_data) == 2
     assert main(["modes", "export", "--geometry", "cantilever", "--out",
                  str(tmp_path / "x.obj")]) == 2
-    assert "use .vtu or .xdmf" in capsys.readouterr().err
+    assert "writes .vtu/.xdmf" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("suffix", [".nc", ".zarr"])

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import concurrent.futures
+
 import numpy as np
 import xarray as xr
 
@@ -51,11 +53,14 @@ class Result:
 
 
 def simulate(motor: Motor, periods: int = DEFAULT_PERIODS, step: float | None = None,
-             output_every: int = 1, start: RunState | None = None) -> Result:
+             output_every: int = 1, progress=None, start: RunState | None = None) -> Result:
     """Simulate ``periods`` drive periods from rest, or from ``start`` (the ``final_state`` of
-    an earlier result: the run continues it exactly); ``step`` [s] None = automatic."""
+    an earlier result: the run continues it exactly); ``step`` [s] None = automatic.
+
+    ``progress``: called as ``progress(steps_done, steps)`` while the stepper runs (a progress
+    bar; the stepper then runs in a thread of its own)."""
     compiled = compile_motor(motor, periods, step, start)
-    x, force, z, contacts = run_compiled(compiled, output_every, final_state=True)
+    x, force, z, contacts = run_compiled(compiled, output_every, progress, final_state=True)
     offset = 0.0 if start is None else start.time
     forces, stuck, x_end = contacts
     final = RunState(offset + float(compiled.grid.time[-1]), x_end, (forces, stuck),
@@ -83,15 +88,30 @@ def convergence_check(motor: Motor, periods: int = DEFAULT_PERIODS, step: float 
             "observed_orders": orders}
 
 
-def run_compiled(compiled: CompiledMotor, output_every: int = 1, final_state: bool = False):
+PROGRESS_POLL = 0.1  # [s] between two reports of the steps done
+
+
+def run_compiled(compiled: CompiledMotor, output_every: int = 1, progress=None,
+                 final_state: bool = False):
     """Run the kernel on a compiled motor: (x, force, z), and if asked the final state
-    (contact forces and states, stuck flags, x)."""
+    (contact forces and states, stuck flags, x); ``progress`` as for :func:`simulate`."""
     part, grid = compiled.part, compiled.grid
+    done = np.zeros(1, dtype=np.int64)
     contacts = None if compiled.start is None else compiled.start.contacts
-    x, force, z, status, failed, final = integrate(
-        grid.step_set, grid.h_values, *compiled.matrices, part.C_relative,
-        part.C_relative_position, compiled.inputs, part.initial_state, part.law_ids,
-        part.law_params, part.normal_force, part.normal_source, output_every, contacts)
+    arguments = (grid.step_set, grid.h_values, *compiled.matrices, part.C_relative,
+                 part.C_relative_position, compiled.inputs, part.initial_state,
+                 part.law_ids, part.law_params, part.normal_force, part.normal_source,
+                 output_every, done, contacts)
+    if progress is None:
+        x, force, z, status, failed, final = integrate(*arguments)
+    else:  # the stepper releases the GIL: this thread reads `done` while it runs
+        with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+            future = pool.submit(integrate, *arguments)
+            while not future.done():
+                progress(int(done[0]), grid.step_set.size)
+                concurrent.futures.wait([future], timeout=PROGRESS_POLL)
+            x, force, z, status, failed, final = future.result()
+        progress(int(done[0]), grid.step_set.size)
     raise_for_status(status, failed, compiled)
     return (x, force, z, final) if final_state else (x, force, z)
 

@@ -9,7 +9,8 @@ import math
 
 from ..errors import ConfigError
 from ..units import linspace_spec, quantity
-from .common import add_motor_arguments, print_json
+from .common import print_json
+from .options import add_motor_options, load_motor_from
 
 
 def register(subparsers) -> None:
@@ -18,7 +19,7 @@ def register(subparsers) -> None:
         description="Largest load the motor's drive still moves against (experiments."
                     "loadcurve.load_capacity): carrying, a constant force [N]; gravity, a "
                     "payload [kg] at a mounting --angle; kicking, dry guidance friction [N].")
-    add_motor_arguments(parser)
+    add_motor_options(parser)
     parser.add_argument("--mode", choices=("carrying", "gravity", "kicking"),
                         default="carrying", help="load mode (default carrying)")
     parser.add_argument("--direction", type=int, choices=(1, -1), default=1,
@@ -33,7 +34,6 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..config import load_motor
     from ..experiments.loadcurve import load_capacity
 
     if args.periods < 1:
@@ -41,7 +41,7 @@ def run(args) -> int:
     unit = "kg" if args.mode == "gravity" else "N"
     loads = None if args.loads is None else linspace_spec(args.loads, unit, "--loads")
     angle = quantity(args.angle, "rad", "--angle")
-    motor = load_motor(preset=args.preset, config=args.config)
+    motor = load_motor_from(args)
     result = load_capacity(motor, args.mode, args.direction, loads, angle=angle,
                            periods=args.periods)
     if args.json:

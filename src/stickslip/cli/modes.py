@@ -1,4 +1,5 @@
-"""`stickslip modes import|fem|cempf`: modal models from FEM results, the embedded FEM, CEMPF.
+"""`stickslip modes import|fem|cempf|export`: modal models from FEM results, the embedded FEM,
+CEMPF, and mesh + mode shapes for ParaView.
 
 * ``modes import FILE``: CalculiX ``.dat`` (+ ``.frd`` shapes), CalculiX matrix files
   (``.sti``/``.mas``/``.dof``) or an Abaqus ``.dat`` -> a modes file (JSON, see
@@ -15,8 +16,8 @@ from pathlib import Path
 from ..errors import ConfigError
 from ..structure.modal import DEFAULT_THRESHOLD, DIRECTIONS, TRANSLATIONS, ModalModel, cempf, \
     plot_cempf
-from ..units import quantity
-from .common import print_json, writable_path
+from .common import print_json
+from .options import add_output_options, output_targets, read_quantity, report_written
 
 
 def register(subparsers) -> None:
@@ -59,9 +60,8 @@ def register(subparsers) -> None:
                         help="modes computed elsewhere on this deck's mesh (.frd, .dat, .sti)")
     export.add_argument("--modes", type=int, metavar="N",
                         help="number of modes (default: the deck's *FREQUENCY, else 10)")
-    export.add_argument("--out", required=True, metavar="FILE.vtu",
-                        help="file to write: .vtu (one file) or .xdmf (with its .h5)")
-    export.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
+    add_output_options(export, out=(".vtu", ".xdmf"), out_required=True, plot=None, json=False,
+                       out_help="mesh and mode shapes, .xdmf with its .h5")
     export.set_defaults(handler=run_export)
 
     table = commands.add_parser("cempf", help="cumulative effective mass participation")
@@ -70,9 +70,7 @@ def register(subparsers) -> None:
                        help=f"participation to reach (default {DEFAULT_THRESHOLD})")
     table.add_argument("--direction", choices=DIRECTIONS,
                        help="direction (default: the model's actuation axis)")
-    table.add_argument("--plot", metavar="FILE", help="write the CEMPF figure (PNG)")
-    table.add_argument("--json", action="store_true", help="print one JSON object")
-    table.add_argument("--overwrite", action="store_true", help="replace an existing figure")
+    add_output_options(table)
     table.set_defaults(handler=run_cempf)
 
 
@@ -91,9 +89,8 @@ def _add_model_arguments(parser) -> None:
                         help="centre of the rotational participation factors (default origin)")
     parser.add_argument("--quality-factor", type=float, metavar="Q",
                         help="quality factor of every mode (default 10; thesis Q = 5-15)")
-    parser.add_argument("--out", required=True, metavar="MODES.json", help="modes file to write")
-    parser.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_output_options(parser, out=(".json",), out_required=True, plot=None,
+                       out_help="modes file to write")
 
 
 def _point(text: str | None, name: str):
@@ -102,7 +99,7 @@ def _point(text: str | None, name: str):
     parts = text.split(",")
     if len(parts) != 3:
         raise ConfigError(f"{name}: expected X,Y,Z, got {text!r}")
-    return tuple(quantity(part.strip(), "m", name) for part in parts)
+    return tuple(read_quantity(part.strip(), "length", name) for part in parts)
 
 
 def _node_pair(text: str | None):
@@ -140,20 +137,22 @@ def _finish(model: ModalModel, args, out: Path) -> int:
     }
     if args.json:
         print_json(summary)
+        report_written(args, out)
         return 0
-    print(f"{len(model.modes)} modes from {model.source} -> {out}")
+    print(f"{len(model.modes)} modes from {model.source}")
     print(f"{'mode':>5} {'frequency [Hz]':>15} {'m_eff ' + model.direction + ' [kg]':>14} "
           f"{'fraction':>9}")
     for row in summary["modes"]:
         print(f"{row['number']:>5} {row['frequency']:>15.6g} {row['effective_mass']:>14.4g} "
               f"{row['fraction']:>9.1%}")
+    report_written(args, out)
     return 0
 
 
 def run_import(args) -> int:
     from ..fem.importers import read_modes
 
-    out = writable_path(args.out, args.overwrite)
+    out = output_targets(args)["out"]
     reference = _point(args.reference_point, "--reference-point") or (0.0, 0.0, 0.0)
     if args.modes is not None and args.modes < 1:
         raise ConfigError(f"--modes: must be >= 1, got {args.modes}")
@@ -167,7 +166,7 @@ def run_fem(args) -> int:
     from ..fem.geometries import load_geometry
     from ..fem.solver import frequency_analysis
 
-    out = writable_path(args.out, args.overwrite)
+    out = output_targets(args)["out"]
     reference = _point(args.reference_point, "--reference-point") or (0.0, 0.0, 0.0)
     if args.modes is not None and args.modes < 1:
         raise ConfigError(f"--modes: must be >= 1, got {args.modes}")
@@ -188,14 +187,12 @@ def run_fem(args) -> int:
 
 def run_export(args) -> int:
     from ..fem.deck import parse_inp
-    from ..fem.export import EXPORT_SUFFIXES, export_modes
+    from ..fem.export import export_modes
     from ..fem.geometries import load_geometry
     from ..fem.importers import read_modes
     from ..fem.solver import frequency_analysis
 
-    if Path(args.out).suffix.lower() not in EXPORT_SUFFIXES:
-        raise ConfigError(f"--out: unknown format {Path(args.out).suffix!r}; use .vtu or .xdmf")
-    out = writable_path(args.out, args.overwrite)
+    out = output_targets(args)["out"]
     if args.modes is not None and args.modes < 1:
         raise ConfigError(f"--modes: must be >= 1, got {args.modes}")
     deck = load_geometry(args.geometry).deck if args.geometry is not None else parse_inp(args.deck)
@@ -208,13 +205,13 @@ def run_export(args) -> int:
           f"{deck.connectivity.shape[0]} {deck.element_type} elements): "
           + ", ".join(f"{f:.0f} Hz" for f in modes.frequencies[:6])
           + (" ..." if len(modes.frequencies) > 6 else ""))
-    print(f"  wrote {out}")
+    report_written(args, out)
     return 0
 
 
 def run_cempf(args) -> int:
     model = ModalModel.load(args.modes_file)
-    plot = writable_path(args.plot, args.overwrite) if args.plot else None
+    plot = output_targets(args)["plot"]
     table = cempf(model, args.direction)
     retained = table.retained(args.threshold)
     if plot is not None:
@@ -235,6 +232,7 @@ def run_cempf(args) -> int:
         payload["plot"] = str(plot)
     if args.json:
         print_json(payload)
+        report_written(args, plot)
         return 0
     print(f"CEMPF along {table.direction} of {model.source} (fractions of the "
           f"{table.normalised_by}, {table.reference_mass:.6g})")
@@ -249,4 +247,5 @@ def run_cempf(args) -> int:
         print(f"threshold {args.threshold:.0%}: keep modes {', '.join(map(str, retained))}")
     if table.normalised_by == "listed modes":
         print("note: the file has no total_mass, so fractions are of the listed modes' sum")
+    report_written(args, plot)
     return 0

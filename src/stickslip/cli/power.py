@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from .common import add_drive_arguments, add_motor_arguments, print_json
+from .common import print_json
+from .options import add_drive_options, add_motor_options, motor_with_drive
 
 
 def register(subparsers) -> None:
@@ -12,8 +13,8 @@ def register(subparsers) -> None:
                     "(electrical.drive_power): the clamped capacitance C0, or with --bvd the "
                     "Butterworth-Van Dyke circuit of the motor (Table 3.1); ideal edges slewed "
                     "at the amplifier's current limit.")
-    add_motor_arguments(parser)
-    add_drive_arguments(parser)
+    add_motor_options(parser)
+    add_drive_options(parser)
     parser.add_argument("--bvd", action="store_true",
                         help="include the motional branch (BVD of the motor, lumped structures)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -24,7 +25,6 @@ def run(args) -> int:
     import dataclasses
 
     from ..electrical import bvd_from_motor, drive_power
-    from .simulate import motor_with_drive
 
     motor = motor_with_drive(args)
     limit = None if motor.amplifier.ideal else motor.amplifier.current_limit

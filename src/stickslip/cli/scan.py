@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from ..errors import ConfigError
 from ..units import quantity
-from .common import add_motor_arguments, print_json
+from .common import print_json
+from .options import add_motor_options, load_motor_from
 
 
 def register(subparsers) -> None:
@@ -15,7 +16,7 @@ def register(subparsers) -> None:
                     "slip, drift and displacement per volt; --limit frequency finds the highest "
                     "frequency that sticks at --voltage, --limit amplitude the highest voltage "
                     "at --frequency.")
-    add_motor_arguments(parser)
+    add_motor_options(parser)
     parser.add_argument("--frequency", help="sine frequency, e.g. 20Hz (needed but for "
                                             "--limit frequency)")
     parser.add_argument("--voltage", help="peak-to-peak voltage (default the actuator's maximum)")
@@ -26,10 +27,9 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..config import load_motor
     from ..experiments.scanning import amplitude_limit, frequency_limit, scan
 
-    motor = load_motor(preset=args.preset, config=args.config)
+    motor = load_motor_from(args)
     frequency = None if args.frequency is None else quantity(args.frequency, "Hz", "--frequency")
     voltage = None if args.voltage is None else quantity(args.voltage, "V", "--voltage")
     if frequency is None and args.limit != "frequency":

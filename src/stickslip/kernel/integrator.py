@@ -44,17 +44,23 @@ def _dot(a, b):
 KERNEL_FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
 
 
-@njit(cache=True, fastmath=KERNEL_FASTMATH)
+# Steps between two writes of the steps done (``done[0]``), which a progress bar reads from
+# another thread while the stepper runs without the GIL.
+PROGRESS_EVERY = 4096
+
+
+@njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
 def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
          law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out,
-         contact_state, stuck_state, x_end):
+         contact_state, stuck_state, x_end, done):
     """Integrate ``n_steps`` steps; store every ``stride``-th state. Returns (status, step).
 
     ``contact_state`` (4, nc) holds each contact's force, its two previous values (the guess of
     the implicit solve) and its friction state z; ``stuck_state`` (nc,) whether it sticks. They
     are read as the state at the start and, after a run that succeeds, hold the final state: a
     run continues from where the last one ended (no restart transient); ``x_end`` gets the
-    final state whatever the stride.
+    final state whatever the stride. ``done[0]`` holds the steps integrated so far (every
+    PROGRESS_EVERY steps, and at the end).
     """
     n = x0.size
     nc = law_ids.size
@@ -150,6 +156,9 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
             force_out[record] = force
             z_out[record] = z
             record += 1
+        if (k + 1) % PROGRESS_EVERY == 0:
+            done[0] = k + 1
+    done[0] = n_steps
     contact_state[0] = force
     contact_state[1] = previous_force
     contact_state[2] = older_force
@@ -174,16 +183,20 @@ def _input_columns(piezo, Gp0, Gp1, piezo_rank):
 
 
 def integrate(step_set, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
-              law_ids, params, normal_force, normal_source, stride=1, contact_state=None):
+              law_ids, params, normal_force, normal_source, stride=1, done=None,
+              contact_state=None):
     """Integrate one compiled motor. Returns (x, force, z, status, failed_step, contact_state).
 
     ``piezo`` is (steps + 1,) for the piezo force alone, with Γp0/Γp1 (sets, n), or
-    (steps + 1, inputs) with Γp0/Γp1 (sets, n, inputs). ``contact_state`` (from a previous
-    call, or :func:`initial_contact_state`; None: at rest) is the contacts' state at the start;
-    the returned one (forces, stuck, final state x) is the state at the end.
+    (steps + 1, inputs) with Γp0/Γp1 (sets, n, inputs). ``done``: an int64 array of one element
+    the stepper updates with the steps integrated (for a progress bar in another thread; the
+    stepper releases the GIL). ``contact_state`` (from a previous call, or
+    :func:`initial_contact_state`; None: at rest) is the contacts' state at the start; the
+    returned one (forces, stuck, final state x) is the state at the end.
     """
     piezo, Gp0, Gp1 = _input_columns(piezo, Gp0, Gp1, 1)
     n_steps = step_set.size
+    done = np.zeros(1, dtype=np.int64) if done is None else done
     rows = n_steps // stride + 1
     x_out = np.empty((rows, x0.size))  # every row is written unless the run fails (status)
     force_out = np.zeros((rows, law_ids.size))
@@ -194,14 +207,14 @@ def integrate(step_set, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo,
     x_end = x0.copy()
     status, step = _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx,
                         piezo, x0, law_ids, params, normal_force, normal_source, stride, x_out,
-                        force_out, z_out, forces, stuck, x_end)
+                        force_out, z_out, forces, stuck, x_end, done)
     return x_out, force_out, z_out, status, step, (forces, stuck, x_end)
 
 
 @njit(parallel=True, cache=True)
 def _run_batch(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
                law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out,
-               status, failed):
+               status, failed, done):
     nc = law_ids.shape[1]
     for c in prange(x0.shape[0]):
         status[c], failed[c] = _run(step_set[c], n_steps[c], h_values[c], Phi[c], Gp0[c],
@@ -209,7 +222,7 @@ def _run_batch(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, 
                                     x0[c], law_ids[c], params[c], normal_force[c],
                                     normal_source[c], stride[c], x_out[c], force_out[c],
                                     z_out[c], np.zeros((4, nc)), np.ones(nc, dtype=np.bool_),
-                                    np.empty(x0.shape[1]))
+                                    np.empty(x0.shape[1]), done[c])
 
 
 def integrate_batch(cases, rows):
@@ -232,5 +245,5 @@ def integrate_batch(cases, rows):
                cases["Gp0"], cases["Gp1"], cases["Gc0"], cases["G_hold"], cases["Ge"], cases["Cv"],
                cases["Cx"], cases["piezo"], cases["x0"], cases["law_ids"], cases["params"],
                cases["normal_force"], cases["normal_source"], cases["stride"], x_out, force_out,
-               z_out, status, failed)
+               z_out, status, failed, np.zeros((count, 1), dtype=np.int64))
     return x_out, force_out, z_out, status, failed

@@ -142,7 +142,11 @@ def archard_wear_volume(
     distance = np.asarray(sliding_distance, dtype=float)
     if np.any(force < 0) or np.any(distance < 0):
         raise ConfigError("wear: normal_force and sliding_distance must be >= 0")
-    volume = specific_wear_rate * force * distance
+    with np.errstate(over="ignore"):
+        volume = specific_wear_rate * force * distance
+    if not np.all(np.isfinite(volume)):
+        raise ConfigError("wear: k·F·s overflows; check the units of the wear rate, force and "
+                          "sliding distance")
     return float(volume) if volume.ndim == 0 else volume
 
 
