@@ -79,7 +79,7 @@ def test_hold_at_zero_slews_at_the_current_limit():
     voltage = hold["voltage"].values
     start = float(dataset["voltage"].where(dataset["step"] == 0, drop=True).values[-1])
     ramp = motor.actuator.capacitance * start / motor.amplifier.current_limit
-    assert start == pytest.approx(150.0)
+    assert start == pytest.approx(motor.drive.amplitude)
     rate = motor.amplifier.slew_rate(motor.actuator.capacitance)
     inside = time < ramp * (1 - 1e-9)
     np.testing.assert_allclose(voltage[inside], start - rate * time[inside], atol=1e-9 * start)
@@ -291,7 +291,7 @@ def test_the_shipped_example_protocols_run():
     # The sampled x²-delay (50 µs samples, a 45 µs fall at the current limit) moves the motor
     # as the analytic x²-delay with the preset's amplifier does, within 1 %.
     measured = run_protocol(MOTOR, load_protocol(EXAMPLES / "measured.toml"))
-    analytic = run_protocol(MOTOR, Protocol([Step.drive(10)]))
+    analytic = run_protocol(MOTOR, Protocol([Step.drive(10, voltage="150 V")]))
     assert float(measured["step_mean_speed"][0]) == pytest.approx(
         float(analytic["step_mean_speed"][0]), rel=0.01)
     assert float(measured["step_mean_speed"][1]) < 0
