@@ -58,6 +58,7 @@ ULTRASONIC_SECOND_MODE_WEIGHT = 0.34
 _DELAY_ALIASES = {"x2-delay": "x2", "qst2-delay": "qst2", "qst3-delay": "qst3"}
 
 _BOUNDARY_TOLERANCE = 1e-12  # relative: a time this close to a boundary is on it
+MAX_TABULATED_PERIOD = 1e6  # [s] assumption: a sampled drive period is shorter than 11 days
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(16)
 
 
@@ -527,6 +528,9 @@ class TabulatedSignal(Signal):
         for name, span in zip(("times", "voltages"), spans):
             if not math.isfinite(span):
                 raise ConfigError(f"{name}: the samples span more than a float can hold")
+        if spans[0] > MAX_TABULATED_PERIOD:
+            raise ConfigError(f"times: one period of {spans[0]:g} s, at most "
+                              f"{MAX_TABULATED_PERIOD:g} s")
         original = times
         times = times - times[0]
         # Samples closer than the boundary tolerance of the period cannot be told apart.
