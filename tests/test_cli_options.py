@@ -45,16 +45,26 @@ REQUIRED = {
     ("design",): [SPEC, "--check"],
     ("validate",): ["--quick", "--only", "cli-frf-default-grid-first-resonance", "--out",
                     "{tmp}/report"],
+    ("run",): ["{tmp}/protocol.toml"],
+    ("scan",): ["--frequency", "20Hz"],
+    ("capacity",): ["--loads", "0:0.1N:2", "--periods", "2"],
+    ("power",): [],
+    ("wear",): ["--force", "5N", "--distance", "2km", "--wear-rate", "1e-15m^3/N/m"],
+    ("modes", "export"): ["--geometry", "cantilever", "--out", "{tmp}/modes.vtu"],
 }
 MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", "admittance",
-                                         "datasheet", "noise", "signals", "contact", "identify")]
-DRIVE = [("simulate",), ("loadcurve",), ("noise",), ("signals", "compare")]
+                                         "datasheet", "noise", "signals", "contact", "identify",
+                                         "run", "scan", "capacity", "power")]
+DRIVE = [("simulate",), ("loadcurve",), ("noise",), ("signals", "compare"), ("power",)]
 SIGNAL = DRIVE + [("map",)]
 PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals", "optimise"),
                                          ("contact", "hertz"), ("validate",), ("identify",), ("design",),
-                                         ("modes", "import"), ("modes", "fem"))]
+                                         ("modes", "import"), ("modes", "fem"),
+                                         ("modes", "export"), ("run",), ("scan",),
+                                         ("capacity",), ("power",), ("wear",))]
 JSON = [c for c in REQUIRED
-        if c not in (("datasheet",), ("tribology", "circuit"), ("validate",))]
+        if c not in (("datasheet",), ("tribology", "circuit"), ("validate",),
+                     ("modes", "export"))]
 # Cheap enough to run to the end in the suite (< ~1 s each once compiled).
 CHEAP = [("simulate",), ("frf",), ("admittance",), ("noise",),
          ("signals", "compare"), ("map",), ("tribology", "circuit")]

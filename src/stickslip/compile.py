@@ -28,6 +28,8 @@ _GUIDANCE = FrictionLaw.create("coulomb", static_coefficient=1.0, dynamic_coeffi
 
 @dataclass
 class LinearPart:
+    """The motor's linear dynamics with its contacts: dx/dt = A x + inputs (see the module)."""
+
     A: np.ndarray
     B_piezo: np.ndarray
     B_contact: np.ndarray  # (n, nc)
@@ -47,6 +49,7 @@ class LinearPart:
 
 
 def linear_part(motor: Motor) -> LinearPart:
+    """The full linear part of ``motor``: structure, slider and normal DOF, with its contacts."""
     structure = motor.structure.state_space(motor.actuator.stiffness, motor.actuator.damping)
     if np.any(structure.D[:2] != 0):
         raise ConfigError("structure: contact displacement/velocity must not feed through inputs")
@@ -211,7 +214,7 @@ def automatic_step(motor: Motor, part: LinearPart) -> float:
         # the relative velocity's gain ≈ h·|dv_rel/dt per unit force|.
         mobility = abs(float(part.C_relative[0] @ part.B_contact[:, 0]))
         h = min(h, 0.5 / (slope * mobility))
-    if not motor.amplifier.ideal:
+    if not motor.amplifier.ideal and motor.drive.amplitude > 0:  # 0 V span: a constant hold
         slew_time = motor.actuator.capacitance * motor.drive.amplitude / max(
             motor.amplifier.current_limit, motor.amplifier.limit(-1.0))
         h = min(h, slew_time / 4)  # the faster of the rising and falling ramps
@@ -220,6 +223,8 @@ def automatic_step(motor: Motor, part: LinearPart) -> float:
 
 @dataclass
 class TimeGrid:
+    """Step boundaries of a run: times, which step length each step uses, the lengths."""
+
     time: np.ndarray  # (N+1,)
     step_set: np.ndarray  # (N,) index into h_values
     h_values: np.ndarray
@@ -247,8 +252,10 @@ def time_grid(signal, periods: int, h_target: float, corners=()) -> TimeGrid:
     return TimeGrid(time, np.tile(one_period_sets, periods).astype(np.int64), h_values, per)
 
 
-def drive_voltage(motor: Motor, grid: TimeGrid) -> tuple[np.ndarray, np.ndarray]:
-    """(commanded, applied) voltage on the grid's times.
+def drive_voltage(motor: Motor, grid: TimeGrid,
+                  start_voltage: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(commanded, applied) voltage on the grid's times; the amplifier's output starts at
+    ``start_voltage`` (0 V from rest).
 
     The command is periodic and so is the grid: it is evaluated over one period and repeated.
     Inside the amplifier's slew windows the applied voltage is the ramp (exact).
@@ -261,7 +268,8 @@ def drive_voltage(motor: Motor, grid: TimeGrid) -> tuple[np.ndarray, np.ndarray]
     applied = command.copy()
     amplifier, capacitance = motor.amplifier, motor.actuator.capacitance
     periodic = slew_windows(motor.drive, amplifier, capacitance)
-    initial = slew_windows(motor.drive, amplifier, capacitance, initial=True)
+    initial = slew_windows(motor.drive, amplifier, capacitance, initial=True,
+                           start_level=start_voltage)
     for first, windows in ((True, initial), (False, periodic)):
         for window in windows:
             for k in ([0] if first else range(1 if periods > 0 else 0, periods + 1)):
@@ -275,8 +283,26 @@ def drive_voltage(motor: Motor, grid: TimeGrid) -> tuple[np.ndarray, np.ndarray]
     return command, applied
 
 
+@dataclass(frozen=True)
+class RunState:
+    """Where a run ended, to continue another run from it without a restart transient.
+
+    ``state``: the linear part's state (named ``state_names``); ``contacts``: the kernel's contact
+    state (forces and friction states, stuck flags); ``voltage``: the amplifier's output [V];
+    ``time``: when the run ended [s], counted from the start of the first run.
+    """
+
+    time: float
+    state: np.ndarray
+    contacts: tuple
+    voltage: float
+    state_names: tuple
+
+
 @dataclass
 class CompiledMotor:
+    """A motor ready for the kernel: linear part, time grid, voltages, discretised matrices."""
+
     motor: Motor
     part: LinearPart
     grid: TimeGrid
@@ -285,6 +311,7 @@ class CompiledMotor:
     piezo_force: np.ndarray
     matrices: tuple  # stacked (Φ, Γp0, Γp1, Γc0, Γc_hold, Γe) over h_values
     external_force: np.ndarray | None = None  # [N] on the grid, a time-varying slider load
+    start: RunState | None = None  # the state the run continues from, None: from rest
 
     @property
     def inputs(self) -> np.ndarray:
@@ -298,9 +325,9 @@ class CompiledMotor:
 def check_amplifier(motor: Motor) -> None:
     """Refuse a drive the amplifier cannot follow (electrical.max_frequency_at_full_voltage:
     the smooth parts within I_lim, each slewed edge short against the pattern)."""
-    if motor.amplifier.ideal:
-        return
     drive = motor.drive
+    if motor.amplifier.ideal or drive.amplitude == 0:  # a constant voltage: nothing to follow
+        return
     limit = motor.amplifier.lowest_limit  # the slower of the rising and falling ramps
     try:
         highest = max_frequency_at_full_voltage(drive, motor.actuator.capacitance, limit)
@@ -313,21 +340,38 @@ def check_amplifier(motor: Motor) -> None:
             f"{motor.actuator.capacitance * 1e6:.3g} µF; highest frequency {highest:.4g} Hz")
 
 
-def compile_motor(motor: Motor, periods: int, step: float | None = None) -> CompiledMotor:
+def compile_motor(motor: Motor, periods: int, step: float | None = None,
+                  start: RunState | None = None) -> CompiledMotor:
+    """Arrays for the kernel: ``periods`` drive periods, from rest or from ``start``."""
     if periods < 1:
         raise ConfigError(f"periods must be >= 1, got {periods}")
     check_amplifier(motor)
     part = linear_part(motor)
+    start_voltage = 0.0
+    if start is not None:
+        if tuple(start.state_names) != tuple(part.state_names):
+            raise ConfigError(
+                f"{motor.name}: cannot continue a run whose states are "
+                f"{', '.join(start.state_names)} with one whose states are "
+                f"{', '.join(part.state_names)}")
+        if start.contacts[0].shape[1] != part.law_ids.size:
+            raise ConfigError(f"{motor.name}: cannot continue a run with "
+                              f"{start.contacts[0].shape[1]} contacts on {part.law_ids.size}")
+        part.initial_state = np.array(start.state, dtype=float)
+        start_voltage = float(start.voltage)
     h_target = automatic_step(motor, part) if step is None else step
     if not h_target > 0:
         raise ConfigError(f"step must be > 0, got {h_target:g}")
     grid = time_grid(motor.drive, periods, h_target,
-                     slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance))
-    command, voltage = drive_voltage(motor, grid)
+                     slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance,
+                                  start_level=start_voltage))
+    command, voltage = drive_voltage(motor, grid, start_voltage)
     actuator = motor.actuator
     piezo_force = actuator.piezo_force(voltage, motor.drive.amplitude)
     per_h = [discretise(part, h) for h in grid.h_values]
     matrices = tuple(np.ascontiguousarray(np.stack(parts)) for parts in zip(*per_h))
-    external = (motor.slider.load.external_force(grid.time) if part.B_external is not None
-                else None)
-    return CompiledMotor(motor, part, grid, command, voltage, piezo_force, matrices, external)
+    offset = 0.0 if start is None else float(start.time)  # a time-varying load runs on
+    external = (motor.slider.load.external_force(grid.time + offset)
+                if part.B_external is not None else None)
+    return CompiledMotor(motor, part, grid, command, voltage, piezo_force, matrices, external,
+                         start)

@@ -151,6 +151,8 @@ class Slider:
 
 @dataclass(frozen=True)
 class Motor:
+    """A complete motor: actuator, structure, contact, slider, drive signal and amplifier (SI)."""
+
     name: str
     actuator: Actuator
     structure: object
@@ -161,17 +163,29 @@ class Motor:
     provenance: dict = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self):
-        # Drive signals span [0, ΔV]: ΔV must not exceed the actuator's maximum voltage.
-        amplitude = self.drive.amplitude
-        if amplitude > self.actuator.max_voltage * (1 + 1e-9):
+        # Drive signals span [0, ΔV] (a tabulated one its samples' range): within the actuator's.
+        low, high = self.drive.voltage_range()
+        slack = 1e-9 * self.actuator.max_voltage
+        if high > self.actuator.max_voltage + slack or low < self.actuator.min_voltage - slack:
+            what = (f"amplitude {self.drive.amplitude:g} V" if low == 0.0
+                    else f"voltages {low:g}..{high:g} V")
             raise ConfigError(
-                f"drive amplitude {amplitude:g} V exceeds the actuator's voltage range "
+                f"drive {what} exceeds the actuator's voltage range "
                 f"{self.actuator.min_voltage:g}..{self.actuator.max_voltage:g} V"
             )
 
     def with_drive(self, drive) -> "Motor":
+        """A copy driven by ``drive`` (a :class:`~stickslip.signals.Signal`)."""
         return dataclasses.replace(self, drive=drive)
 
     def replace(self, **changes) -> "Motor":
         """A copy with top-level fields replaced (``actuator=``, ``slider=``, ...)."""
         return dataclasses.replace(self, **changes)
+
+    def linear_model(self, library: str = "control"):
+        """The motor linearised with the contact a spring (the model of ``stickslip frf``) as a
+        python-control or scipy.signal state-space model, see
+        :func:`stickslip.experiments.frf.linear_model`."""
+        from .experiments.frf import linear_model
+
+        return linear_model(self, library)

@@ -109,6 +109,7 @@ class Amplifier:
 
     @property
     def ideal(self) -> bool:
+        """True for an amplifier without a current limit."""
         return math.isinf(self.current_limit)
 
     def limit(self, sign: float = 1.0) -> float:
@@ -180,9 +181,10 @@ def _ramp_end(drive, nodes, start, level, sign, rate, inset):
 
 
 def slew_windows(drive, amplifier: Amplifier, capacitance: float,
-                 initial: bool = False) -> list[SlewWindow]:
+                 initial: bool = False, start_level: float = 0.0) -> list[SlewWindow]:
     """The amplifier's slewing windows in the periodic regime (``initial``: in the first period,
-    where the amplifier starts from 0 V at t = 0).
+    where the amplifier starts from ``start_level`` at t = 0: 0 V from rest, the last applied
+    voltage when a run continues another).
 
     A drive the amplifier accepts (compile.check_amplifier) stays within I_lim on its smooth
     parts, so slewing only follows a breakpoint where the command jumps: from the voltage
@@ -208,7 +210,7 @@ def slew_windows(drive, amplifier: Amplifier, capacitance: float,
             if start < busy_until:
                 continue  # the ramp already running goes on through this breakpoint
             if initial and start == 0.0:
-                level = 0.0
+                level = float(start_level)
             else:  # the left limit, extrapolated to the breakpoint to second order
                 level = float(drive.voltage(start - inset) + drive.derivative(start - inset) * inset)
             jump = float(drive.voltage(start + inset)) - level
@@ -228,8 +230,10 @@ def slew_windows(drive, amplifier: Amplifier, capacitance: float,
     return windows
 
 
-def slew_corners(drive, amplifier: Amplifier, capacitance: float) -> np.ndarray:
+def slew_corners(drive, amplifier: Amplifier, capacitance: float,
+                 start_level: float = 0.0) -> np.ndarray:
     """Offsets within a period where the amplifier stops slewing [s] (steps end there)."""
     windows = (slew_windows(drive, amplifier, capacitance)
-               + slew_windows(drive, amplifier, capacitance, initial=True))
+               + slew_windows(drive, amplifier, capacitance, initial=True,
+                              start_level=start_level))
     return np.unique(np.mod([w.end for w in windows], drive.period))

@@ -8,7 +8,7 @@ import numpy as np
 import xarray as xr
 
 from . import metrics
-from .compile import CompiledMotor, compile_motor, free_oscillation
+from .compile import CompiledMotor, RunState, compile_motor, free_oscillation
 from .errors import SimulationError
 from .kernel.integrator import CONTACT_DIVERGED, NON_FINITE, integrate
 from .motor import Motor
@@ -17,22 +17,34 @@ DEFAULT_PERIODS = 20
 
 
 class Result:
-    """A simulated run: ``result.dataset`` (xarray), ``result.metrics()``, ``result.plot()``."""
+    """A simulated run: ``result.dataset`` (xarray), ``result.metrics()``, ``result.plot()``.
 
-    def __init__(self, dataset: xr.Dataset, motor: Motor):
+    ``result.final_state`` is where it ended: ``simulate(motor, start=result.final_state)``
+    continues it. The dataset's time starts at 0 at the start of this run (attribute
+    ``start_time``: when it started, counted from the first run it continues).
+    """
+
+    def __init__(self, dataset: xr.Dataset, motor: Motor, final_state: RunState | None = None):
         self.dataset = dataset
         self.motor = motor
+        self.final_state = final_state
 
     def metrics(self) -> dict:
+        """Headline metrics of the run (:func:`stickslip.metrics.summary`, SI units)."""
         return metrics.summary(self.dataset)
 
     def plot(self, path=None, **kwargs):
+        """Displacement plot (:func:`stickslip.plotting.plot_displacements`)."""
         from .plotting import plot_displacements
 
         return plot_displacements(self.dataset, path=path, **kwargs)
 
     def to_netcdf(self, path) -> None:
-        self.dataset.to_netcdf(path, engine="h5netcdf")
+        """Write the dataset to netCDF-4 with CF attributes (:mod:`stickslip.cf`)."""
+        from .cf import to_netcdf
+
+        to_netcdf(self.dataset, path, title=f"stickslip simulation of {self.motor.name}",
+                  metrics=self.metrics())
 
     def __repr__(self) -> str:
         m = self.metrics()
@@ -41,14 +53,21 @@ class Result:
 
 
 def simulate(motor: Motor, periods: int = DEFAULT_PERIODS, step: float | None = None,
-             output_every: int = 1, progress=None) -> Result:
-    """Simulate ``periods`` drive periods from rest; ``step`` [s] None = automatic.
+             output_every: int = 1, progress=None, start: RunState | None = None) -> Result:
+    """Simulate ``periods`` drive periods from rest, or from ``start`` (the ``final_state`` of
+    an earlier result: the run continues it exactly); ``step`` [s] None = automatic.
 
     ``progress``: called as ``progress(steps_done, steps)`` while the stepper runs (a progress
     bar; the stepper then runs in a thread of its own)."""
-    compiled = compile_motor(motor, periods, step)
-    x, force, z = run_compiled(compiled, output_every, progress)
-    return Result(to_dataset(compiled, x, force, z, output_every), motor)
+    compiled = compile_motor(motor, periods, step, start)
+    x, force, z, contacts = run_compiled(compiled, output_every, progress, final_state=True)
+    offset = 0.0 if start is None else start.time
+    forces, stuck, x_end = contacts
+    final = RunState(offset + float(compiled.grid.time[-1]), x_end, (forces, stuck),
+                     float(compiled.voltage[-1]), tuple(compiled.part.state_names))
+    dataset = to_dataset(compiled, x, force, z, output_every)
+    dataset.attrs["start_time"] = offset
+    return Result(dataset, motor, final)
 
 
 def convergence_check(motor: Motor, periods: int = DEFAULT_PERIODS, step: float | None = None,
@@ -72,28 +91,33 @@ def convergence_check(motor: Motor, periods: int = DEFAULT_PERIODS, step: float 
 PROGRESS_POLL = 0.1  # [s] between two reports of the steps done
 
 
-def run_compiled(compiled: CompiledMotor, output_every: int = 1, progress=None):
+def run_compiled(compiled: CompiledMotor, output_every: int = 1, progress=None,
+                 final_state: bool = False):
+    """Run the kernel on a compiled motor: (x, force, z), and if asked the final state
+    (contact forces and states, stuck flags, x); ``progress`` as for :func:`simulate`."""
     part, grid = compiled.part, compiled.grid
     done = np.zeros(1, dtype=np.int64)
+    contacts = None if compiled.start is None else compiled.start.contacts
     arguments = (grid.step_set, grid.h_values, *compiled.matrices, part.C_relative,
                  part.C_relative_position, compiled.inputs, part.initial_state,
                  part.law_ids, part.law_params, part.normal_force, part.normal_source,
-                 output_every, done)
+                 output_every, done, contacts)
     if progress is None:
-        x, force, z, status, failed = integrate(*arguments)
+        x, force, z, status, failed, final = integrate(*arguments)
     else:  # the stepper releases the GIL: this thread reads `done` while it runs
         with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
             future = pool.submit(integrate, *arguments)
             while not future.done():
                 progress(int(done[0]), grid.step_set.size)
                 concurrent.futures.wait([future], timeout=PROGRESS_POLL)
-            x, force, z, status, failed = future.result()
+            x, force, z, status, failed, final = future.result()
         progress(int(done[0]), grid.step_set.size)
     raise_for_status(status, failed, compiled)
-    return x, force, z
+    return (x, force, z, final) if final_state else (x, force, z)
 
 
 def raise_for_status(status: int, failed_step: int, compiled: CompiledMotor) -> None:
+    """Turn a kernel status into a one-line SimulationError naming the time and the likely cause."""
     if status == NON_FINITE:
         t = compiled.grid.time[failed_step]
         raise SimulationError(
@@ -108,6 +132,7 @@ def raise_for_status(status: int, failed_step: int, compiled: CompiledMotor) -> 
 
 
 def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> xr.Dataset:
+    """The kernel's arrays as an xarray Dataset over time, with units and the run's attributes."""
     part, motor = compiled.part, compiled.motor
     index = slice(None, None, output_every)
     time = compiled.grid.time[index]
@@ -135,7 +160,8 @@ def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> x
         variables["casing_displacement"] = (names["casing_displacement"], "m", "casing")
     if motor.contact.active_separation is not None:
         normal = force[:, -1].copy()  # the normal contact is the last contact
-        normal[0] = motor.contact.normal_force  # at rest, before the first step
+        if compiled.start is None:  # at rest, before the first step (a continued run has it)
+            normal[0] = motor.contact.normal_force
         variables["normal_force"] = (normal, "N", "normal contact force (0: separated)")
     data = {
         key: ("time", values, {"units": unit, "long_name": long_name})

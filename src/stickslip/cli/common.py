@@ -22,12 +22,14 @@ def writable_path(path, overwrite: bool) -> Path:
     return target
 
 
-def write_dataset(dataset, path: Path) -> None:
-    """An xarray Dataset to ``path``: a zarr store for ``.zarr``, else netCDF-4 (h5netcdf)."""
-    if Path(path).suffix == ".zarr":
-        dataset.to_zarr(path, mode="w")
-    else:
-        dataset.to_netcdf(path, engine="h5netcdf")
+def write_dataset(dataset, path: Path, title: str = "stickslip output", *, what: str = "",
+                  metrics: dict | None = None) -> None:
+    """An xarray Dataset to ``path``: a zarr store for ``.zarr``, else netCDF-4 (h5netcdf), with
+    the CF attributes of :func:`stickslip.cf.write_dataset` (``title``, ``what`` made it, the
+    run's ``metrics``)."""
+    from ..cf import write_dataset as write_cf
+
+    write_cf(dataset, path, title, what=what, metrics=metrics)
 
 
 def to_jsonable(value):

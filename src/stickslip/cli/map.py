@@ -56,7 +56,7 @@ def run(args) -> int:
         store.unlink()
     dataset = speed_map(motor, frequencies, voltages, directions=directions, store=store,
                         workers=workers(args), progress=show_progress(args))
-    write_dataset(dataset, out)
+    write_dataset(dataset, out, f"stickslip speed map of {motor.name}", what="map")
     store.unlink()
     if targets["plot"] is not None:
         plot_speed_map(dataset, targets["plot"])

@@ -1,4 +1,5 @@
-"""`stickslip modes import|fem|cempf`: modal models from FEM results, the embedded FEM, CEMPF.
+"""`stickslip modes import|fem|cempf|export`: modal models from FEM results, the embedded FEM,
+CEMPF, and mesh + mode shapes for ParaView.
 
 * ``modes import FILE``: CalculiX ``.dat`` (+ ``.frd`` shapes), CalculiX matrix files
   (``.sti``/``.mas``/``.dof``) or an Abaqus ``.dat`` -> a modes file (JSON, see
@@ -44,6 +45,24 @@ def register(subparsers) -> None:
                      help="number of modes (default: the deck's *FREQUENCY, else 10)")
     _add_model_arguments(fem)
     fem.set_defaults(handler=run_fem)
+
+    export = commands.add_parser(
+        "export", help="mesh and mode shapes for ParaView (VTU or XDMF)",
+        description="Write the mesh of a deck or geometry with its mode shapes as point data "
+                    "(mode_1_<f>_Hz, mode_2_<f>_Hz, ...) for ParaView: the modes "
+                    "of the embedded FEM, or those of --results (CalculiX .frd/.dat, matrices) "
+                    "on the deck's mesh.")
+    mesh = export.add_mutually_exclusive_group(required=True)
+    mesh.add_argument("deck", nargs="?", metavar="DECK.inp", help="CalculiX/Abaqus input deck")
+    mesh.add_argument("--geometry", metavar="NAME_OR_TOML",
+                      help="built-in geometry name or a geometry TOML file")
+    export.add_argument("--results", metavar="FILE",
+                        help="modes computed elsewhere on this deck's mesh (.frd, .dat, .sti)")
+    export.add_argument("--modes", type=int, metavar="N",
+                        help="number of modes (default: the deck's *FREQUENCY, else 10)")
+    add_output_options(export, out=(".vtu", ".xdmf"), out_required=True, plot=None, json=False,
+                       out_help="mesh and mode shapes, .xdmf with its .h5")
+    export.set_defaults(handler=run_export)
 
     table = commands.add_parser("cempf", help="cumulative effective mass participation")
     table.add_argument("modes_file", metavar="MODES.json")
@@ -164,6 +183,30 @@ def run_fem(args) -> int:
         deck, direction = parse_inp(args.deck), args.direction or "x"
     modes = frequency_analysis(deck, args.modes, reference_point=reference)
     return _finish(modes.to_modal_model(direction, **ports), args, out)
+
+
+def run_export(args) -> int:
+    from ..fem.deck import parse_inp
+    from ..fem.export import export_modes
+    from ..fem.geometries import load_geometry
+    from ..fem.importers import read_modes
+    from ..fem.solver import frequency_analysis
+
+    out = output_targets(args)["out"]
+    if args.modes is not None and args.modes < 1:
+        raise ConfigError(f"--modes: must be >= 1, got {args.modes}")
+    deck = load_geometry(args.geometry).deck if args.geometry is not None else parse_inp(args.deck)
+    if args.results is not None:
+        modes = read_modes(args.results, n_modes=args.modes)
+    else:
+        modes = frequency_analysis(deck, args.modes)
+    export_modes(deck, modes, out)
+    print(f"{len(modes.frequencies)} modes of {deck.source} ({deck.coordinates.shape[0]} nodes, "
+          f"{deck.connectivity.shape[0]} {deck.element_type} elements): "
+          + ", ".join(f"{f:.0f} Hz" for f in modes.frequencies[:6])
+          + (" ..." if len(modes.frequencies) > 6 else ""))
+    report_written(args, out)
+    return 0
 
 
 def run_cempf(args) -> int:

@@ -76,7 +76,8 @@ def run(args) -> int:
         result = simulate(motor, periods=args.periods, step=step, progress=report)
     metrics = result.metrics()
     if targets["out"] is not None:
-        write_dataset(result.dataset, targets["out"])
+        write_dataset(result.dataset, targets["out"], f"stickslip simulation of {motor.name}",
+                      what="simulate", metrics=metrics)
     if targets["plot"] is not None:
         result.plot(targets["plot"])
     warn_if_against_direction(motor, metrics["mean_speed"])

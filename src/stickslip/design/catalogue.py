@@ -66,10 +66,12 @@ class CatalogueActuator:
 
     @property
     def ceramic_text(self) -> str:
+        """The ceramic's dimensions as text, e.g. "10x10x20 mm"."""
         return "x".join(f"{v * 1e3:g}" for v in self.ceramic) + " mm"
 
     @property
     def ceramic_volume(self) -> float:
+        """Volume of the ceramic [m³]."""
         return math.prod(self.ceramic)
 
     @property

@@ -72,6 +72,8 @@ SECTIONS = {"amplification": "Fig.2.5-2.6", "speed": "§2.2.3, §7.2", "frequenc
 
 @dataclass(frozen=True)
 class Milestone:
+    """One sizing milestone of §7.2: what is asked, what the design allows, the margin."""
+
     key: str
     passed: bool
     margin: float  # relative, >= 0 passes
@@ -82,13 +84,16 @@ class Milestone:
 
     @property
     def title(self) -> str:
+        """The milestone's title."""
         return TITLES[self.key]
 
     @property
     def section(self) -> str:
+        """The thesis section the milestone comes from."""
         return SECTIONS[self.key]
 
     def to_dict(self) -> dict:
+        """Plain JSON content of the milestone (SI)."""
         return {"milestone": self.key, "title": self.title, "section": self.section,
                 "passed": self.passed, "margin": self.margin, "value": self.value,
                 "limit": self.limit, "unit": self.unit, "detail": self.detail}
@@ -183,6 +188,7 @@ def threshold_voltage(actuator: CatalogueActuator, normal_force: float) -> float
 
 def threshold(spec: Spec, actuator: CatalogueActuator, normal_force: float | None = None
               ) -> Milestone:
+    """The threshold-voltage milestone at the preload (or ``normal_force``)."""
     normal = preload(spec) if normal_force is None else normal_force
     supply = min(spec.voltage[1], actuator.max_voltage)
     return _upper("threshold", threshold_voltage(actuator, normal), supply, "V",
@@ -218,6 +224,7 @@ def needed_frequency(spec: Spec, actuator: CatalogueActuator) -> float:
 
 
 def supply(spec: Spec, actuator: CatalogueActuator) -> Milestone:
+    """The supply milestone: the frequency needed against the amplifier's limit."""
     amplitude = min(spec.voltage[1], actuator.max_voltage)
     limit = supply_frequency(spec.signal_family, actuator.capacitance, spec.current_limit,
                              amplitude)
@@ -242,6 +249,8 @@ def budget(spec: Spec, actuator: CatalogueActuator) -> Milestone:
 
 @dataclass(frozen=True)
 class Pin:
+    """A pin sized for the contact milestone: radius, length, pressures, materials."""
+
     radius: float
     length: float
     max_pressure: float
@@ -264,6 +273,7 @@ def pin_size(normal_force: float, pressure: float = CONTACT_PRESSURE,
 
 
 def contact(normal_force: float) -> Milestone:
+    """The contact-pressure milestone of a pin sized for ``normal_force``."""
     pin = pin_size(normal_force)
     margin = 1.0 - abs(pin.max_pressure / CONTACT_PRESSURE - 1.0)
     return Milestone("contact", margin >= 0.9, margin, pin.max_pressure, CONTACT_PRESSURE, "Pa",
@@ -299,6 +309,7 @@ class Consistency:
 
     @property
     def consistent(self) -> bool:
+        """True when some catalogue actuator passes every milestone."""
         return bool(self.viable)
 
     def limiting(self) -> tuple[str, Milestone]:
@@ -312,6 +323,7 @@ class Consistency:
         return name, min(rows, key=lambda m: m.margin)
 
     def explain(self) -> str:
+        """The milestone table per actuator as text (margin >= 0 passes)."""
         lines = [f"specification {self.spec.name}: milestones per catalogue actuator "
                  f"(margin >= 0 passes)"]
         for name, rows in self.table.items():
@@ -323,6 +335,7 @@ class Consistency:
 
 
 def consistency(spec: Spec, catalogue: dict[str, CatalogueActuator]) -> Consistency:
+    """The milestones of ``spec`` for every actuator of ``catalogue``."""
     return Consistency(spec, {name: actuator_milestones(spec, a) for name, a in catalogue.items()})
 
 

@@ -65,13 +65,16 @@ class Settings:
 
     @property
     def actuators(self) -> dict[str, CatalogueActuator]:
+        """The catalogue's actuators by name."""
         return {a.name: a for a in self.catalogue}
 
     @property
     def noise(self) -> bool:
+        """True when the search estimates noise."""
         return self.spec.noise_priority or self.housing is not None
 
     def fingerprint(self) -> dict:
+        """A hash of the settings (names a resumable store)."""
         return {"experiment": "design search",
                 "settings": hashlib.sha1(pickle.dumps(self)).hexdigest()}
 
@@ -131,6 +134,7 @@ def motor_table(spec: Spec, actuator: CatalogueActuator, case: dict) -> dict:
 
 
 def design_motor(spec: Spec, actuator: CatalogueActuator, case: dict) -> Motor:
+    """The motor of ``case`` built on ``actuator`` for ``spec``."""
     return motor_from_dict(motor_table(spec, actuator, case), origin=f"design {spec.name}")
 
 
@@ -186,12 +190,15 @@ def evaluate_cases(settings: Settings, cases: list[dict]) -> list[dict]:
 
 @dataclass(frozen=True)
 class Candidate:
+    """One evaluated design: its case, the simulated result and the specification."""
+
     case: dict
     result: dict
     spec: Spec
 
     @property
     def simulated(self) -> bool:
+        """True when the candidate was simulated without failure."""
         return bool(self.result["simulated"]) and not self.result["failed"]
 
     @property
@@ -204,14 +211,17 @@ class Candidate:
 
     @property
     def speed_ok(self) -> bool:
+        """True when the speed error is within the specification's tolerance."""
         low = min(self.spec.speed.tolerance, self.spec.backward_speed.tolerance)
         return self.speed_error <= low
 
     def mass(self, actuators) -> float:
+        """Mass of actuator, oscillating and moving mass [kg]."""
         return (actuators[self.case["actuator"]].mass + self.case["oscillating_mass"]
                 + self.case["moving_mass"])
 
     def admissible(self) -> bool:
+        """True when simulated, within the speed tolerance and, if asked, the noise limit."""
         if not (self.simulated and self.speed_ok):
             return False
         if self.spec.dba is not None:
@@ -221,6 +231,8 @@ class Candidate:
 
 @dataclass(frozen=True)
 class DesignResult:
+    """A finished design search: its settings, every candidate and the front."""
+
     spec: Spec
     settings: Settings
     objectives: tuple[str, ...]
@@ -229,6 +241,7 @@ class DesignResult:
     budget: int
 
     def values(self, candidate: Candidate) -> list[float]:
+        """The objective values of ``candidate``, in the order of ``objectives``."""
         actuators = self.settings.actuators
         values = {"speed_error": candidate.speed_error, "mass": candidate.mass(actuators),
                   "dba": candidate.result["dba"]}
@@ -252,6 +265,7 @@ class DesignResult:
         return (candidate.speed_error, candidate.mass(self.settings.actuators))
 
     def best(self, count: int = 3) -> list[Candidate]:
+        """The first ``count`` designs of the front."""
         return self.front[:count]
 
 
@@ -318,6 +332,7 @@ def variables(spec: Spec, catalogue) -> list[tuple[str, float, float]]:
 
 
 def decode(x, names, spec: Spec, catalogue) -> dict:
+    """The design case of the decision vector ``x``."""
     values = dict(zip(names, (float(v) for v in x)))
     case = {"actuator": catalogue[min(int(values["actuator"]), len(catalogue) - 1)].name,
             "oscillating_mass": round(values["oscillating_mass"], 7),
@@ -435,6 +450,7 @@ def _calibration_offset(spec: Spec, actuators, housing) -> float:
 
 
 def signal_of(candidate: Candidate, amplitude: float):
+    """The drive signal of ``candidate`` at ``amplitude`` [V]."""
     case = candidate.case
     return make_signal(case["signal"], frequency=case["frequency"], amplitude=amplitude,
                        dead_time=case["dead_fraction"] / case["frequency"])

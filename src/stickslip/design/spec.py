@@ -55,13 +55,16 @@ class Target:
 
     @property
     def low(self) -> float:
+        """Lower end of the tolerance band."""
         return self.value * (1.0 - self.tolerance)
 
     @property
     def high(self) -> float:
+        """Upper end of the tolerance band."""
         return self.value * (1.0 + self.tolerance)
 
     def within(self, value: float) -> bool:
+        """True when ``value`` lies in the tolerance band."""
         return self.low <= value <= self.high
 
 

@@ -113,11 +113,13 @@ class SignalPerformance:
 
     @property
     def label(self) -> str:
+        """Legend label: signal name, dead time and frequency."""
         delay = f" +{self.signal.dead_time * 1e3:.3g} ms" if self.signal.dead_time and \
             not self.signal.name.endswith("-delay") else ""
         return f"{self.signal.name}{delay} @ {self.signal.frequency:g} Hz"
 
     def to_dict(self) -> dict:
+        """Plain JSON content of this result (SI)."""
         return {
             "label": self.label,
             "signal": self.signal.to_dict(),
@@ -137,12 +139,15 @@ class SignalPerformance:
 
 @dataclass(frozen=True)
 class SignalComparison:
+    """Performance of several drive signals on one motor (Fig.6.13), one row each."""
+
     motor: str
     rows: tuple[SignalPerformance, ...]
     calibration: str | None
 
     @property
     def calibrated(self) -> bool:
+        """True when the noise levels are calibrated to measured dBA."""
         return self.calibration is not None
 
     def row(self, name: str) -> SignalPerformance:
@@ -153,6 +158,7 @@ class SignalComparison:
         raise ConfigError(f"signal {name!r} is not in this comparison")
 
     def to_dict(self) -> dict:
+        """Plain JSON content of this result (SI)."""
         return {"motor": self.motor, "calibrated": self.calibrated,
                 "calibration": self.calibration, "distance": self.rows[0].noise.distance,
                 "signals": [row.to_dict() for row in self.rows],

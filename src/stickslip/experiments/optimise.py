@@ -137,6 +137,8 @@ def evaluate_cases(settings: Settings, cases: list[dict]) -> list[dict]:
 
 @dataclass(frozen=True)
 class Evaluation:
+    """One evaluated candidate signal: its case and the results computed for it."""
+
     case: dict
     result: dict
 
@@ -169,6 +171,8 @@ def dominates(a: Evaluation, b: Evaluation, objectives) -> bool:
 
 @dataclass(frozen=True)
 class OptimisationResult:
+    """A finished signal optimisation: its settings, every evaluation and the Pareto front."""
+
     motor: str
     frequency: float
     objectives: tuple[str, ...]
@@ -183,6 +187,7 @@ class OptimisationResult:
 
     @property
     def unit(self) -> str:
+        """Unit of the noise levels: dBA, or dBA re an arbitrary reference when uncalibrated."""
         return "dBA" if self.calibrated else "dBA re arbitrary"
 
     def admissible(self, evaluation: Evaluation) -> bool:
@@ -218,6 +223,7 @@ class OptimisationResult:
                                             .astype(int))]
 
     def signal(self, evaluation: Evaluation) -> Signal:
+        """The drive signal of ``evaluation``'s case."""
         return case_signal(self.settings, evaluation.case)
 
 

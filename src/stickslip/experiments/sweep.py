@@ -30,6 +30,7 @@ class Serial:
     """Run chunks one after the other in this process."""
 
     def map(self, function, chunks):
+        """Yield ``(index, function(chunk))`` for every chunk, in completion order."""
         for index, chunk in enumerate(chunks):
             yield index, function(chunk)
 
@@ -53,6 +54,7 @@ class LocalProcesses:
                                                       initializer=_single_threaded)
 
     def map(self, function, chunks):
+        """Yield ``(index, function(chunk))`` for every chunk as the processes finish them."""
         with self._pool() as pool:
             yield from _map_on(pool, function, chunks)
 
@@ -70,6 +72,7 @@ class ProcessPool(LocalProcesses):
         self._executor.shutdown(cancel_futures=True)
 
     def map(self, function, chunks):
+        """Yield ``(index, function(chunk))`` for every chunk as the pool finishes them."""
         yield from _map_on(self._executor, function, chunks)
 
 
@@ -114,6 +117,7 @@ class Store:
             self.done[record["key"]] = record["result"]
 
     def append(self, cases: list[dict], results: list[dict]) -> None:
+        """Record finished cases and their results, flushed to disk at once."""
         with self.path.open("a") as handle:
             for case, result in zip(cases, results):
                 key = case_key(case)

@@ -39,6 +39,8 @@ _BOUNDARY_TYPES = {"ENCASTRE": (1, 3), "PINNED": (1, 3)}  # solids carry transla
 
 @dataclass(frozen=True)
 class Material:
+    """An isotropic elastic material of a deck (SI)."""
+
     name: str
     youngs_modulus: float  # Pa
     poisson_ratio: float
@@ -87,6 +89,7 @@ class Deck:
         raise ConfigError(f"{self.source}: no node set {name_or_id!r}")
 
     def element_positions(self, elset: str) -> np.ndarray:
+        """Rows of the elements of set ``elset`` in ``element_ids``."""
         key = elset.upper()
         if key not in self.elsets:
             raise ConfigError(f"{self.source}: no element set {elset!r}")

@@ -50,16 +50,20 @@ PARAMETER_UNITS = {
 
 
 def law_names() -> list[str]:
+    """Names of the friction laws, sorted."""
     return sorted(_LAWS)
 
 
 @dataclass(frozen=True)
 class FrictionLaw:
+    """A friction law by name with its coefficients (build it with :meth:`create`)."""
+
     name: str
     parameters: dict = field(default_factory=dict)
 
     @classmethod
     def create(cls, name: str, **parameters) -> "FrictionLaw":
+        """The law ``name`` with its defaults overridden by ``parameters`` (validated)."""
         if name not in _LAWS:
             raise unknown_name("friction law", name, _LAWS)
         _, defaults = _LAWS[name]
@@ -104,6 +108,7 @@ class FrictionLaw:
 
     @property
     def law_id(self) -> int:
+        """Integer id of the law in the kernel."""
         return _LAWS[self.name][0]
 
     def packed(self) -> np.ndarray:
@@ -126,10 +131,12 @@ class FrictionLaw:
 
     @property
     def static_coefficient(self) -> float:
+        """Static friction coefficient μs (the dynamic one when the law has none)."""
         return self.parameters.get("static_coefficient", self.parameters["dynamic_coefficient"])
 
     @property
     def dynamic_coefficient(self) -> float:
+        """Dynamic (Coulomb) friction coefficient μd."""
         return self.parameters["dynamic_coefficient"]
 
     @property

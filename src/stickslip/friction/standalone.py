@@ -280,7 +280,7 @@ def sliding_block(law: FrictionLaw, mass: float, normal_force: float, duration: 
     time = np.arange(steps + 1) * h
     drive = applied(time) + spring_stiffness * pull_velocity * time
     matrices = [m[None] for m in discretise(part, h)]
-    x, contact, _, status, failed = integrate(
+    x, contact, _, status, failed, _ = integrate(
         np.zeros(steps, dtype=np.int64), np.array([h]), *matrices, part.C_relative,
         part.C_relative_position, drive, part.initial_state, part.law_ids, part.law_params,
         part.normal_force, part.normal_source, stride=substeps)

@@ -56,18 +56,22 @@ class Identification:
 
     @property
     def standard_errors(self) -> dict:
+        """Standard error of each fitted parameter by path, in its physical unit."""
         return {f.path: float(s) for f, s in zip(self.problem.free, self.stats.standard_errors)}
 
     @property
     def correlation(self) -> np.ndarray:
+        """Correlation matrix of the fitted parameters."""
         return self.stats.correlation
 
     @property
     def warnings(self) -> list[str]:
+        """Identifiability warnings of the fit."""
         return self.stats.warnings
 
     @property
     def cost(self) -> float:
+        """½·Σr² of the scaled residuals at the fit."""
         return 0.5 * float(self.residual @ self.residual)
 
     def write(self, folder, overwrite: bool = False, motor_text: str | None = None,

@@ -63,12 +63,15 @@ class Problem:
     free: tuple[FreeParameter, ...]
 
     def values(self, u) -> dict[str, float]:
+        """Physical values of the free parameters at the unit-cube point ``u``, by path."""
         return {f.path: f.from_unit(float(x)) for f, x in zip(self.free, u)}
 
     def motor_at(self, u) -> Motor:
+        """The motor with the free parameters at the unit-cube point ``u``."""
         return paths.with_values(self.motor, self.values(u))
 
     def start(self) -> np.ndarray:
+        """The start point in the unit cube (given starts, else the motor's values)."""
         return np.array([f.to_unit(f.check_start(paths.get_value(self.motor, f.path)
                                                  if f.start is None else f.start))
                          for f in self.free])
@@ -78,6 +81,7 @@ class Problem:
         return self.motor_at(self.start())
 
     def scales(self) -> list[np.ndarray]:
+        """Residual scale of each target."""
         return [t.scale() for t in self.targets]
 
     def residuals(self, model_values) -> np.ndarray:
@@ -88,6 +92,7 @@ class Problem:
                                in zip(model_values, self.targets, self.scales())])
 
     def fingerprint(self) -> str:
+        """A hash of motor, targets and free parameters (names a resumable store)."""
         return hashlib.sha1(repr((self.motor, self.targets, [
             (t.table and {k: v.tolist() for k, v in t.table.items()}) for t in self.targets],
             self.free)).encode()).hexdigest()
@@ -142,11 +147,14 @@ class Evaluator:
         return [self.known[p] for p in points]
 
     def residuals(self, points, description: str = "identify") -> list[np.ndarray]:
+        """Scaled residuals of the problem at each of ``points``."""
         return [self.problem.residuals(r["model"]) for r in self(points, description)]
 
 
 @dataclass
 class Statistics:
+    """Standard errors, correlations and identifiability of a fit (from its Jacobian)."""
+
     standard_errors: np.ndarray  # physical units, inf where not identifiable
     correlation: np.ndarray
     singular_values: np.ndarray  # of the column-normalised Jacobian, descending
@@ -231,6 +239,7 @@ class Stage:
 
     @property
     def cost(self) -> float:
+        """½·Σr² of the stage's residuals."""
         return 0.5 * float(self.residual @ self.residual)
 
 
@@ -306,6 +315,7 @@ def distinct_starts(stages: list[Stage], count: int) -> list[Stage]:
 
 
 def check_problem(problem: Problem) -> None:
+    """Refuse a problem without targets or free parameters, or with bad bounds."""
     if not problem.targets:
         raise ConfigError("identify: no targets given")
     if not problem.free:

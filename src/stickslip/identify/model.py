@@ -153,6 +153,7 @@ def curve_simulation(motor: Motor, target: Target):
 
 
 def curve_values(motor: Motor, target: Target) -> np.ndarray:
+    """The model's curve columns at the target's sample times, concatenated."""
     dataset = curve_simulation(motor, target)
     time = dataset["time"].values
     return np.concatenate([np.interp(target.table["time"], time, dataset[c].values)

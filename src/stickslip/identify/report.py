@@ -117,6 +117,7 @@ def _format(value: float, unit: str) -> str:
 
 
 def residual_rows(fit) -> list[dict]:
+    """Rows of the residual table, one per target."""
     rows, position = [], 0
     models = fit.model_values or [None] * len(fit.problem.targets)
     for target, model, scale in zip(fit.problem.targets, models, fit.problem.scales()):
@@ -150,6 +151,7 @@ def residual_rows(fit) -> list[dict]:
 
 
 def parameter_rows(fit) -> list[dict]:
+    """Rows of the parameter table: start, fitted, standard error, bounds."""
     rows = []
     for f, u in zip(fit.problem.free, fit.u):
         fitted, sigma = fit.values[f.path], fit.standard_errors[f.path]
@@ -185,12 +187,14 @@ def _markdown(rows: list[dict], columns: list[str] | None = None) -> str:
 
 
 def correlation_rows(fit) -> list[dict]:
+    """Rows of the parameter correlation table."""
     names = [f.path for f in fit.problem.free]
     return [{"parameter": a, **{b: float(fit.correlation[i, j]) for j, b in enumerate(names)}}
             for i, a in enumerate(names)]
 
 
 def sensitivity_rows(fit) -> list[dict]:
+    """Rows of the Morris sensitivity table, most influential first."""
     s = fit.sensitivity
     rows = []
     for name in s["ranking"]:
@@ -263,6 +267,7 @@ def write_report(fit, folder, overwrite: bool = False, motor_text: str | None = 
 
 
 def summary(fit, residuals, parameters, files) -> dict:
+    """The JSON summary of an identification."""
     s = fit.sensitivity
     return {
         "motor": fit.problem.motor.name, "targets": fit.targets.name,
@@ -285,6 +290,7 @@ def summary(fit, residuals, parameters, files) -> dict:
 
 
 def markdown_report(fit, residuals, parameters) -> str:
+    """The identification report in Markdown."""
     parts = [f"# Identification of {fit.problem.motor.name} against {fit.targets.name}", "",
              f"Cost ½Σr² = {fit.cost:.4g}, residual variance s² = "
              f"{fit.stats.residual_variance:.4g}, {fit.evaluations} model evaluations in "

@@ -67,6 +67,7 @@ class Target:
 
     @property
     def unit(self) -> str:
+        """SI unit of the target's measured values."""
         return KINDS[self.kind][0]
 
     @property
@@ -80,6 +81,7 @@ class Target:
 
     @property
     def curve_columns(self) -> list[str]:
+        """The displacement columns a curve target holds."""
         return [c for c in ("oscillating_displacement", "moving_displacement") if c in self.table]
 
     def scale(self) -> np.ndarray:
@@ -118,6 +120,7 @@ class FreeParameter:
                               f"{self.lower:g}")
 
     def check_start(self, value: float) -> float:
+        """``value`` if it lies within the bounds, else a one-line ConfigError."""
         if not self.lower <= value <= self.upper:
             raise ConfigError(f"free {self.path}: start value {value:g} {paths.unit(self.path)}"
                               f" is outside the bounds [{self.lower:g}, {self.upper:g}]")
@@ -131,6 +134,7 @@ class FreeParameter:
         return (value - self.lower) / (self.upper - self.lower)
 
     def from_unit(self, u: float) -> float:
+        """The physical value at ``u`` in [0, 1] (log-scaled when ``log``)."""
         if self.log:
             low, high = math.log10(self.lower), math.log10(self.upper)
             return 10.0 ** (low + u * (high - low))
@@ -145,6 +149,8 @@ class FreeParameter:
 
 @dataclass(frozen=True)
 class Targets:
+    """The targets of an identification, its free parameters and the motor it names."""
+
     targets: tuple[Target, ...]
     free: tuple[FreeParameter, ...] = ()
     source: str = ""
@@ -153,6 +159,7 @@ class Targets:
 
     @property
     def name(self) -> str:
+        """The targets file's name ("targets" when given in Python)."""
         return self.path.name if self.path is not None else "targets"
 
 
@@ -171,6 +178,7 @@ def load_targets(path) -> Targets:
 
 
 def targets_from_dict(data: dict, folder=".", path: Path | None = None) -> Targets:
+    """The :class:`Targets` of a targets file's content; paths relative to ``folder``."""
     where = str(path) if path is not None else "targets"
     extra = set(data) - _TOP_KEYS
     if extra:
@@ -349,6 +357,7 @@ def _read_speed_map(path: Path, name: str) -> dict:
 
 
 def parse_free(table: dict, number: int) -> FreeParameter:
+    """A :class:`FreeParameter` from the ``number``-th ``[[free]]`` table."""
     extra = set(table) - _FREE_KEYS
     if extra:
         raise ConfigError(f"free {number}: unknown key {sorted(extra)[0]!r}; known: "

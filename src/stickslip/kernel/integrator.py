@@ -51,20 +51,27 @@ PROGRESS_EVERY = 4096
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
 def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
-         law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out, done):
+         law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out,
+         contact_state, stuck_state, x_end, done):
     """Integrate ``n_steps`` steps; store every ``stride``-th state. Returns (status, step).
 
-    ``done[0]`` holds the steps integrated so far (every PROGRESS_EVERY steps, and at the end)."""
+    ``contact_state`` (4, nc) holds each contact's force, its two previous values (the guess of
+    the implicit solve) and its friction state z; ``stuck_state`` (nc,) whether it sticks. They
+    are read as the state at the start and, after a run that succeeds, hold the final state: a
+    run continues from where the last one ended (no restart transient); ``x_end`` gets the
+    final state whatever the stride. ``done[0]`` holds the steps integrated so far (every
+    PROGRESS_EVERY steps, and at the end).
+    """
     n = x0.size
     nc = law_ids.size
     n_inputs = piezo.shape[1]
     x = x0.copy()
     xp = np.empty(n)
-    force = np.zeros(nc)
-    previous_force = np.zeros(nc)
-    older_force = np.zeros(nc)
-    z = np.zeros(nc)
-    stuck = np.ones(nc, dtype=np.bool_)
+    force = contact_state[0].copy()
+    previous_force = contact_state[1].copy()
+    older_force = contact_state[2].copy()
+    z = contact_state[3].copy()
+    stuck = stuck_state.copy()
     velocity = np.zeros(nc)
     new_force = np.zeros(nc)
     new_z = np.zeros(nc)
@@ -80,6 +87,8 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
     for j in range(nc):
         velocity[j] = _dot(Cv[j], x)
     x_out[0] = x
+    force_out[0] = force
+    z_out[0] = z
     record = 1
     for k in range(n_steps):
         s = step_set[k]
@@ -150,7 +159,18 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
         if (k + 1) % PROGRESS_EVERY == 0:
             done[0] = k + 1
     done[0] = n_steps
+    contact_state[0] = force
+    contact_state[1] = previous_force
+    contact_state[2] = older_force
+    contact_state[3] = z
+    stuck_state[:] = stuck
+    x_end[:] = x
     return OK, n_steps
+
+
+def initial_contact_state(contacts: int) -> tuple[np.ndarray, np.ndarray]:
+    """Contact state at rest: no force, no bristle deflection, every contact stuck."""
+    return np.zeros((4, contacts)), np.ones(contacts, dtype=np.bool_)
 
 
 def _input_columns(piezo, Gp0, Gp1, piezo_rank):
@@ -163,13 +183,17 @@ def _input_columns(piezo, Gp0, Gp1, piezo_rank):
 
 
 def integrate(step_set, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
-              law_ids, params, normal_force, normal_source, stride=1, done=None):
-    """Integrate one compiled motor. Returns (x, force, z, status, failed_step).
+              law_ids, params, normal_force, normal_source, stride=1, done=None,
+              contact_state=None):
+    """Integrate one compiled motor. Returns (x, force, z, status, failed_step, contact_state).
 
     ``piezo`` is (steps + 1,) for the piezo force alone, with Γp0/Γp1 (sets, n), or
     (steps + 1, inputs) with Γp0/Γp1 (sets, n, inputs). ``done``: an int64 array of one element
     the stepper updates with the steps integrated (for a progress bar in another thread; the
-    stepper releases the GIL)."""
+    stepper releases the GIL). ``contact_state`` (from a previous call, or
+    :func:`initial_contact_state`; None: at rest) is the contacts' state at the start; the
+    returned one (forces, stuck, final state x) is the state at the end.
+    """
     piezo, Gp0, Gp1 = _input_columns(piezo, Gp0, Gp1, 1)
     n_steps = step_set.size
     done = np.zeros(1, dtype=np.int64) if done is None else done
@@ -177,22 +201,28 @@ def integrate(step_set, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo,
     x_out = np.empty((rows, x0.size))  # every row is written unless the run fails (status)
     force_out = np.zeros((rows, law_ids.size))
     z_out = np.zeros((rows, law_ids.size))
+    if contact_state is None:
+        contact_state = initial_contact_state(law_ids.size)
+    forces, stuck = contact_state[0].copy(), contact_state[1].copy()
+    x_end = x0.copy()
     status, step = _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx,
                         piezo, x0, law_ids, params, normal_force, normal_source, stride, x_out,
-                        force_out, z_out, done)
-    return x_out, force_out, z_out, status, step
+                        force_out, z_out, forces, stuck, x_end, done)
+    return x_out, force_out, z_out, status, step, (forces, stuck, x_end)
 
 
 @njit(parallel=True, cache=True)
 def _run_batch(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
                law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out,
                status, failed, done):
+    nc = law_ids.shape[1]
     for c in prange(x0.shape[0]):
         status[c], failed[c] = _run(step_set[c], n_steps[c], h_values[c], Phi[c], Gp0[c],
                                     Gp1[c], Gc0[c], G_hold[c], Ge[c], Cv[c], Cx[c], piezo[c],
                                     x0[c], law_ids[c], params[c], normal_force[c],
                                     normal_source[c], stride[c], x_out[c], force_out[c],
-                                    z_out[c], done[c])
+                                    z_out[c], np.zeros((4, nc)), np.ones(nc, dtype=np.bool_),
+                                    np.empty(x0.shape[1]), done[c])
 
 
 def integrate_batch(cases, rows):

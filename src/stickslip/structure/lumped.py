@@ -21,6 +21,8 @@ from .statespace import StateSpace
 
 @dataclass(frozen=True)
 class LumpedStructure:
+    """The lumped chain of Fig.5.5: oscillating mass on the actuator, casing on a ground spring."""
+
     oscillating_mass: float  # [kg]
     casing_mass: float = 0.0  # [kg]
     ground_stiffness: float = math.inf  # [N/m], K_ground of Fig.5.5
@@ -37,9 +39,11 @@ class LumpedStructure:
 
     @property
     def rigid_casing(self) -> bool:
+        """True when the casing is fixed to the ground (infinite ground stiffness)."""
         return math.isinf(self.ground_stiffness)
 
     def state_space(self, actuator_stiffness: float, actuator_damping: float) -> StateSpace:
+        """The chain's :class:`StateSpace` for the actuator's stiffness and damping (Eq.5.1)."""
         k, c = actuator_stiffness, actuator_damping
         m_o = self.oscillating_mass
         if self.rigid_casing:

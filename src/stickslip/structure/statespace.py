@@ -25,6 +25,8 @@ OUTPUTS = ("contact_displacement", "contact_velocity", "housing_force")
 
 @dataclass(frozen=True)
 class StateSpace:
+    """A structure's linear model with the inputs and outputs of the module docstring."""
+
     A: np.ndarray
     B: np.ndarray
     C: np.ndarray
@@ -42,6 +44,7 @@ class StateSpace:
 
     @property
     def order(self) -> int:
+        """Number of states."""
         return self.A.shape[0]
 
     def frequency_response(self, frequency) -> np.ndarray:

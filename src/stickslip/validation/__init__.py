@@ -51,6 +51,8 @@ class Measured:
 
 @dataclass(frozen=True)
 class Check:
+    """One registered check: the model's value against a reference within a tolerance."""
+
     id: str
     quantity: str
     source: str
@@ -165,6 +167,7 @@ class Outcome:
 
     @property
     def relative_error(self) -> float | None:
+        """The error over |reference|, or None (no value, or a zero reference)."""
         if self.value is None or self.check.reference == 0:
             return None
         return self.error / abs(self.check.reference)

@@ -154,6 +154,7 @@ def reference_sine_block(times) -> np.ndarray:
 
 
 def modelica_block(step: float = 1e-3, duration: float = 5.0):
+    """The sliding block of the Modelica benchmark, driven by a sine force."""
     law, normal = modelica_law()
     m = MODELICA
     return sliding_block(law, m["mass"], normal, duration, step,

@@ -36,10 +36,12 @@ def display_scale(unit: str) -> float:
 
 
 def number(value: float | None, unit: str) -> str:
+    """``value`` [SI] in the display ``unit``, 4 significant digits (— for None)."""
     return "—" if value is None else f"{value / display_scale(unit):.4g}"
 
 
 def tolerance_text(outcome: Outcome) -> str:
+    """The check's tolerance as the report prints it (± relative and/or absolute)."""
     check = outcome.check
     parts = []
     if check.rel_tol is not None:
@@ -50,6 +52,8 @@ def tolerance_text(outcome: Outcome) -> str:
 
 
 def error_text(outcome: Outcome) -> str:
+    """The outcome's error as the report prints it: relative when the check has a relative
+    tolerance."""
     if outcome.error is None:
         return "—"
     if outcome.relative_error is not None and outcome.check.rel_tol is not None:
@@ -58,6 +62,7 @@ def error_text(outcome: Outcome) -> str:
 
 
 def plot_name(check_id: str) -> str:
+    """File name of the plot of check ``check_id`` (safe characters only)."""
     return re.sub(r"[^A-Za-z0-9._-]", "_", check_id) + ".png"
 
 
@@ -74,6 +79,7 @@ class Row:
 
     @property
     def cells(self) -> list[str]:
+        """The row's table cells, in the report's column order."""
         check = self.outcome.check
         return [check.id, check.quantity, check.source, self.reference, self.model, self.error,
                 self.tolerance, STATUS_MARK[self.outcome.status], f"{self.outcome.seconds:.2f}"]
@@ -84,6 +90,7 @@ HEADER = ["check", "quantity", "source", "reference", "model", "error", "toleran
 
 
 def rows(outcomes: list[Outcome], plots: dict[str, str]) -> list[Row]:
+    """One report row per outcome, with its plot when ``plots`` has one."""
     result = []
     for outcome in outcomes:
         unit = outcome.check.unit
@@ -150,6 +157,7 @@ def _markdown_cell(text: str) -> str:
 
 def markdown(outcomes: list[Outcome], plots: dict[str, str], plot_failures: dict[str, str],
              quick: bool, command: str) -> str:
+    """The Markdown report of ``outcomes``, grouped by topic."""
     lines = ["# Validation report", "", f"**{summary_line(outcomes)}**", ""]
     lines += _intro(outcomes, quick, command) + [""]
     for topic in dict.fromkeys(o.check.topic for o in outcomes):
@@ -179,6 +187,7 @@ img{max-width:40em;display:block;margin-bottom:1em}"""
 
 def html_page(outcomes: list[Outcome], plots: dict[str, str], plot_failures: dict[str, str],
               folder: Path, quick: bool, command: str) -> str:
+    """The HTML report of ``outcomes``, grouped by topic, with its plots."""
     escape = html.escape
     parts = ["<!DOCTYPE html>", "<html><head><meta charset='utf-8'><title>stickslip validation"
              "</title>", f"<style>{STYLE}</style></head><body>", "<h1>Validation report</h1>",
