@@ -365,12 +365,14 @@ def test_load_curve_targets_and_signal_files(spa35xs, tmp_path):
     from stickslip.experiments.loadcurve import blocked_force_bound, load_curve
     from stickslip.signals import make_signal, save_signal
 
+    # The file's sawtooth at 150 V; the named one states the same voltage (without it, it would
+    # take the preset's own 37.5 V, Fig.5.6's drive).
     save_signal(make_signal("sawtooth", frequency=1000.0, amplitude=150.0), tmp_path / "s.toml")
     targets = targets_from_dict({"target": [
         {"kind": "blocked_force", "value": "0.5 N"},
         {"kind": "speed", "signal": "s.toml", "value": "1 mm/s"},
         {"kind": "speed", "signal": "sawtooth", "frequency": "1 kHz", "dead_time": "0 s",
-         "value": "1 mm/s"}]},
+         "voltage": "150 V", "value": "1 mm/s"}]},
         folder=tmp_path).targets
     force, file_speed, named_speed = model.evaluate(spa35xs, targets)
     assert float(force[0]) == pytest.approx(load_curve(spa35xs).blocked_force, rel=1e-12)
