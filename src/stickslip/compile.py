@@ -8,6 +8,7 @@ with first-order hold (augmented matrix exponential).
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,10 +16,12 @@ from scipy.linalg import expm
 
 from .electrical import max_frequency_at_full_voltage
 from .errors import AmplifierLimitError, ConfigError
+from .limits import STEPS, guard
 from .friction import FrictionLaw
 from .friction.laws import COULOMB, N_PARAMETERS, NORMAL_CONTACT
 from .motor import Motor
 from .piezo import slew_corners, slew_windows
+from .units import positive
 
 # Steps per bristle time constant 1/ω_b, and the fewest steps per drive pattern.
 STEPS_PER_CONTACT_TIME = 0.9
@@ -218,7 +221,11 @@ def time_grid(signal, periods: int, h_target: float, corners=()) -> TimeGrid:
     points = points[(points >= 0) & (points <= period)]
     lengths = np.diff(points)
     lengths = lengths[lengths > period * 1e-12]
-    counts = np.maximum(1, np.ceil(lengths / h_target - 1e-9).astype(int))
+    # Sized before anything is allocated: a tiny step would overflow the integer counts.
+    counts = np.maximum(1.0, np.ceil(lengths / h_target - 1e-9))
+    guard(STEPS, float(periods) * float(counts.sum()),
+          f"periods={periods} at a step of {h_target:.3g} s")
+    counts = counts.astype(np.int64)
     steps = lengths / counts
     h_values, set_of_segment = np.unique(np.round(steps, 15), return_inverse=True)
     one_period_sets = np.repeat(set_of_segment, counts)
@@ -285,14 +292,37 @@ def check_amplifier(motor: Motor) -> None:
             f"{motor.actuator.capacitance * 1e6:.3g} µF; highest frequency {highest:.4g} Hz")
 
 
-def compile_motor(motor: Motor, periods: int, step: float | None = None) -> CompiledMotor:
+# The coarsest step accepted: a drive pattern resolved by fewer steps than this is not simulated.
+MIN_STEPS_PER_PATTERN_GIVEN = 10
+
+
+def checked_periods(periods) -> int:
+    """``periods`` as an int >= 1 (a bool, float or string is a ConfigError)."""
+    if isinstance(periods, bool) or not isinstance(periods, numbers.Integral):
+        raise ConfigError(f"periods: expected an integer, got {periods!r:.60}")
     if periods < 1:
         raise ConfigError(f"periods must be >= 1, got {periods}")
+    return int(periods)
+
+
+def checked_step(step, drive) -> float:
+    """A given time step: > 0 and at most 1/MIN_STEPS_PER_PATTERN_GIVEN of the drive pattern
+    (the lower end is bounded by the step count, see :data:`stickslip.limits.STEPS`)."""
+    longest = drive.pattern_duration / MIN_STEPS_PER_PATTERN_GIVEN
+    step = positive(step, "step")
+    if step > longest:
+        raise ConfigError(f"step: {step:.3g} s is longer than 1/{MIN_STEPS_PER_PATTERN_GIVEN} of "
+                          f"the {drive.pattern_duration:.3g} s drive pattern ({longest:.3g} s)")
+    return step
+
+
+def compile_motor(motor: Motor, periods: int, step: float | None = None) -> CompiledMotor:
+    periods = checked_periods(periods)
+    if step is not None:
+        checked_step(step, motor.drive)
     check_amplifier(motor)
     part = linear_part(motor)
     h_target = automatic_step(motor, part) if step is None else step
-    if not h_target > 0:
-        raise ConfigError(f"step must be > 0, got {h_target:g}")
     grid = time_grid(motor.drive, periods, h_target,
                      slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance))
     command, voltage = drive_voltage(motor, grid)

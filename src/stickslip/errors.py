@@ -32,6 +32,14 @@ class OutputExistsError(ConfigError):
     """An output path exists and overwriting was not asked for."""
 
 
+class ResourceLimitError(ConfigError):
+    """A run, grid, mesh or file read would exceed a memory/time limit (raised before allocating)."""
+
+
+class OutputBusyError(ConfigError):
+    """Another process holds the lock of an output file or store."""
+
+
 class SimulationError(StickslipError, RuntimeError):
     """A simulation could not produce a finite, trustworthy result."""
 

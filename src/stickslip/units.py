@@ -10,6 +10,7 @@ import functools
 import math
 import numbers
 import re
+import tokenize
 
 from .errors import ConfigError, UnitError
 
@@ -49,35 +50,90 @@ def quantity(value, unit: str, name: str = "value") -> float:
     return number
 
 
+# Longest quantity text read; exponents must be plain numbers of at most this size (a chained or
+# huge power such as 9**9**9 would make pint compute an integer with millions of digits).
+_MAX_TEXT = 200
+_MAX_EXPONENT = 100
+_EXPONENT = re.compile(r"(\*\*|\^)\s*([-+]?)\s*([^\s*/^()]*)")
+
+
+def _check_exponents(text: str, unit: str, name: str) -> None:
+    for match in _EXPONENT.finditer(text):
+        operand = match.group(3)
+        try:
+            exponent = float(operand)
+        except ValueError:
+            raise UnitError(f"{name}: {text!r}: an exponent must be a plain number "
+                            f"(quantity in {unit})") from None
+        if not abs(exponent) <= _MAX_EXPONENT:
+            raise UnitError(f"{name}: {text!r}: exponent {operand} is out of range "
+                            f"(|exponent| <= {_MAX_EXPONENT})")
+        rest = text[match.end():].lstrip()
+        if rest.startswith(("**", "^")):
+            raise UnitError(f"{name}: {text!r}: chained exponents are not accepted")
+
+
 def _parse_with_unit(text: str, unit: str, name: str) -> float:
     import pint
 
+    if len(text) > _MAX_TEXT:
+        raise UnitError(f"{name}: quantity text longer than {_MAX_TEXT} characters")
+    if any(not (c.isprintable()) for c in text):
+        raise UnitError(f"{name}: {text!r} holds non-printable characters")
+    _check_exponents(text, unit, name)
     registry = _registry()
     normalised = _MICRO.sub("micro", text)
+    # pint evaluates the text as an expression: any arithmetic or tokenizer failure on user text
+    # (1/0, an unclosed bracket, a huge power, deep nesting) is a user mistake, named here.
     try:
         parsed = registry.Quantity(normalised)
-    except (pint.errors.PintError, SyntaxError, ValueError, TypeError, AttributeError, KeyError):
-        raise UnitError(f"{name}: cannot read {text!r} as a quantity in {unit}") from None
-    try:
-        return float(parsed.to(unit).magnitude)
+        if not isinstance(parsed, registry.Quantity):
+            parsed = registry.Quantity(parsed, "dimensionless")
+        magnitude = parsed.to(unit).magnitude
     except pint.errors.DimensionalityError:
         raise UnitError(
             f"{name}: {text!r} has the wrong dimension, expected {unit}"
         ) from None
+    except (pint.errors.PintError, SyntaxError, ValueError, TypeError, AttributeError, KeyError,
+            IndexError, AssertionError, ArithmeticError, RecursionError, MemoryError,
+            tokenize.TokenError):
+        raise UnitError(f"{name}: cannot read {text!r} as a quantity in {unit}") from None
+    try:
+        return float(magnitude)
+    except (TypeError, ValueError, OverflowError):
+        raise UnitError(f"{name}: {text!r} is out of range for a quantity in {unit}") from None
+
+
+def _real(value, name: str) -> float:
+    """``value`` as a float; a non-number (str, None, bool, array) is a one-line ConfigError."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ConfigError(f"{name}: expected a number, got {type(value).__name__} {value!r:.60}")
+    return float(value)
 
 
 def positive(value: float, name: str) -> float:
     """Return ``value`` if it is > 0, else raise a one-line ConfigError."""
-    if not value > 0:
+    if not _real(value, name) > 0:
         raise ConfigError(f"{name}: must be > 0, got {value:g}")
     return value
 
 
 def non_negative(value: float, name: str) -> float:
     """Return ``value`` if it is >= 0, else raise a one-line ConfigError."""
-    if not value >= 0:
+    if not _real(value, name) >= 0:
         raise ConfigError(f"{name}: must be >= 0, got {value:g}")
     return value
+
+
+def bounded(value, name: str, low: float, high: float, unit: str = "") -> float:
+    """Return ``value`` as a float if ``low <= value <= high`` (its physical range), else a
+    one-line ConfigError naming the input and the range."""
+    number = _real(value, name)
+    if not low <= number <= high:
+        suffix = f" {unit}" if unit else ""
+        raise ConfigError(f"{name}: {number:g}{suffix} is outside the accepted range "
+                          f"{low:g}..{high:g}{suffix}")
+    return number
 
 
 def linspace_spec(text: str, unit: str, name: str):
@@ -91,10 +147,13 @@ def linspace_spec(text: str, unit: str, name: str):
     stop = quantity(parts[1], unit, f"{name} STOP")
     try:
         count = int(parts[2])
-    except ValueError:
+    except (ValueError, OverflowError):
         raise ConfigError(f"{name}: N must be an integer, got {parts[2]!r}") from None
     if count < 1:
         raise ConfigError(f"{name}: N must be >= 1, got {count}")
+    from .limits import GRID_POINTS, guard
+
+    guard(GRID_POINTS, count, name)
     if stop < start:
         raise ConfigError(f"{name}: STOP ({parts[1]}) is below START ({parts[0]})")
     if count > 1 and stop == start:

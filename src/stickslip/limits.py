@@ -1,0 +1,53 @@
+"""Resource guards: a run, grid, mesh or file read is sized from its inputs and refused, before
+anything is allocated, when it would exceed a limit. Each limit is an environment variable, so a
+user with a bigger machine raises it instead of meeting a MemoryError or a hang.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+from .errors import ConfigError, ResourceLimitError
+
+
+@dataclass(frozen=True)
+class Limit:
+    variable: str  # environment variable that overrides the default
+    default: float
+    what: str  # what is counted, for the message
+
+    @property
+    def value(self) -> float:
+        text = os.environ.get(self.variable)
+        if text is None or not text.strip():
+            return self.default
+        try:
+            number = float(text)
+        except ValueError:
+            raise ConfigError(f"{self.variable}: expected a number, got {text!r}") from None
+        if not number > 0:
+            raise ConfigError(f"{self.variable}: must be > 0, got {text!r}")
+        return number
+
+
+# Time steps of one simulated run (periods × steps per period): each step keeps ~20 float64
+# values of state, forces and outputs, so the default is about 1.6 GB.
+STEPS = Limit("STICKSLIP_MAX_STEPS", 1e7, "time steps")
+# Points of one frequency/voltage/force grid given on the command line.
+GRID_POINTS = Limit("STICKSLIP_MAX_GRID", 1e6, "grid points")
+# Cases of a sweep (frequencies × voltages × directions).
+CASES = Limit("STICKSLIP_MAX_CASES", 1e5, "cases")
+# Degrees of freedom of an embedded FEM mesh (sparse eigenproblem).
+FEM_DOFS = Limit("STICKSLIP_MAX_DOFS", 3e5, "degrees of freedom")
+# Bytes of one input file read whole (motor files, modes, decks, result files, logs).
+FILE_BYTES = Limit("STICKSLIP_MAX_FILE_BYTES", 256e6, "bytes")
+
+
+def guard(limit: Limit, count: float, name: str) -> None:
+    """Refuse ``count`` (of ``limit.what``) for the input ``name`` when it exceeds the limit."""
+    maximum = limit.value
+    if not count <= maximum:
+        raise ResourceLimitError(
+            f"{name}: needs {count:.3g} {limit.what}, over the limit of {maximum:.3g}; "
+            f"reduce it or set {limit.variable} to raise the limit")
