@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
+from .inputs import read_text
 from .errors import ConfigError, FileFormatError, unknown_name
 from .units import non_negative, positive, quantity
 
@@ -575,10 +576,7 @@ def load_signal(path) -> Signal:
     """Read a signal written by :func:`save_signal` (or by hand) from a .toml or .json file."""
     source = Path(path)
     suffix = _file_suffix(source)
-    try:
-        text = source.read_text(encoding="utf-8")
-    except OSError as error:
-        raise FileFormatError(f"{source}: cannot read ({error.strerror or error})") from None
+    text = read_text(source, "a signal file (.toml or .json)")
     try:
         content = tomllib.loads(text) if suffix == ".toml" else json.loads(text)
     except (tomllib.TOMLDecodeError, json.JSONDecodeError) as error:

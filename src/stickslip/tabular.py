@@ -10,6 +10,7 @@ import csv
 import re
 from pathlib import Path
 
+from .inputs import read_text
 from .errors import FileFormatError
 
 _HEADER = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*(?:\[([^\]]*)\])?\s*$")
@@ -21,12 +22,7 @@ def read_rows(path, expected: str) -> tuple[Path, list[tuple[int, list[str]]]]:
     ``expected`` says what the header should hold, for the error on an empty file.
     """
     source = Path(path)
-    try:
-        text = source.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise FileFormatError(f"{source}: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise FileFormatError(f"{source}: cannot read ({error})") from None
+    text = read_text(source, f"a CSV file with {expected}")
     rows = [(number, row) for number, row in enumerate(csv.reader(text.splitlines()), start=1)
             if row and not row[0].lstrip().startswith("#")]
     if not rows:

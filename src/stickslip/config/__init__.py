@@ -10,11 +10,13 @@ a table ``{ value = ..., source = "Table 5.1" }`` that records where the value c
 from __future__ import annotations
 
 import math
+import os
 import tomllib
 from importlib import resources
 from pathlib import Path
 
 from ..errors import ConfigError, FileFormatError, unknown_name
+from ..inputs import read_text
 from ..friction import PARAMETER_UNITS, FrictionLaw
 from ..motor import Contact, ContactSeparation, Load, Motor, Slider
 from ..piezo import Actuator, Amplifier
@@ -41,15 +43,13 @@ def preset_text(name: str) -> str:
 
 def read_toml(path) -> dict:
     """Parse a TOML file; a missing or malformed file is a one-line FileFormatError."""
-    path = Path(path)
-    if not path.is_file():
+    if isinstance(path, (str, os.PathLike)) and not os.path.lexists(path):
         raise FileFormatError(f"config file {path} not found")
+    text = read_text(path, "a motor TOML file")
     try:
-        return tomllib.loads(path.read_text())
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise FileFormatError(f"{path}: not valid TOML ({error})") from None
-    except UnicodeDecodeError:
-        raise FileFormatError(f"{path}: not a text file") from None
 
 
 def load_preset(name: str) -> Motor:

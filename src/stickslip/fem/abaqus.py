@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..inputs import read_text
 from ..errors import FileFormatError
 from .calculix import table_rows
 from .modeset import ModeSet
@@ -55,12 +56,7 @@ def _table(lines: list[str], title: str, columns: int, path: Path) -> dict:
 def read_dat(path) -> ModeSet:
     """Frequencies, generalised masses, participation factors and effective masses."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise FileFormatError(f"{path}: no such file") from None
-    except UnicodeDecodeError:
-        raise FileFormatError(f"{path}: not a text Abaqus .dat") from None
+    text = read_text(path, "a text Abaqus .dat")
     lines = text.splitlines()
     eigen = _table(lines, "EIGENVALUE OUTPUT", 5, path)
     numbers = sorted(eigen)

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse
 
+from ..inputs import read_text
 from ..errors import ConfigError, FileFormatError
 from .deck import read_nodes
 from .modeset import ModeSet
@@ -36,12 +37,7 @@ _FREQUENCY_MATCH = 1e-5  # .dat prints 7 digits, .frd 10
 
 
 def _text(path: Path, what: str) -> str:
-    try:
-        return path.read_text()
-    except FileNotFoundError:
-        raise FileFormatError(f"{path}: no such file") from None
-    except UnicodeDecodeError:
-        raise FileFormatError(f"{path}: not a text {what}") from None
+    return read_text(path, f"a text {what}")
 
 
 def table_rows(lines: list[str], start: int, columns: int) -> dict[int, np.ndarray]:

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..inputs import read_text
 from ..errors import ConfigError, FileFormatError
 
 # Nodes per element; C3D20R/C3D8R (reduced integration) and C3D8I are different elements.
@@ -135,12 +136,7 @@ def _fields(text: str) -> list[str]:
 def parse_inp(path) -> Deck:
     """Read a deck (see the module docstring for the keywords supported)."""
     path = Path(path)
-    try:
-        lines = path.read_text(errors="strict").splitlines()
-    except FileNotFoundError:
-        raise FileFormatError(f"{path}: no such file") from None
-    except UnicodeDecodeError:
-        raise FileFormatError(f"{path}: not a text input deck") from None
+    lines = read_text(path, "a text input deck").splitlines()
     reader = _Reader(path)
     keyword, parameters, pending = None, {}, []
     if not any(line.lstrip().startswith("*") and not line.lstrip().startswith("**")
@@ -177,7 +173,7 @@ def read_nodes(path) -> tuple[np.ndarray, np.ndarray]:
     path = Path(path)
     nodes: dict[int, tuple[float, float, float]] = {}
     in_nodes = False
-    for number, raw in enumerate(path.read_text(errors="replace").splitlines(), start=1):
+    for number, raw in enumerate(read_text(path, "a text input deck").splitlines(), start=1):
         line = raw.strip()
         if not line or line.startswith("**"):
             continue

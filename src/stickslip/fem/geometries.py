@@ -43,6 +43,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..inputs import read_text
 from ..errors import ConfigError, FileFormatError, unknown_name
 from ..structure.modal import ModalModel
 from ..units import positive, quantity
@@ -387,7 +388,8 @@ def load_geometry(name_or_path, overrides: dict | None = None) -> Geometry:
     else:
         raise unknown_name("geometry", text, known_geometries())
     try:
-        data = tomllib.loads(source.read_text())
+        data = tomllib.loads(read_text(source, "a geometry TOML file")
+                             if isinstance(source, Path) else source.read_text())
     except tomllib.TOMLDecodeError as error:
         raise FileFormatError(f"{source}: not a geometry TOML file ({error})") from None
     return geometry_from_dict(data, name, overrides)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..inputs import read_text
 from ..errors import FileFormatError
 from . import abaqus, calculix
 from .modeset import ModeSet
@@ -38,12 +39,7 @@ def read_modes(path, *, frd=None, n_modes: int | None = None,
     elif suffix != ".dat":
         raise FileFormatError(f"{path}: unknown modal results file type {suffix or '(none)'} "
                               "(expected .dat, .frd, .sti, .mas or .dof)")
-    if not path.exists():
-        raise FileFormatError(f"{path}: no such file")
-    try:
-        text = path.read_text()
-    except UnicodeDecodeError:
-        raise FileFormatError(f"{path}: not a text .dat file") from None
+    text = read_text(path, "a text .dat file")
     if abaqus.is_abaqus_dat(text):
         if frd is not None:
             raise FileFormatError(f"{path}: an Abaqus .dat; a CalculiX .frd cannot go with it")

@@ -98,6 +98,7 @@ from types import MappingProxyType
 
 import numpy as np
 
+from ..inputs import read_json
 from ..errors import ConfigError, FileFormatError
 from ..units import quantity
 from .statespace import StateSpace
@@ -337,12 +338,7 @@ class ModalModel:
     @classmethod
     def load(cls, path) -> "ModalModel":
         path = Path(path)
-        try:
-            data = json.loads(path.read_text())
-        except FileNotFoundError:
-            raise FileFormatError(f"{path}: no such file") from None
-        except (UnicodeDecodeError, json.JSONDecodeError) as error:
-            raise FileFormatError(f"{path}: not a JSON modes file ({error})") from None
+        data = read_json(path, "a JSON modes file")
         model = cls.from_dict(data, source=str(path))
         return model if model.source else replace(model, source=str(path))
 

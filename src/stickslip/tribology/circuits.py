@@ -43,6 +43,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..contact.materials import material
+from ..inputs import read_text
 from ..errors import ConfigError, FileFormatError, unknown_name
 
 FLOWS = {
@@ -367,12 +368,7 @@ def load_circuit(name_or_path) -> Circuit:
     path = Path(text_name)
     if path.suffix.lower() != ".toml" and not path.exists():
         raise unknown_name("circuit", text_name, shipped_circuits())
-    try:
-        text = path.read_text("utf-8")
-    except FileNotFoundError:
-        raise FileFormatError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise FileFormatError(f"{path}: cannot read ({error})") from None
+    text = read_text(path, "a tribological circuit TOML file")
     return parse_circuit(text, str(path))
 
 
