@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from .outputs import save_figure
 from .errors import ConfigError, SimulationError
 from .signals import Signal, largest_magnitude, quadrature
 from .structure.modal_structure import ModalStructure
@@ -338,4 +339,4 @@ def plot_admittance(path, bvd: BVD, frequency, admittance) -> None:
         axes.axvline(f_a, color="tab:green", linestyle="--", label=f"f_a = {f_a:.4g} Hz")
         axes.grid(True, which="both", alpha=0.3)
     magnitude_axes.legend()
-    figure.savefig(path, dpi=120)
+    save_figure(figure, path, dpi=120)

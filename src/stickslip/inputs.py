@@ -66,7 +66,8 @@ def _reason(error: BaseException) -> str:
 
 
 def read_json(path, what: str = "JSON file"):
-    """A user JSON file; duplicate keys and NaN/Infinity (not JSON) are refused with the line."""
+    """A user JSON file; a duplicate key in an object is refused (NaN/Infinity are read: the
+    fields that hold them are checked for finiteness where they are converted)."""
     import json
 
     source = Path(path)
@@ -79,13 +80,10 @@ def read_json(path, what: str = "JSON file"):
             raise FileFormatError(f"{source}: key {repeated[0]!r} appears twice in one object")
         return dict(pairs)
 
-    def constant(name):
-        raise FileFormatError(f"{source}: {name} is not a number JSON allows, expected {what}")
-
     try:
-        return json.loads(text, object_pairs_hook=unique, parse_constant=constant)
+        return json.loads(text, object_pairs_hook=unique)
     except json.JSONDecodeError as error:
-        raise FileFormatError(f"{source}: line {error.lineno}: not valid JSON ({error.msg}), "
-                              f"expected {what}") from None
+        raise FileFormatError(f"{source}: line {error.lineno}: not {what} (invalid JSON: "
+                              f"{error.msg})") from None
     except RecursionError:
         raise FileFormatError(f"{source}: nested too deeply, expected {what}") from None

@@ -2,6 +2,14 @@
 
 from __future__ import annotations
 
+import base64
+import html
+import io
+from pathlib import Path
+
+from .errors import ConfigError
+from .outputs import save_figure, write_text
+
 
 def _pyplot():
     import matplotlib
@@ -44,10 +52,50 @@ def plot_displacements(dataset, path=None, periods: int | None = None):
     return finish(figure, path)
 
 
+HTML_SUFFIXES = (".html", ".htm")
+
+
+def figure_formats() -> set[str]:
+    """Suffixes a figure can be written as: matplotlib's formats and HTML (an embedded PNG)."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return {f".{name}" for name in FigureCanvasBase.get_supported_filetypes()} | set(HTML_SUFFIXES)
+
+
+def check_figure_path(path) -> Path:
+    """``path`` as a Path whose suffix is a figure format (checked before any output is written)."""
+    target = Path(path)
+    suffix = target.suffix.lower()
+    if suffix in HTML_SUFFIXES or suffix in (".png", ".svg", ".pdf"):
+        return target
+    formats = figure_formats()
+    if suffix not in formats:
+        raise ConfigError(f"{target}: unknown figure format {suffix or '(none)'!r}; use one of "
+                          f"{', '.join(sorted(formats))}")
+    return target
+
+
 def finish(figure, path=None, dpi: int = 120):
-    """Lay the figure out and, given a path, write it (PNG) and release it; returns the figure."""
+    """Lay the figure out and, given a path, write it (PNG, SVG, ... by its suffix; ``.html``: a
+    page embedding the PNG) atomically and release it; returns the figure."""
     figure.tight_layout()
     if path is not None:
-        figure.savefig(path, dpi=dpi)
+        target = check_figure_path(path)
+        if target.suffix.lower() in HTML_SUFFIXES:
+            write_text(target, _html_page(figure, dpi))
+        else:
+            save_figure(figure, target, dpi=dpi)
         _pyplot().close(figure)
     return figure
+
+
+def _html_page(figure, dpi: int) -> str:
+    """A self-contained HTML page showing the figure (PNG embedded as base64)."""
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=dpi)
+    title = html.escape(" ".join(t.get_text() for t in figure.texts if t.get_text()) or
+                        " ".join(a.get_title() for a in figure.axes if a.get_title()) or
+                        "stickslip figure")
+    data = base64.b64encode(buffer.getvalue()).decode("ascii")
+    return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{title}</title></head>\n"
+            f"<body><img alt=\"{title}\" src=\"data:image/png;base64,{data}\"></body></html>\n")

@@ -34,6 +34,7 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from .inputs import read_text
+from .outputs import write_text
 from .errors import ConfigError, FileFormatError, unknown_name
 from .units import non_negative, positive, quantity
 
@@ -568,8 +569,7 @@ def save_signal(signal: Signal, path, *, overwrite: bool = False) -> Path:
         text = json.dumps(content, indent=2) + "\n"
     else:
         text = "".join(f"{key} = {_toml_value(value)}\n" for key, value in content.items())
-    target.write_text(text, encoding="utf-8")
-    return target
+    return write_text(target, text, overwrite=overwrite)
 
 
 def load_signal(path) -> Signal:

@@ -7,6 +7,7 @@ import xarray as xr
 
 from . import metrics
 from .compile import CompiledMotor, compile_motor, free_oscillation
+from .outputs import write_dataset
 from .errors import SimulationError
 from .kernel.integrator import CONTACT_DIVERGED, NON_FINITE, integrate
 from .motor import Motor
@@ -30,7 +31,7 @@ class Result:
         return plot_displacements(self.dataset, path=path, **kwargs)
 
     def to_netcdf(self, path) -> None:
-        self.dataset.to_netcdf(path, engine="h5netcdf")
+        write_dataset(self.dataset, path)
 
     def __repr__(self) -> str:
         m = self.metrics()

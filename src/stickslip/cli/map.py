@@ -6,6 +6,7 @@ from pathlib import Path
 
 from ..errors import ConfigError
 from ..units import linspace_spec, quantity
+from ..outputs import output_lock, write_dataset
 from .common import add_motor_arguments, print_json, writable_path
 
 DATASET_SUFFIXES = (".nc", ".zarr")
@@ -58,15 +59,15 @@ def run(args) -> int:
     dead_time = None if args.delay is None else quantity(args.delay, "s", "--delay")
     directions = (1, -1) if args.directions == "both" else (int(args.directions),)
     store = partial_store(out)
-    if args.overwrite and store.exists():
+    # The lock on the final file covers its partial store: a second map on the same --out is
+    # refused while this one runs. --overwrite replaces the final file only: a partial store of
+    # the same map is resumed, one of other arguments restarted (sweep.Store).
+    with output_lock(out):
+        dataset = speed_map(motor, frequencies, voltages, directions=directions,
+                            dead_time=dead_time, store=store, workers=args.workers,
+                            progress=not args.quiet, restart_other=args.overwrite)
+        write_dataset(dataset, out, overwrite=args.overwrite)
         store.unlink()
-    dataset = speed_map(motor, frequencies, voltages, directions=directions, dead_time=dead_time,
-                        store=store, workers=args.workers, progress=not args.quiet)
-    if out.suffix == ".zarr":
-        dataset.to_zarr(out, mode="w")
-    else:
-        dataset.to_netcdf(out, engine="h5netcdf")
-    store.unlink()
     if args.plot:
         plot_speed_map(dataset, args.plot)
     if args.curves:

@@ -8,6 +8,7 @@ from pathlib import Path
 from ..errors import ConfigError
 from ..structure.modal_structure import COUPLINGS, ModalStructure, load_modal_structure
 from ..units import quantity
+from ..outputs import write_dataset
 from .common import add_motor_arguments, add_output_arguments, print_json, writable_path
 
 
@@ -142,7 +143,4 @@ DATASET_SUFFIXES = (".nc", ".zarr")
 
 
 def _write_dataset(dataset, path: Path) -> None:
-    if path.suffix == ".zarr":
-        dataset.to_zarr(path, mode="w")
-    else:
-        dataset.to_netcdf(path, engine="h5netcdf")
+    write_dataset(dataset, path)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ..tribology.circuits import load_circuit, plot_circuit, to_html, to_markdown
 from ..tribology.lifetime import compare_tests, comparison_table, plot_lifetime, read_lifetime_log
+from ..outputs import write_text
 from .common import print_json, writable_path
 
 
@@ -88,7 +89,7 @@ def run_circuit(args) -> int:
     plot_path = writable_path(args.plot, args.overwrite) if args.plot else None
     circuit = load_circuit(args.circuit)
     if html_path is not None:
-        html_path.write_text(to_html(circuit), encoding="utf-8")
+        write_text(html_path, to_html(circuit))
     if plot_path is not None:
         plot_circuit(circuit, plot_path, log_x=args.log_x)
     if args.markdown or (html_path is None and plot_path is None):

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..electrical import admittance_curve, bvd_from_motor, plot_admittance
 from ..motor import Motor
+from ..outputs import write_text
 from ..simulate import simulate
 from .frf import frf, plot_frf
 from .loadcurve import load_curves, plot_load_curves
@@ -84,7 +85,7 @@ def write_datasheet(motor: Motor, folder, frequencies=None, voltages=None, worke
     plot_admittance(folder / "admittance.png", bvd, frequency, admittance)
     rows = headline_numbers(motor, nominal, curves, speeds, transfer, bvd)
     page = folder / "index.html"
-    page.write_text(_html(motor, rows))
+    write_text(page, _html(motor, rows))
     return page
 
 

@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import noise
+from ..outputs import atomic_path, write_text
 from ..cli.common import to_jsonable, writable_path
 from ..errors import ConfigError, OutputExistsError, StickslipError, unknown_name
 from ..motor import Motor
@@ -236,21 +237,6 @@ def decision_case(x: np.ndarray, harmonics: int) -> dict:
             "dead_fraction": float(x[-1])}
 
 
-def _discard_other_store(store, spec: dict) -> None:
-    """Remove a store that records other settings (a user asked to overwrite)."""
-    path = Path(store)
-    if not path.exists():
-        return
-    with path.open() as handle:
-        first = handle.readline()
-    try:
-        same = json.loads(first)["spec"] == json.loads(json.dumps(spec, sort_keys=True))
-    except (json.JSONDecodeError, KeyError, TypeError):
-        same = False
-    if not same:
-        path.unlink()
-
-
 def optimise_signals(motor: Motor, *, objectives=("speed", "dba"),
                      harmonics: int = DEFAULT_HARMONICS, budget: int = 200,
                      population: int | None = None, seed: int = 1,
@@ -296,9 +282,8 @@ def optimise_signals(motor: Motor, *, objectives=("speed", "dba"),
         settings = Settings(motor, frequency, settings.forces, housing, include_friction, periods,
                             calibration.offset(reference), distance)
     evaluate = functools.partial(evaluate_cases, settings)
-    if store is not None and discard_other_store:
-        _discard_other_store(store, settings.spec())
-    sweep = dict(store=store, spec=settings.spec(), workers=workers, progress=progress)
+    sweep = dict(store=store, spec=settings.spec(), workers=workers, progress=progress,
+                 restart_other=discard_other_store)
 
     lower, upper = decision_bounds(harmonics)
     problem = Problem(n_var=lower.size, n_obj=len(objectives),
@@ -402,7 +387,7 @@ def write_outputs(result: OptimisationResult, folder, *, overwrite: bool = False
         written.append(targets[f"{name}.png"])
     rows = [_row(result, e, f"{names[_key(e)]}.toml" if _key(e) in names else None)
             for e in result.front]
-    with targets["pareto.csv"].open("w", newline="") as handle:
+    with atomic_path(targets["pareto.csv"]) as temporary, temporary.open("w", newline="") as handle:
         fields = list(rows[0]) if rows else [
             name for name in PARETO_FIELDS if name != "force" or result.settings.forces]
         writer = csv.DictWriter(handle, fieldnames=fields)
@@ -416,7 +401,7 @@ def write_outputs(result: OptimisationResult, folder, *, overwrite: bool = False
                "front": rows, "references": {name: e.result for name, e in
                                              result.references.items()},
                "against_qst3": result.against("qst3")}
-    targets["pareto.json"].write_text(json.dumps(to_jsonable(summary), indent=2) + "\n")
+    write_text(targets["pareto.json"], json.dumps(to_jsonable(summary), indent=2) + "\n")
     written.append(targets["pareto.json"])
     plot_front(result, targets["front.png"])
     written.append(targets["front.png"])

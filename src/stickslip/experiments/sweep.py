@@ -19,6 +19,8 @@ import os
 from pathlib import Path
 
 from ..errors import ConfigError, FileFormatError
+from ..inputs import read_text
+from ..outputs import output_lock, write_text
 
 
 def case_key(case: dict) -> str:
@@ -64,31 +66,41 @@ class LocalProcesses:
 class Store:
     """JSON-lines record of finished cases; the header line holds the sweep's spec."""
 
-    def __init__(self, path, spec: dict):
+    def __init__(self, path, spec: dict, restart_other: bool = False):
         self.path = Path(path)
         self.spec = spec
         self.done: dict[str, dict] = {}
-        if self.path.exists():
+        if self.path.exists() and not (restart_other and not self.same_spec()):
             self._load()
-        else:
-            with self.path.open("w") as handle:
-                handle.write(json.dumps({"spec": spec}, sort_keys=True) + "\n")
+        else:  # the header is written atomically: an interruption leaves no empty store
+            write_text(self.path, json.dumps({"spec": spec}, sort_keys=True) + "\n")
+
+    def _header(self, lines):
+        try:
+            return json.loads(lines[0])["spec"] if lines else None
+        except (json.JSONDecodeError, KeyError, TypeError):
+            raise FileFormatError(f"{self.path}: not a stickslip sweep store; remove it") from None
+
+    def same_spec(self) -> bool:
+        """Whether the store on disk records this sweep (False for another or an unreadable one)."""
+        try:
+            header = self._header(read_text(self.path, "a sweep store").splitlines()[:1])
+        except FileFormatError:
+            return False
+        return header == json.loads(json.dumps(self.spec, sort_keys=True))
 
     def _load(self) -> None:
-        lines = self.path.read_text().splitlines()
-        try:
-            header = json.loads(lines[0])["spec"] if lines else None
-        except (json.JSONDecodeError, KeyError, TypeError):
-            raise FileFormatError(f"{self.path}: not a stickslip sweep store") from None
+        lines = read_text(self.path, "a sweep store").splitlines()
+        header = self._header(lines)
         if header != json.loads(json.dumps(self.spec, sort_keys=True)):
             raise ConfigError(f"{self.path} holds a sweep with other arguments; remove it or "
                               f"pass --overwrite")
         for line in lines[1:]:
             try:
                 record = json.loads(line)
-            except json.JSONDecodeError:
+                self.done[record["key"]] = record["result"]
+            except (json.JSONDecodeError, KeyError, TypeError):
                 continue  # a line cut by an interruption: that case is recomputed
-            self.done[record["key"]] = record["result"]
 
     def append(self, cases: list[dict], results: list[dict]) -> None:
         with self.path.open("a") as handle:
@@ -102,11 +114,24 @@ class Store:
 
 def run_cases(evaluate, cases: list[dict], *, store=None, spec: dict | None = None,
               backend=None, workers: int | None = None, chunk_size: int = 8,
-              progress: bool = True, description: str = "") -> list[dict]:
-    """Results of ``evaluate`` for every case, in the order of ``cases``."""
+              progress: bool = True, description: str = "",
+              restart_other: bool = False) -> list[dict]:
+    """Results of ``evaluate`` for every case, in the order of ``cases``.
+
+    ``store`` is locked while the sweep runs (a second process on it is refused); a store of
+    another sweep is an error, or restarted with ``restart_other``.
+    """
+    if store is None:
+        return _run_cases(evaluate, cases, None, backend, workers, chunk_size, progress,
+                          description)
+    with output_lock(store):
+        return _run_cases(evaluate, cases, Store(store, spec or {}, restart_other), backend,
+                          workers, chunk_size, progress, description)
+
+
+def _run_cases(evaluate, cases, record, backend, workers, chunk_size, progress, description):
     from tqdm import tqdm
 
-    record = Store(store, spec or {}) if store is not None else None
     known = record.done if record else {}
     todo = [case for case in cases if case_key(case) not in known]
     chunks = [todo[i:i + chunk_size] for i in range(0, len(todo), chunk_size)]

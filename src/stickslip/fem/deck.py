@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..inputs import read_text
+from ..outputs import write_text
 from ..errors import ConfigError, FileFormatError
 
 # Nodes per element; C3D20R/C3D8R (reduced integration) and C3D8I are different elements.
@@ -375,5 +376,4 @@ def write_inp(deck: Deck, path, n_modes: int | None = None) -> Path:
     lines.append("*BOUNDARY")
     lines += [f"{target}, {first}, {last}" for target, first, last in deck.fixed]
     lines += ["*STEP", "*FREQUENCY", str(n_modes), "*NODE FILE", "U", "*END STEP"]
-    path.write_text("\n".join(lines) + "\n")
-    return path
+    return write_text(path, "\n".join(lines) + "\n")

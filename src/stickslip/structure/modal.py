@@ -99,6 +99,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..inputs import read_json
+from ..outputs import write_text
 from ..errors import ConfigError, FileFormatError
 from ..units import quantity
 from .statespace import StateSpace
@@ -300,9 +301,7 @@ class ModalModel:
         return data
 
     def save(self, path) -> Path:
-        target = Path(path)
-        target.write_text(json.dumps(self.to_dict(), indent=2) + "\n")
-        return target
+        return write_text(path, json.dumps(self.to_dict(), indent=2) + "\n")
 
     @classmethod
     def from_dict(cls, data, source: str = "") -> "ModalModel":

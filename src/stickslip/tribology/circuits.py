@@ -44,6 +44,7 @@ from pathlib import Path
 
 from ..contact.materials import material
 from ..inputs import read_text
+from ..outputs import save_figure
 from ..errors import ConfigError, FileFormatError, unknown_name
 
 FLOWS = {
@@ -531,6 +532,4 @@ def plot_circuit(circuit: Circuit, path, log_x: bool = False) -> Path:
         positive_ends = [s.end for s in circuit.stages if s.end > 0]
         flow_axis.set_xscale("symlog", linthresh=min(positive_ends) if positive_ends else 1.0)
     figure.suptitle(_heading(circuit))
-    target = Path(path)
-    figure.savefig(target)
-    return target
+    return save_figure(figure, path)

@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..outputs import save_figure
 from ..errors import ConfigError, FileFormatError
 from ..tabular import header_cell, read_rows
 from ..units import positive, quantity
@@ -361,9 +362,7 @@ def plot_lifetime(logs, events, path, log_x: bool = False) -> Path:
         if log_x:
             axis.set_xscale("log")
     axes[-1].set_xlabel("operating cycles (dashed: running-in end, v: drop, X: failure)")
-    target = Path(path)
-    figure.savefig(target)
-    return target
+    return save_figure(figure, path)
 
 
 @dataclass(frozen=True)
