@@ -59,9 +59,15 @@ from .experiments.batch import settling_periods
 from .motor import Motor
 from .signals import SIGNALS, Signal, make_signal
 from .simulate import simulate
-from .units import positive, quantity
+from .units import bounded, positive, quantity
 
 REFERENCE_DISTANCE = 0.3  # [m] source-microphone distance of every measurement (§6.1.1, Eq.6.3)
+# assumption: the free-field 1/r law (Eq.6.3) of a small source is not meant closer than 1 mm
+# nor beyond 10 km; outside, levels overflow or mean nothing.
+DISTANCE_RANGE = (1e-3, 1e4)  # [m]
+# assumption: a housing transfer (pressure per force) beyond 1e30 is no housing; it would
+# overflow the squared spectra (dBA = inf, written as null).
+MAX_HOUSING_MAGNITUDE = 1e30
 RECORD_PERIODS = 8  # drive periods analysed after settling
 # A line is significant (counts for the acoustic fundamental) within this many dB of the loudest
 # one: the dynamic range of a spectrum analyser's display, far above the numerical floor of a
@@ -180,8 +186,13 @@ def read_housing_frf(path) -> MeasuredHousing:
             raise FileFormatError(
                 f"{source}:{number}: magnitude must be >= 0 (linear), got {magnitude:g}; "
                 f"write the header magnitude[dB] for levels")
+        linear = 10 ** (min(magnitude, 1e4) / 20) if in_db else magnitude
+        if not linear <= MAX_HOUSING_MAGNITUDE:
+            raise FileFormatError(
+                f"{source}:{number}: magnitude {magnitude:g}{' dB' if in_db else ''} is beyond "
+                f"{MAX_HOUSING_MAGNITUDE:g} (linear), not a housing transfer")
         frequencies.append(frequency)
-        magnitudes.append(10 ** (magnitude / 20) if in_db else magnitude)
+        magnitudes.append(linear)
     if len(frequencies) < 2:
         raise FileFormatError(f"{source}: needs at least two data lines, got {len(frequencies)}")
     return MeasuredHousing(np.array(frequencies), np.array(magnitudes), source=str(source))
@@ -263,7 +274,7 @@ class Calibration:
         if self.weighting not in WEIGHTINGS.values():
             raise unknown_name("calibration weighting", self.weighting, WEIGHTINGS.values())
         positive(self.frequency, "calibration frequency")
-        positive(self.distance, "calibration distance")
+        bounded(self.distance, "calibration distance", *DISTANCE_RANGE, "m")
         if not math.isfinite(self.level):
             raise ConfigError(f"calibration level: must be finite, got {self.level!r}")
 
@@ -495,7 +506,7 @@ def noise_estimates(motors: list[Motor], *, housing=None, distance: float = REFE
     When the calibration signal is not among them it is run on the first motor and left out of
     the result.
     """
-    positive(distance, "distance")
+    bounded(distance, "distance", *DISTANCE_RANGE, "m")
     if isinstance(calibration, str):
         calibration = Calibration.parse(calibration)
     options = dict(housing=housing, include_friction=include_friction, periods=periods)

@@ -510,7 +510,7 @@ def signal_names() -> list[str]:
     return sorted(SIGNALS)
 
 
-def make_signal(name: str, *, frequency, amplitude, dead_time=None, direction=1,
+def make_signal(name: str, *, frequency=None, amplitude=None, dead_time=None, direction=1,
                 **parameters) -> Signal:
     """Build a registered signal; quantities may carry units ("2kHz", "150 V", "0.5 ms").
 
@@ -530,6 +530,9 @@ def make_signal(name: str, *, frequency, amplitude, dead_time=None, direction=1,
                 and f.name not in ("name", "frequency", "amplitude")]
     if required:
         raise ConfigError(f"signal {name!r}: parameter {required[0]!r} is required")
+    for key, value in (("frequency", frequency), ("amplitude", amplitude)):
+        if value is None:
+            raise ConfigError(f"signal {name!r}: {key} is required")
     frequency = positive(quantity(frequency, "Hz", "frequency"), "frequency")
     if dead_time is None:
         dead_time = 1.0 / frequency if name in _DELAY_ALIASES else 0.0

@@ -104,7 +104,7 @@ def _parse_with_unit(text: str, unit: str, name: str) -> float:
         raise UnitError(f"{name}: {text!r} is out of range for a quantity in {unit}") from None
 
 
-def _real(value, name: str) -> float:
+def real(value, name: str) -> float:
     """``value`` as a float; a non-number (str, None, bool, array) is a one-line ConfigError."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ConfigError(f"{name}: expected a number, got {type(value).__name__} {value!r:.60}")
@@ -113,14 +113,14 @@ def _real(value, name: str) -> float:
 
 def positive(value: float, name: str) -> float:
     """Return ``value`` if it is > 0, else raise a one-line ConfigError."""
-    if not _real(value, name) > 0:
+    if not real(value, name) > 0:
         raise ConfigError(f"{name}: must be > 0, got {value:g}")
     return value
 
 
 def non_negative(value: float, name: str) -> float:
     """Return ``value`` if it is >= 0, else raise a one-line ConfigError."""
-    if not _real(value, name) >= 0:
+    if not real(value, name) >= 0:
         raise ConfigError(f"{name}: must be >= 0, got {value:g}")
     return value
 
@@ -128,7 +128,7 @@ def non_negative(value: float, name: str) -> float:
 def bounded(value, name: str, low: float, high: float, unit: str = "") -> float:
     """Return ``value`` as a float if ``low <= value <= high`` (its physical range), else a
     one-line ConfigError naming the input and the range."""
-    number = _real(value, name)
+    number = real(value, name)
     if not low <= number <= high:
         suffix = f" {unit}" if unit else ""
         raise ConfigError(f"{name}: {number:g}{suffix} is outside the accepted range "

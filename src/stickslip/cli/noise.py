@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import FileFormatError
-from ..units import positive, quantity
+from ..units import bounded, positive, quantity
 from .common import add_motor_arguments, print_json, writable_path
 
 SIGNAL_FILE_SUFFIXES = (".toml", ".json")
@@ -107,7 +107,8 @@ def run(args) -> int:
     from ..config import load_motor
 
     plot = None if args.plot is None else png_target(args.plot, args.overwrite, "--plot")
-    distance = positive(quantity(args.distance, "m", "--distance"), "--distance")
+    distance = bounded(quantity(args.distance, "m", "--distance"), "--distance",
+                       *noise.DISTANCE_RANGE, "m")
     housing = None if args.housing is None else noise.load_housing(args.housing)
     calibration = None if args.calibrate is None else noise.Calibration.parse(args.calibrate)
     motor = load_motor(preset=args.preset, config=args.config)

@@ -44,7 +44,12 @@ def motor_with_drive(args):
     from ..config import load_motor
     from ..signals import make_signal
 
-    motor = load_motor(preset=args.preset, config=args.config)
+    given = {}  # a motor file may leave out what the command line gives
+    if args.frequency is not None:
+        given["frequency"] = quantity(args.frequency, "Hz", "--frequency")
+    if args.voltage is not None:
+        given["amplitude"] = quantity(args.voltage, "V", "--voltage")
+    motor = load_motor(preset=args.preset, config=args.config, drive=given)
     drive = motor.drive
     changed = any(v is not None for v in (args.signal, args.frequency, args.voltage, args.delay,
                                           args.direction))

@@ -57,13 +57,28 @@ def load_preset(name: str) -> Motor:
     return motor_from_dict(tomllib.loads(preset_text(name)), origin=f"preset {name}")
 
 
-def load_motor(preset: str | None = None, config=None, default_preset: str = "SPA35XS") -> Motor:
-    """The motor named by ``preset`` or described by the TOML file ``config``."""
+def load_motor(preset: str | None = None, config=None, default_preset: str = "SPA35XS",
+               drive: dict | None = None) -> Motor:
+    """The motor named by ``preset`` or described by the TOML file ``config``.
+
+    ``drive``: entries replacing those of the file's ``[drive]`` table (``frequency``,
+    ``amplitude``, ``dead_time``, ``direction``; SI or with units), so a file may leave out what
+    the command line gives.
+    """
     if preset is not None and config is not None:
         raise ConfigError("give a preset or a config file, not both")
     if config is not None:
-        return motor_from_dict(read_toml(config), origin=str(config), folder=Path(config).parent)
-    return load_preset(preset or default_preset)
+        data = read_toml(config)
+        origin, folder = str(config), Path(config).parent
+    else:
+        data, origin, folder = tomllib.loads(preset_text(preset or default_preset)), \
+            f"preset {preset or default_preset}", None
+    if drive:
+        table = data.get("drive", {})
+        if not isinstance(table, dict):
+            raise ConfigError(f"{origin}: [drive] must be a table")
+        data = {**data, "drive": {**table, **drive}}
+    return motor_from_dict(data, origin=origin, folder=folder)
 
 
 class _Reader:
@@ -252,5 +267,9 @@ def drive_from_dict(table: dict, provenance: dict | None = None):
 
     r = _Reader(table, "drive", {} if provenance is None else provenance)
     name = r.text("signal")
+    for key in ("frequency", "amplitude"):
+        if key not in table:
+            raise ConfigError(f"[drive] {key} is required (in the motor file or on the command "
+                              f"line)")
     options = {key: r.raw(key) for key in table if key != "signal"}
     return make_signal(name, **options)

@@ -25,6 +25,7 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse.linalg
 
+from ..limits import FEM_DOFS, guard
 from ..errors import ConfigError
 from .deck import Deck
 from .modeset import ModeSet
@@ -199,16 +200,31 @@ def frequency_analysis(deck: Deck, n_modes: int | None = None, *, reference_poin
     shift-invert Lanczos (scipy ``eigsh``) below the lowest mode.
     """
     n_modes = n_modes or deck.n_modes or 10
+    if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)):
+        raise ConfigError(f"number of modes: must be an integer, got {n_modes!r}")
     if n_modes < 1:
         raise ConfigError(f"number of modes: must be >= 1, got {n_modes}")
-    discretisation = _Discretisation(deck)
-    stiffness, mass = discretisation.matrices()
+    guard(FEM_DOFS, 3 * len(deck.node_ids), f"{deck.source}: {len(deck.node_ids)} nodes")
+    try:
+        discretisation = _Discretisation(deck)
+        stiffness, mass = discretisation.matrices()
+    except Exception as error:  # scikit-fem raises a bare Exception for a degenerate element
+        if "Jacobian" not in str(error):
+            raise
+        raise ConfigError(f"{deck.source}: an element is degenerate ({error}); check the node "
+                          "coordinates and the element connectivity") from None
     free = np.setdiff1d(np.arange(stiffness.shape[0]), discretisation.fixed_dofs())
     if free.size == 0:
         raise ConfigError(f"{deck.source}: every degree of freedom is fixed")
     K = stiffness[free][:, free]
     M = mass[free][:, free]
-    eigenvalues, vectors = lowest_modes(K, M, n_modes, dense)
+    try:
+        eigenvalues, vectors = lowest_modes(K, M, n_modes, dense)
+    except (RuntimeError, np.linalg.LinAlgError) as error:  # ArpackError, a singular factor
+        raise ConfigError(f"{deck.source}: the eigenvalue solution failed ({error}); the mesh may "
+                          "be unconstrained, degenerate or have massless nodes") from None
+    if not np.all(np.isfinite(eigenvalues)):
+        raise ConfigError(f"{deck.source}: non-finite eigenvalues (degenerate mesh or material)")
     fields = discretisation.rigid_body_fields(reference_point)[free]
     participation = vectors.T @ (M @ fields)  # Γ = φᵀ M r, mass-normalised φ
     full = np.zeros((stiffness.shape[0], n_modes))

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConfigError, unknown_name
+from ..units import real
 from . import laws
 
 # name -> (law id, {parameter: default}); None marks a required parameter.
@@ -36,6 +37,14 @@ _LAWS = {
                                            "dynamic_coefficient": None,
                                            "stribeck_velocity": None, "stribeck_exponent": 2.0,
                                            "breakaway_ratio": 0.7}),
+}
+# Largest accepted value of each parameter. assumption: beyond these no contact of an inertia
+# motor is meant (σ0 above the Hertz stiffness of hardened steel pins, ~1e9 N/m, by 1e4; a
+# damping that sets free oscillations above GHz), and the step they force cannot be run.
+UPPER_BOUNDS = {
+    "static_coefficient": 10.0, "dynamic_coefficient": 10.0, "viscous_coefficient": 1e7,
+    "stick_band": 1.0, "sigma0": 1e13, "sigma1": 1e7, "sigma2": 1e7, "stribeck_velocity": 100.0,
+    "stribeck_exponent": 100.0, "breakaway_ratio": 1.0,
 }
 # Units of each parameter, for parsing config files at the boundary.
 PARAMETER_UNITS = {
@@ -70,7 +79,7 @@ class FrictionLaw:
             value = parameters.get(key, default)
             if value is None:
                 raise ConfigError(f"friction law {name!r}: parameter {key!r} is required")
-            values[key] = float(value)
+            values[key] = real(value, f"friction law {name!r}: {key}")
         law = cls(name, values)
         law._validate()
         return law
@@ -80,6 +89,9 @@ class FrictionLaw:
         for key, value in p.items():
             if not np.isfinite(value) or value < 0:
                 raise ConfigError(f"friction law {self.name!r}: {key} must be >= 0, got {value:g}")
+            if value > UPPER_BOUNDS[key]:
+                raise ConfigError(f"friction law {self.name!r}: {key} = {value:g} is beyond "
+                                  f"{UPPER_BOUNDS[key]:g} {PARAMETER_UNITS[key]}".rstrip())
         for key in ("sigma0", "stribeck_velocity", "dynamic_coefficient", "stribeck_exponent"):
             if key in p and p[key] <= 0:
                 raise ConfigError(f"friction law {self.name!r}: {key} must be > 0, got {p[key]:g}")

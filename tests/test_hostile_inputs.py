@@ -1,0 +1,519 @@
+"""Hostile input, generated: every command with valid and invalid values, mutated motor files,
+garbage and truncated input files, unwritable outputs.
+
+Each call runs in process (``stickslip.cli.main``) and must end in one of two ways:
+
+* exit 0 with finite output (no ``nan``/``inf`` in the text, no ``null`` number in the JSON);
+* exit 2 with exactly one line on stderr, ``stickslip: error: ...``.
+
+Anything else — a traceback, another exit code, NaN — fails the test with the falsifying call.
+Runs are kept short (few periods, small grids) and the resource limits are lowered, so a call
+that would need a large run is refused by the guards (:mod:`stickslip.limits`) instead of
+running. ``HYPOTHESIS_PROFILE=hostile-long`` runs ten times more cases.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from stickslip.cli import main
+from stickslip.config import preset_names, preset_text
+
+settings.register_profile("hostile", max_examples=int(os.environ.get("HOSTILE_EXAMPLES", 150)),
+                          deadline=None, derandomize=True, print_blob=True,
+                          suppress_health_check=list(HealthCheck))
+settings.register_profile("hostile-long", max_examples=1500, deadline=None,
+                          suppress_health_check=list(HealthCheck))
+PROFILE = settings.get_profile(os.environ.get("HYPOTHESIS_PROFILE", "hostile")
+                               if os.environ.get("HYPOTHESIS_PROFILE", "").startswith("hostile")
+                               else "hostile")
+
+# Keys whose JSON value may be null by design (the other source of a motor, no calibration...).
+NULLABLE = {"config", "preset", "calibration", "failure", "running_in_end", "threshold_voltage",
+            "max_dba", "stable_level", "stable_band", "drops", "modal", "against_qst3", "column"}
+_NUMBER_WORDS = re.compile(r"(?<![A-Za-z_])(nan|inf|-inf)(?![A-Za-z_])", re.IGNORECASE)
+CASES_RUN = {"exit 0": 0, "exit 2": 0}
+
+
+@pytest.fixture(autouse=True)
+def small_limits(monkeypatch):
+    """Guards low enough that nothing generated here allocates much or runs long."""
+    monkeypatch.setenv("STICKSLIP_MAX_STEPS", "300000")
+    monkeypatch.setenv("STICKSLIP_MAX_GRID", "400")
+    monkeypatch.setenv("STICKSLIP_MAX_CASES", "16")
+    monkeypatch.setenv("STICKSLIP_MAX_DOFS", "3000")
+    monkeypatch.setenv("STICKSLIP_MAX_FILE_BYTES", "2000000")
+
+
+def call(argv: list[str]) -> tuple[int, str, str]:
+    """Run the CLI in process; (exit code, stdout, stderr). Exceptions propagate (= a bug)."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main([str(a) for a in argv])
+        except SystemExit as exit_:  # argparse: usage errors and --help
+            code = exit_.code if isinstance(exit_.code, int) else 2
+    return code, out.getvalue(), err.getvalue()
+
+
+def _null_numbers(value, key="") -> list[str]:
+    if value is None:
+        return [] if key in NULLABLE else [key or "<top>"]
+    if isinstance(value, dict):
+        return [p for k, v in value.items() for p in _null_numbers(v, str(k))]
+    if isinstance(value, list):
+        return [p for v in value for p in _null_numbers(v, key)]
+    return []
+
+
+def assert_clean(argv, code: int, out: str, err: str) -> None:
+    """Exit 0 with finite output, or exit 2 with one error line."""
+    if code == 2:
+        lines = err.strip("\n").splitlines()
+        assert len(lines) == 1 and lines[0].startswith("stickslip: error: "), (argv, err)
+        assert "Traceback" not in err, (argv, err)
+        CASES_RUN["exit 2"] += 1
+        return
+    assert code == 0, (argv, code, err[-2000:])
+    assert "Traceback" not in err, (argv, err)
+    if "--json" in argv:
+        payload = json.loads(out)
+        assert not _null_numbers(payload), (argv, _null_numbers(payload))
+    else:
+        assert not _NUMBER_WORDS.search(out), (argv, out)
+    CASES_RUN["exit 0"] += 1
+
+
+# -- values -------------------------------------------------------------------------------------
+HOSTILE_TEXT = ["", " ", "nan", "inf", "-inf", "1e400", "1e-300", "1e300", "-1", "0", "abc",
+                "1/0 Hz", "((((((((((1", ")", "2**99999", "9**9**9 Hz", "10**(10**10)",
+                "1 Hz Hz", "'", "\"", "\\", "\x00", "1e", "--", "1,5", "1_000", "0x10",
+                "µ", "1 µm", "3 furlongs", "1 m/s**", "(" * 300 + "1" + ")" * 300, "1" * 5000,
+                "1 dBA", "True", "None", "[1]", "{}", "1j", "1e308*10", "-0", "NaN Hz"]
+
+
+def quantity(*valid: str):
+    """A quantity option value: valid examples, hostile text, numbers of any size, random text."""
+    numbers = st.floats(allow_nan=True, allow_infinity=True).map(repr)
+    scaled = st.tuples(st.sampled_from(["", "-"]), st.floats(1e-320, 1e320),
+                       st.sampled_from(["", " ", "e-3 "])).map(lambda t: f"{t[0]}{t[1]:g}{t[2]}")
+    with_units = st.tuples(numbers, st.sampled_from(["Hz", "kHz", "V", "s", "ms", "us", "m", "N",
+                                                     "N/m", "kg", "F", "ohm", "H", "dB"])
+                           ).map(" ".join)
+    return st.one_of(st.sampled_from(list(valid)), st.sampled_from(HOSTILE_TEXT), numbers,
+                     scaled, with_units, st.text(max_size=12))
+
+
+def grid(*valid: str):
+    parts = st.tuples(quantity("10Hz", "100 V"), quantity("2kHz", "150 V"),
+                      st.one_of(st.integers(-2, 4).map(str), st.sampled_from(
+                          ["x", "1.5", "100000000", "1e3", "", "3log"]))).map(":".join)
+    return st.one_of(st.sampled_from(list(valid)), parts, st.sampled_from(HOSTILE_TEXT))
+
+
+def option(name: str, values):
+    """[name, value] or nothing."""
+    return st.one_of(st.just([]), values.map(lambda v: [name, v]))
+
+
+PRESETS = st.sampled_from(preset_names() + ["spa35xs", "nope", "", "../../etc/passwd"])
+SIGNALS = st.sampled_from(["x2", "x2-delay", "sawtooth", "qst3", "qst2", "cycloid", "square",
+                           "x2,qst3", "", "nan"])
+PERIODS = st.one_of(st.integers(-1, 3).map(str), st.sampled_from(["0", "1e7", "x", "2.5"]))
+
+
+def flags(*names):
+    return st.lists(st.sampled_from(list(names)), unique=True, max_size=len(names))
+
+
+def command(draw_parts):
+    return st.tuples(*draw_parts).map(lambda parts: [a for part in parts for a in part])
+
+
+def motor_options():
+    return st.one_of(st.just([]), PRESETS.map(lambda p: ["--preset", p]))
+
+
+def drive_options():
+    return command([option("--signal", SIGNALS), option("--frequency", quantity("2kHz", "800Hz")),
+                    option("--voltage", quantity("150V", "80 V")),
+                    option("--delay", quantity("0.5ms", "0 s")),
+                    option("--direction", st.sampled_from(["1", "-1", "0", "x"]))])
+
+
+def commands(tmp: Path):
+    """Strategy of argv lists over every command."""
+    out = st.sampled_from([tmp / "o.nc", tmp / "o.zarr", tmp / "o.txt", tmp / "folder",
+                           tmp / "missing" / "o.nc", tmp / "o.png", tmp / "o.html",
+                           tmp / "o.json", tmp / "o.xyz"]).map(str)
+    files = st.sampled_from(sorted(str(p) for p in tmp.glob("in*"))
+                            + [str(tmp / "folder"), "/dev/zero", str(tmp / "absent.toml")])
+    simulate = command([st.just(["simulate"]), motor_options(), drive_options(),
+                        option("--periods", PERIODS), option("--step", quantity("1us", "0.2us")),
+                        option("--out", out), option("--plot", out),
+                        flags("--json", "--overwrite", "--contact-separation")])
+    simulate_file = command([st.just(["simulate", "--periods", "2"]), files.map(
+        lambda f: ["--config", f]), option("--frequency", quantity("2kHz"))])
+    frf = command([st.just(["frf"]), motor_options(),
+                   option("--frequencies", grid("10Hz:20kHz:50", "1kHz:3kHz:3")),
+                   option("--modal", files), option("--plot", out), flags("--json", "--overwrite")])
+    admittance = command([st.just(["admittance"]), motor_options(),
+                          option("--c0", quantity("1.2uF")), option("--cm", quantity("0.13uF")),
+                          option("--lm", quantity("0.36H")), option("--rm", quantity("5ohm")),
+                          option("--frequencies", grid("1kHz:3kHz:20")), flags("--json")])
+    noise = command([st.just(["noise", "--periods", "1"]), motor_options(), drive_options(),
+                     option("--distance", quantity("0.3m", "1 m")),
+                     option("--housing", files),
+                     option("--calibrate", st.sampled_from(["80dBA:x2@1kHz", "80:x2", "x",
+                                                            "1e300dBA:x2@1kHz", "80dBA@0m:x2@1kHz"])),
+                     flags("--json", "--friction-path")])
+    loadcurve = command([st.just(["loadcurve"]), motor_options(),
+                         option("--spring", quantity("200N/m")),
+                         st.sampled_from([["--periods", "2"], ["--periods", "0"],
+                                          ["--periods", "-3"], ["--periods", "1e9"]]),
+                         option("--plot", out), flags("--json")])
+    speed_map = command([st.just(["map", "--workers", "1", "--quiet"]), motor_options(),
+                         st.tuples(st.just("--frequencies"), grid("1kHz:2kHz:2")).map(list),
+                         st.tuples(st.just("--voltages"), grid("100V:150V:1")).map(list),
+                         option("--delay", quantity("0.5ms")), option("--out", out),
+                         flags("--json", "--overwrite")])
+    hertz = command([st.just(["contact", "hertz"]),
+                     option("--geometry", st.sampled_from(["cylinder", "sphere", "cube"])),
+                     option("--radius", quantity("30mm")), option("--length", quantity("10mm")),
+                     option("--force", quantity("5N")),
+                     option("--pair", st.sampled_from(["composite/ti6al4v", "x/y", "", "/"])),
+                     option("--e1", quantity("14GPa")), option("--nu1", quantity("0.3")),
+                     option("--e2", quantity("110GPa")), option("--nu2", quantity("0.3")),
+                     flags("--json")])
+    modes = command([st.sampled_from([["modes", "cempf"], ["modes", "import"], ["modes", "fem"]]),
+                     files.map(lambda f: [f]), option("--out", out),
+                     option("--threshold", quantity("0.9")), flags("--json")])
+    tribology = st.one_of(
+        command([st.just(["tribology", "lifetime"]), files.map(lambda f: [f]),
+                 option("--drop-fraction", quantity("0.2")), flags("--json")]),
+        command([st.just(["tribology", "circuit"]),
+                 st.one_of(st.sampled_from(["ST1", "LT2", "nope"]), files).map(lambda f: [f]),
+                 option("--html", out), flags("--markdown")]))
+    presets = command([st.just(["presets"]), option("--show", PRESETS), flags("--json")])
+    return st.one_of(simulate, simulate_file, frf, admittance, noise, loadcurve, speed_map, hertz,
+                     modes, tribology, presets)
+
+
+# -- files --------------------------------------------------------------------------------------
+def motor_file_text(data) -> str:
+    """A mutated SPA35XS motor file: a value replaced, a line dropped or the text truncated."""
+    lines = preset_text("SPA35XS").splitlines()
+    kind = data.draw(st.sampled_from(["value", "drop", "truncate", "bytes", "duplicate"]))
+    index = data.draw(st.integers(0, len(lines) - 1))
+    if kind == "value" and "=" in lines[index]:
+        key = lines[index].split("=", 1)[0]
+        value = data.draw(st.one_of(
+            st.sampled_from(['"nan"', "nan", "inf", "-1", "0", "1e300", "1e-300", '"1/0 m"',
+                             "true", "[1, 2]", "{}", '"abc"', '{ value = "1 kg" }', '"-5 V"',
+                             '"2**99999"', '""']),
+            st.floats().map(repr), st.text(max_size=8).map(json.dumps)))
+        lines[index] = f"{key}= {value}"
+    elif kind == "drop":
+        del lines[index]
+    elif kind == "duplicate":
+        lines.insert(index, lines[index])
+    text = "\n".join(lines) + "\n"
+    if kind == "truncate":
+        text = text[:data.draw(st.integers(0, len(text)))]
+    if kind == "bytes":
+        text = text[:index * 10] + "\udcff\x00" + text[index * 10:]
+    return text
+
+
+def write_inputs(tmp: Path) -> None:
+    """Input files of every kind, sane and broken, named ``in*``."""
+    (tmp / "folder").mkdir(exist_ok=True)
+    (tmp / "folder.nc").mkdir(exist_ok=True)
+    (tmp / "in_binary.toml").write_bytes(bytes(range(256)))
+    (tmp / "in_latin1.csv").write_bytes("frequency,magnitude\n10,\xe9\n".encode("latin-1"))
+    (tmp / "in_empty.json").write_text("")
+    (tmp / "in_dup.json").write_text('{"modes": [], "modes": []}')
+    (tmp / "in_deep.json").write_text("[" * 100000 + "]" * 100000)
+    (tmp / "in_nan.json").write_text('{"modes": [{"frequency": NaN, "effective_mass": {"x": 1}}]}')
+    (tmp / "in_huge.csv").write_text("frequency,magnitude\n10,1e300\n100,1e300\n1000,1e300\n")
+    (tmp / "in_nanfrf.csv").write_text("frequency,magnitude\n10,nan\n100,1\n1000,1\n")
+    (tmp / "in_frf.csv").write_text("frequency,magnitude\n10,1\n100,2\n10000,1\n")
+    (tmp / "in_log.csv").write_text("cycles,speed_forward[mm/s]\n1,10\n2,nan\n3,1e308\n")
+    (tmp / "in_trunc.toml").write_text(preset_text("SPA35XS")[:700])
+    (tmp / "in_nofreq.toml").write_text(re.sub(r"\nfrequency = [^\n]*", "",
+                                               preset_text("SPA35XS")))
+    (tmp / "in_big_sigma.toml").write_text(re.sub(r"\nsigma2 = [^\n]*", "\nsigma2 = 1e300",
+                                                  preset_text("SPA35XS")))
+    (tmp / "in_bad.inp").write_text("*NODE\n1, 0, 0\n2\n*ELEMENT, TYPE=C3D8, ELSET=E\n1, 1, 2\n")
+    (tmp / "in_nodes.inp").write_text("*NODE\n1, 0, 0, 0\n*ELEMENT, TYPE=C3D8, ELSET=E\n"
+                                      "1, 1, 1, 1, 1, 1, 1, 1, 1\n*MATERIAL, NAME=M\n*ELASTIC\n"
+                                      "1e9, 0.3\n*DENSITY\n1000\n*SOLID SECTION, ELSET=E, "
+                                      "MATERIAL=M\n*BOUNDARY\n1, 1, 3\n")
+    (tmp / "in_bad.dat").write_text(" E I G E N V A L U E   O U T P U T\n\n 1 x y z\n")
+    (tmp / "in_bad.frd").write_text("    1C\n -4  DISP        4    1\n -1 1\n")
+    (tmp / "in_circuit.toml").write_text('name = "x"\n[[stage]]\nname = 1\n')
+
+
+@pytest.fixture(scope="module")
+def workspace(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("hostile")
+    write_inputs(tmp)
+    return tmp
+
+
+def test_generated_cli_calls_end_in_exit_0_or_one_error_line(workspace):
+    """A few hundred generated calls over every command (HOSTILE_EXAMPLES for more)."""
+
+    @PROFILE
+    @given(argv=commands(workspace))
+    def case(argv):
+        for leftover in workspace.glob("o.*"):  # each call starts without outputs
+            if leftover.is_dir():
+                import shutil
+
+                shutil.rmtree(leftover)
+            else:
+                leftover.unlink()
+        assert_clean(argv, *call(argv))
+
+    case()
+    print(f"\nhostile CLI calls: {CASES_RUN}")
+
+
+def test_generated_motor_files_end_in_exit_0_or_one_error_line(workspace):
+    """Mutated motor files through `simulate` and `frf`."""
+
+    @PROFILE
+    @given(data=st.data(), which=st.sampled_from(["simulate", "frf"]))
+    def case(data, which):
+        path = workspace / "mutated.toml"
+        path.write_text(motor_file_text(data), encoding="utf-8", errors="surrogateescape")
+        argv = ([which, "--config", path, "--periods", "2", "--json"] if which == "simulate"
+                else [which, "--config", path, "--frequencies", "100Hz:10kHz:20", "--json"])
+        assert_clean(argv, *call(argv))
+
+    case()
+
+
+# -- regressions: each exception site of the report --------------------------------------------
+def one_line(argv, fragment):
+    code, out, err = call(argv)
+    assert code == 2 and err.count("\n") == 1 and err.startswith("stickslip: error: "), (code, err)
+    assert fragment in err, err
+    return err
+
+
+@pytest.mark.parametrize("text", ["1/0 Hz", "(" * 2000 + "1", "2**99999 Hz", "9**9**9 Hz",
+                                  "((1", "1" * 5000, "1 Hz**", "\x00"])
+def test_unit_parsing_failures_are_unit_errors(text):
+    """AssertionError/ZeroDivisionError/OverflowError/TokenError/RecursionError inside pint."""
+    one_line(["simulate", "--frequency", text], "--frequency")
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["simulate", "--step", "1e-300"], "STICKSLIP_MAX_STEPS"),  # overflowed into the coarsest grid
+    (["simulate", "--step", "1s"], "longer than 1/10 of the"),
+    (["simulate", "--periods", "10000000"], "STICKSLIP_MAX_STEPS"),
+    (["map", "--frequencies", "1kHz:2kHz:100000", "--voltages", "1V:2V:2", "--out", "{tmp}/m.nc"],
+     "STICKSLIP_MAX_GRID"),
+    (["noise", "--distance", "1e-300", "--periods", "1"], "--distance"),
+    (["noise", "--housing", "{tmp}/in_huge.csv", "--periods", "1"], "in_huge.csv"),
+    (["simulate", "--config", "{tmp}/in_big_sigma.toml"], "sigma2"),
+    (["modes", "cempf", "/dev/zero"], "not a regular file"),
+    (["modes", "cempf", "{tmp}/folder"], "is a folder"),
+    (["simulate", "--config", "{tmp}/in_binary.toml"], "binary content"),
+    (["tribology", "lifetime", "{tmp}/in_latin1.csv"], "not UTF-8"),
+    (["modes", "cempf", "{tmp}/in_dup.json"], "appears twice"),
+    (["modes", "cempf", "{tmp}/in_deep.json"], "in_deep.json"),
+    (["modes", "fem", "{tmp}/in_bad.inp", "--out", "{tmp}/x.json"], "in_bad.inp:2"),
+    (["modes", "fem", "{tmp}/in_nodes.inp", "--out", "{tmp}/x.json"], "in_nodes.inp"),
+    (["modes", "import", "{tmp}/in_bad.dat", "--out", "{tmp}/x.json"], "in_bad.dat"),
+    (["modes", "import", "{tmp}/in_bad.frd", "--out", "{tmp}/x.json"], "in_bad"),
+    (["simulate", "--out", "{tmp}/folder.nc", "--overwrite"], "is a folder"),
+])
+def test_reported_exception_sites_are_one_line_errors(workspace, argv, fragment):
+    one_line([a.format(tmp=workspace) for a in argv], fragment.format(tmp=workspace))
+
+
+def test_a_motor_file_without_a_drive_frequency_takes_the_command_line_one(workspace, tmp_path):
+    """It was a TypeError even with --frequency."""
+    one_line(["simulate", "--config", workspace / "in_nofreq.toml", "--periods", "1"],
+             "[drive] frequency is required")
+    code, out, err = call(["simulate", "--config", workspace / "in_nofreq.toml", "--frequency",
+                           "2kHz", "--periods", "2", "--json"])
+    assert code == 0, err
+    assert json.loads(out)["signal"]["frequency"] == 2000.0
+
+
+def test_plot_html_is_written_with_the_dataset(tmp_path):
+    """`--plot FILE.html` crashed after --out was written; now a page with the figure."""
+    code, out, err = call(["simulate", "--periods", "2", "--out", tmp_path / "run.nc", "--plot",
+                           tmp_path / "run.html"])
+    assert code == 0, err
+    page = (tmp_path / "run.html").read_text()
+    assert page.startswith("<!DOCTYPE html>") and "data:image/png;base64," in page
+    code, out, err = call(["frf", "--frequencies", "100Hz:10kHz:50", "--plot",
+                           tmp_path / "frf.htm"])
+    assert code == 0 and (tmp_path / "frf.htm").read_text().count("<img") == 1
+
+
+def test_a_full_disk_is_one_line_and_leaves_no_file(tmp_path, monkeypatch):
+    """ENOSPC while writing: a one-line error naming the output, and no 0-byte file."""
+    import errno
+
+    import xarray as xr
+
+    def full(self, path, *args, **kwargs):
+        Path(path).write_bytes(b"\x89HDF")  # a part written, then the disk is full
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", full)
+    target = tmp_path / "run.nc"
+    err = one_line(["simulate", "--periods", "1", "--out", target], "No space left on device")
+    assert str(target) in err
+    left = [p.name for p in tmp_path.iterdir() if not p.name.endswith(".lock")]
+    assert left == [], left  # no temporary either
+
+
+def test_an_interrupted_write_does_not_block_the_rerun(tmp_path, monkeypatch):
+    """A run killed mid-write left an unreadable .nc that the rerun refused as 'exists'."""
+    import xarray as xr
+
+    original = xr.Dataset.to_netcdf
+
+    def killed(self, path, *args, **kwargs):
+        Path(path).write_bytes(b"\x89HDF")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", killed)
+    target = tmp_path / "run.nc"
+    assert call(["simulate", "--periods", "1", "--out", target])[0] == 130
+    assert not target.exists()
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", original)
+    assert call(["simulate", "--periods", "1", "--out", target])[0] == 0
+    assert xr.open_dataset(target, engine="h5netcdf")["voltage"].size > 10
+
+
+HOLD_LOCK = textwrap.dedent("""
+    import sys
+    from stickslip.outputs import output_lock
+    with output_lock(sys.argv[1]):
+        print("held", flush=True)
+        sys.stdin.read()
+""")
+
+
+def test_two_processes_on_one_map_output_are_serialised(tmp_path):
+    """A second process on an output that another one is writing is refused with one line, and
+    runs once the first has let go."""
+    out = tmp_path / "map.nc"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    holder = subprocess.Popen([sys.executable, "-c", HOLD_LOCK, str(out)], env=env, text=True,
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        argv = ["map", "--frequencies", "1kHz:2kHz:2", "--voltages", "150V:150V:1", "--workers",
+                "1", "--quiet", "--out", out]
+        err = one_line(argv, "another stickslip process is writing it")
+        assert str(out) in err and not out.exists()
+        assert not out.with_name(out.name + ".partial.jsonl").exists()  # refused before running
+    finally:
+        holder.communicate("", timeout=60)
+    code, _, err = call(argv)
+    assert code == 0, err
+    import xarray as xr
+
+    with xr.open_dataset(out, engine="h5netcdf") as dataset:
+        assert float(abs(dataset["mean_speed"]).max()) > 0
+
+
+def test_two_real_map_runs_on_one_output_never_give_a_broken_file(tmp_path):
+    """Two `stickslip map` processes started together on one --out: one writes it, the other
+    is refused (lock) or finds it exists; the file is complete either way."""
+    out = tmp_path / "map.nc"
+    argv = [sys.executable, "-m", "stickslip", "map", "--frequencies", "1kHz:2kHz:3",
+            "--voltages", "120V:150V:2", "--workers", "1", "--quiet", "--out", str(out)]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    runs = [subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True) for _ in range(2)]
+    results = [(run.wait(timeout=300), run.stderr.read()) for run in runs]
+    for run in runs:
+        run.stdout.close()
+        run.stderr.close()
+    codes = sorted(code for code, _ in results)
+    assert codes == [0, 2], results
+    refused = next(err for code, err in results if code == 2)
+    assert refused.count("\n") == 1 and ("another stickslip process" in refused
+                                          or "exists" in refused), refused
+    import xarray as xr
+
+    with xr.open_dataset(out, engine="h5netcdf") as dataset:
+        speeds = dataset["mean_speed"].values
+    assert np.isfinite(speeds).all() and np.abs(speeds).max() > 0
+
+
+def test_overwrite_of_the_map_keeps_its_partial_store(tmp_path, monkeypatch):
+    """`map --overwrite` replaces the final file only: the finished points of an interrupted
+    map with the same arguments are resumed, not deleted."""
+    import numpy as np
+    import xarray as xr
+
+    from stickslip.config import load_preset
+    from stickslip.experiments import speedmap
+
+    out = tmp_path / "map.nc"
+    out.write_text("an old result")
+    store = out.with_name(out.name + ".partial.jsonl")
+    frequencies, voltages = np.linspace(1e3, 2e3, 2), np.array([150.0])
+    kept = speedmap.speed_map(load_preset("SPA35XS"), frequencies, voltages, store=store,
+                              workers=1, progress=False)  # as left by an interrupted `map`
+    assert store.exists()
+    evaluated = []
+    monkeypatch.setattr(speedmap, "_evaluate", lambda *args: evaluated.append(args) or [])
+    code, _, err = call(["map", "--frequencies", "1kHz:2kHz:2", "--voltages", "150V:150V:1",
+                         "--workers", "1", "--quiet", "--out", out, "--overwrite"])
+    assert code == 0, err
+    assert evaluated == []  # every point came from the partial store
+    assert not store.exists()
+    with xr.open_dataset(out, engine="h5netcdf") as dataset:
+        assert np.array_equal(dataset["mean_speed"].values, kept["mean_speed"].values)
+
+
+MEMORY_SCRIPT = textwrap.dedent("""
+    import resource, sys
+    resource.setrlimit(resource.RLIMIT_AS, (3 * 1024**3, 3 * 1024**3))
+    from stickslip.cli import main
+    sys.exit(main(sys.argv[1:]))
+""")
+
+
+@pytest.mark.parametrize("argv", [
+    ["simulate", "--periods", "10000000"],
+    ["simulate", "--step", "1e-12"],
+    ["modes", "cempf", "/dev/zero"],
+    ["frf", "--frequencies", "1Hz:1MHz:100000000"],
+    ["admittance", "--frequencies", "1Hz:1MHz:1000000000"],
+])
+def test_large_requests_are_refused_under_a_memory_cap(argv):
+    """In a subprocess capped at 3 GB of address space: exit 2 with the limit named, never a
+    MemoryError (default limits)."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith("STICKSLIP_MAX")}
+    env["PYTHONPATH"] = os.pathsep.join(sys.path)
+    result = subprocess.run([sys.executable, "-c", MEMORY_SCRIPT, *argv], env=env,
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2, result.stderr[-2000:]
+    assert result.stderr.count("\n") == 1 and "MemoryError" not in result.stderr, result.stderr
