@@ -44,7 +44,7 @@ PROFILE = settings.get_profile(os.environ.get("HYPOTHESIS_PROFILE", "hostile")
 
 # Keys whose JSON value may be null by design (the other source of a motor, no calibration...).
 NULLABLE = {"config", "preset", "calibration", "failure", "running_in_end", "threshold_voltage",
-            "max_dba", "stable_level", "stable_band", "drops", "modal", "against_qst3", "column"}
+            "max_dba", "steady_from_period", "stable_level", "stable_band", "drops", "modal", "against_qst3", "column"}
 _NUMBER_WORDS = re.compile(r"(?<![A-Za-z_])(nan|inf|-inf)(?![A-Za-z_])", re.IGNORECASE)
 CASES_RUN = {"exit 0": 0, "exit 2": 0}
 
@@ -114,26 +114,29 @@ def quantity(*valid: str):
     with_units = st.tuples(numbers, st.sampled_from(["Hz", "kHz", "V", "s", "ms", "us", "m", "N",
                                                      "N/m", "kg", "F", "ohm", "H", "dB"])
                            ).map(" ".join)
-    return st.one_of(st.sampled_from(list(valid)), st.sampled_from(HOSTILE_TEXT), numbers,
-                     scaled, with_units, st.text(max_size=12))
+    good = st.sampled_from(list(valid))  # half of the values are valid: runs happen too
+    return st.one_of(good, good, good, good, st.sampled_from(HOSTILE_TEXT), numbers, scaled,
+                     with_units)
 
 
 def grid(*valid: str):
+    good = st.sampled_from(list(valid))
     parts = st.tuples(quantity("10Hz", "100 V"), quantity("2kHz", "150 V"),
                       st.one_of(st.integers(-2, 4).map(str), st.sampled_from(
                           ["x", "1.5", "100000000", "1e3", "", "3log"]))).map(":".join)
-    return st.one_of(st.sampled_from(list(valid)), parts, st.sampled_from(HOSTILE_TEXT))
+    return st.one_of(good, good, parts, st.sampled_from(HOSTILE_TEXT))
 
 
 def option(name: str, values):
-    """[name, value] or nothing."""
+    """[name, value] or, half of the time, nothing (the default)."""
     return st.one_of(st.just([]), values.map(lambda v: [name, v]))
 
 
-PRESETS = st.sampled_from(preset_names() + ["spa35xs", "nope", "", "../../etc/passwd"])
-SIGNALS = st.sampled_from(["x2", "x2-delay", "sawtooth", "qst3", "qst2", "cycloid", "square",
-                           "x2,qst3", "", "nan"])
-PERIODS = st.one_of(st.integers(-1, 3).map(str), st.sampled_from(["0", "1e7", "x", "2.5"]))
+PRESETS = st.one_of(st.sampled_from(preset_names()),
+                    st.sampled_from(["spa35xs", "nope", "", "../../etc/passwd"]))
+SIGNALS = st.one_of(st.sampled_from(["x2", "x2-delay", "sawtooth", "qst3", "qst2"]),
+                    st.sampled_from(["cycloid", "square", "x2,qst3", "", "nan"]))
+PERIODS = st.one_of(st.integers(1, 3).map(str), st.sampled_from(["0", "-1", "1e7", "x", "2.5"]))
 
 
 def flags(*names):
@@ -159,7 +162,7 @@ def commands(tmp: Path):
     """Strategy of argv lists over every command."""
     out = st.sampled_from([tmp / "o.nc", tmp / "o.zarr", tmp / "o.txt", tmp / "folder",
                            tmp / "missing" / "o.nc", tmp / "o.png", tmp / "o.html",
-                           tmp / "o.json", tmp / "o.xyz"]).map(str)
+                           tmp / "o.json", tmp / "o.xyz", tmp / "folder.nc"]).map(str)
     files = st.sampled_from(sorted(str(p) for p in tmp.glob("in*"))
                             + [str(tmp / "folder"), "/dev/zero", str(tmp / "absent.toml")])
     simulate = command([st.just(["simulate"]), motor_options(), drive_options(),

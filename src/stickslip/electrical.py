@@ -280,9 +280,10 @@ def max_frequency_at_full_voltage(signal: Signal, capacitance: float, current_li
                     f"{slew_time:.3g} s at current_limit, longer than its dead time "
                     f"{signal.dead_time:.3g} s"
                 )
-        else:
+        elif slew_time > 0:
             limits.append(drop_fraction / slew_time)
-    return min(limits)
+    # No smooth slope and no step to slew (a flat drive): the amplifier follows any frequency.
+    return min(limits, default=math.inf)
 
 
 def _clamped_capacitance(capacitance, bvd) -> float:

@@ -51,3 +51,30 @@ def guard(limit: Limit, count: float, name: str) -> None:
         raise ResourceLimitError(
             f"{name}: needs {count:.3g} {limit.what}, over the limit of {maximum:.3g}; "
             f"reduce it or set {limit.variable} to raise the limit")
+
+
+# Physical ranges of the motor's fields (SI). assumption: generous bounds around every motor of
+# the thesis (Table 5.1, §2.2: sub-gram masses, 1e5-1e6 N/m, 0.1-10 µF, 150 V, a few N of
+# preload) by many decades; outside them the model's time scales leave what a run can resolve
+# (σ2 = 1e300 gave a 2.8e286 Hz free oscillation) and the value is a typing mistake.
+PHYSICAL_RANGES = {
+    "mass": (1e-9, 1e4, "kg"),
+    "stiffness": (1e-3, 1e13, "N/m"),
+    "damping": (0.0, 1e7, "N*s/m"),
+    "force": (1e-6, 1e5, "N"),
+    "stroke": (1e-10, 1.0, "m"),
+    "capacitance": (1e-13, 1.0, "F"),
+    "voltage": (1e-3, 1e5, "V"),
+    "current": (1e-9, 1e4, "A"),
+}
+
+
+def in_physical_range(value, name: str, kind: str, allow_infinite: bool = False) -> float:
+    """``value`` checked against :data:`PHYSICAL_RANGES` [kind] (``allow_infinite``: +inf too,
+    for a rigid ground or an ideal amplifier); a one-line ConfigError naming ``name``."""
+    from .units import bounded
+
+    low, high, unit = PHYSICAL_RANGES[kind]
+    if allow_infinite and value == float("inf"):
+        return value
+    return bounded(value, name, low, high, unit)

@@ -16,7 +16,8 @@ from dataclasses import dataclass, field
 from .errors import ConfigError, unknown_name
 from .friction import FrictionLaw
 from .piezo import Actuator, Amplifier
-from .units import non_negative, positive
+from .limits import PHYSICAL_RANGES, in_physical_range
+from .units import non_negative, positive, real
 
 STANDARD_GRAVITY = 9.80665  # [m/s²]
 LOAD_KINDS = ("none", "constant", "gravity", "spring")
@@ -46,8 +47,18 @@ class ContactSeparation:
         positive(self.normal_stiffness, "contact.separation.normal_stiffness")
         non_negative(self.preload_stiffness, "contact.separation.preload_stiffness")
         non_negative(self.normal_damping, "contact.separation.normal_damping")
+        in_physical_range(self.normal_stiffness, "contact.separation.normal_stiffness",
+                          "stiffness")
+        if self.preload_stiffness > 0:
+            in_physical_range(self.preload_stiffness, "contact.separation.preload_stiffness",
+                              "stiffness")
+        in_physical_range(self.normal_damping, "contact.separation.normal_damping", "damping")
+        if not abs(real(self.coupling, "contact.separation.coupling")) <= 1e3:
+            raise ConfigError(f"contact.separation.coupling: must be finite and within ±1e3, "
+                              f"got {self.coupling!r}")
         if self.normal_mass is not None:
             positive(self.normal_mass, "contact.separation.normal_mass")
+            in_physical_range(self.normal_mass, "contact.separation.normal_mass", "mass")
 
 
 @dataclass(frozen=True)
@@ -60,6 +71,13 @@ class Contact:
 
     def __post_init__(self):
         positive(self.normal_force, "contact.normal_force")
+        in_physical_range(self.normal_force, "contact.normal_force", "force")
+        if not isinstance(self.friction, FrictionLaw):
+            raise ConfigError(f"contact.friction: expected a FrictionLaw, got "
+                              f"{type(self.friction).__name__}")
+        if self.separation is not None and not isinstance(self.separation, ContactSeparation):
+            raise ConfigError(f"contact.separation: expected a ContactSeparation or None, got "
+                              f"{type(self.separation).__name__}")
 
     @property
     def active_separation(self) -> ContactSeparation | None:
@@ -84,8 +102,15 @@ class Load:
     position: float = 0.0
 
     def __post_init__(self):
-        if self.kind not in LOAD_KINDS:
-            raise unknown_name("load kind", self.kind, LOAD_KINDS)
+        if not isinstance(self.kind, str) or self.kind not in LOAD_KINDS:
+            raise unknown_name("load kind", str(self.kind), LOAD_KINDS)
+        for key in ("force", "angle", "stiffness", "position"):
+            value = real(getattr(self, key), f"slider.load.{key}")
+            if not math.isfinite(value):
+                raise ConfigError(f"slider.load.{key}: must be finite, got {value!r}")
+        if abs(self.force) > PHYSICAL_RANGES["force"][1]:
+            raise ConfigError(f"slider.load.force: {self.force:g} N is beyond "
+                              f"{PHYSICAL_RANGES['force'][1]:g} N")
         if self.kind == "spring":
             positive(self.stiffness, "slider.load.stiffness")
 
@@ -103,6 +128,12 @@ class Slider:
         positive(self.mass, "slider.mass")
         non_negative(self.guidance_damping, "slider.guidance_damping")
         non_negative(self.guidance_friction, "slider.guidance_friction")
+        in_physical_range(self.mass, "slider.mass", "mass")
+        in_physical_range(self.guidance_damping, "slider.guidance_damping", "damping")
+        if self.guidance_friction > 0:
+            in_physical_range(self.guidance_friction, "slider.guidance_friction", "force")
+        if not isinstance(self.load, Load):
+            raise ConfigError(f"slider.load: expected a Load, got {type(self.load).__name__}")
 
     def constant_force(self) -> float:
         """Constant external force on the slider [N] (constant load or weight)."""
@@ -125,6 +156,20 @@ class Motor:
     provenance: dict = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self):
+        for key, kind in (("actuator", Actuator), ("contact", Contact), ("slider", Slider),
+                          ("amplifier", Amplifier)):
+            if not isinstance(getattr(self, key), kind):
+                raise ConfigError(f"motor.{key}: expected a {kind.__name__}, got "
+                                  f"{type(getattr(self, key)).__name__}")
+        if not hasattr(self.structure, "state_space"):
+            raise ConfigError(f"motor.structure: expected a lumped or modal structure, got "
+                              f"{type(self.structure).__name__}")
+        from .signals import Signal
+
+        if not isinstance(self.drive, Signal):
+            raise ConfigError(f"motor.drive: expected a Signal, got {type(self.drive).__name__}")
+        if not isinstance(self.name, str):
+            raise ConfigError(f"motor.name: expected a string, got {self.name!r:.60}")
         # Drive signals span [0, ΔV]: ΔV must not exceed the actuator's maximum voltage.
         amplitude = self.drive.amplitude
         if amplitude > self.actuator.max_voltage * (1 + 1e-9):

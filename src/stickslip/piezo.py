@@ -19,7 +19,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .errors import ConfigError
-from .units import non_negative, positive
+from .limits import in_physical_range
+from .units import non_negative, positive, real
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,13 @@ class Actuator:
         positive(self.capacitance, "actuator.capacitance")
         positive(self.max_voltage, "actuator.max_voltage")
         non_negative(self.damping, "actuator.damping")
+        for key, kind in (("free_stroke", "stroke"), ("stiffness", "stiffness"),
+                          ("capacitance", "capacitance"), ("max_voltage", "voltage"),
+                          ("damping", "damping")):
+            in_physical_range(getattr(self, key), f"actuator.{key}", kind)
+        real(self.min_voltage, "actuator.min_voltage")
+        if not isinstance(self.name, str):
+            raise ConfigError(f"actuator.name: expected a string, got {self.name!r:.60}")
         if not self.min_voltage < self.max_voltage:
             raise ConfigError(
                 f"actuator.min_voltage ({self.min_voltage:g} V) must be below max_voltage "
@@ -71,6 +79,8 @@ class Amplifier:
 
     def __post_init__(self):
         positive(self.current_limit, "amplifier.current_limit")
+        in_physical_range(self.current_limit, "amplifier.current_limit", "current",
+                          allow_infinite=True)
 
     @property
     def ideal(self) -> bool:

@@ -36,7 +36,7 @@ from scipy.optimize import brentq, minimize_scalar
 from .inputs import read_text
 from .outputs import write_text
 from .errors import ConfigError, FileFormatError, unknown_name
-from .units import non_negative, positive, quantity
+from .units import bounded, non_negative, positive, quantity
 
 # Eq.6.4 with the QST-2f shape: sin θ + 1/3·sin(2θ + Φ), Φ = π (Eq.6.6 writes it as −1/3·sin 2θ).
 QST2_COEFFICIENTS = (1.0, 1.0 / 3.0)
@@ -58,6 +58,12 @@ ULTRASONIC_SECOND_MODE_WEIGHT = 0.34
 
 # "qst2-delay" is "qst2" with a dead time (Eq.6.6), "x2-delay" is "x2" with one (Eq.6.7).
 _DELAY_ALIASES = {"x2-delay": "x2", "qst2-delay": "qst2", "qst3-delay": "qst3"}
+
+# Physical range of a drive. assumption: inertia motors run from quasi-static (mHz) to
+# ultrasonic patterns (the thesis: 100 Hz - 20 kHz); outside, periods overflow the time grid.
+FREQUENCY_RANGE = (1e-3, 1e7)  # [Hz]
+MAX_AMPLITUDE = 1e5  # [V]
+MAX_DEAD_TIME = 1e3  # [s]
 
 _BOUNDARY_TOLERANCE = 1e-12  # relative: a time this close to a boundary is on it
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(16)
@@ -88,6 +94,9 @@ class Signal:
         _set(self, "frequency", positive(_number(self.frequency, "frequency"), "frequency"))
         _set(self, "amplitude", positive(_number(self.amplitude, "amplitude"), "amplitude"))
         _set(self, "dead_time", non_negative(_number(self.dead_time, "dead_time"), "dead_time"))
+        bounded(self.frequency, "frequency", *FREQUENCY_RANGE, "Hz")
+        bounded(self.amplitude, "amplitude", 0.0, MAX_AMPLITUDE, "V")
+        bounded(self.dead_time, "dead_time", 0.0, MAX_DEAD_TIME, "s")
         if isinstance(self.direction, bool) or self.direction not in (1, -1):
             raise ConfigError(f"direction: must be +1 or -1, got {self.direction!r}")
         _set(self, "direction", int(self.direction))
@@ -200,8 +209,9 @@ class Signal:
         edges = _period_edges(self)
         inset = 1e-9 * np.diff(edges)  # one-sided limits at the ends of each smooth piece
         return max(
-            largest_magnitude(self.derivative, np.linspace(start + gap, stop - gap, 513))
-            for start, stop, gap in zip(edges[:-1], edges[1:], inset)
+            (largest_magnitude(self.derivative, np.linspace(start + gap, stop - gap, 513))
+             for start, stop, gap in zip(edges[:-1], edges[1:], inset) if stop > start),
+            default=0.0,  # no smooth piece: every change is an edge
         )
 
     def fourier(self, harmonics: int) -> tuple[float, np.ndarray, np.ndarray]:

@@ -67,10 +67,14 @@ def convergence_check(motor: Motor, periods: int = DEFAULT_PERIODS, step: float 
 
 def run_compiled(compiled: CompiledMotor, output_every: int = 1):
     part, grid = compiled.part, compiled.grid
-    x, force, z, status, failed = integrate(
-        grid.step_set, grid.h_values, *compiled.matrices, part.C_relative,
-        part.C_relative_position, compiled.piezo_force, part.initial_state, part.law_ids,
-        part.law_params, part.normal_force, part.normal_source, output_every)
+    try:
+        x, force, z, status, failed = integrate(
+            grid.step_set, grid.h_values, *compiled.matrices, part.C_relative,
+            part.C_relative_position, compiled.piezo_force, part.initial_state, part.law_ids,
+            part.law_params, part.normal_force, part.normal_source, output_every)
+    except ZeroDivisionError:  # the compiled kernel met a degenerate contact (zero gain, ...)
+        raise SimulationError(f"{compiled.motor.name}: the contact solve divided by zero; the "
+                              "contact parameters are degenerate for this step") from None
     raise_for_status(status, failed, compiled)
     return x, force, z
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..limits import in_physical_range
 from ..units import non_negative, positive
 from .statespace import StateSpace
 
@@ -34,6 +35,11 @@ class LumpedStructure:
             non_negative(self.casing_mass, "structure.casing_mass")
         else:
             positive(self.casing_mass, "structure.casing_mass")
+            in_physical_range(self.casing_mass, "structure.casing_mass", "mass")
+        in_physical_range(self.oscillating_mass, "structure.oscillating_mass", "mass")
+        in_physical_range(self.ground_stiffness, "structure.ground_stiffness", "stiffness",
+                          allow_infinite=True)
+        in_physical_range(self.ground_damping, "structure.ground_damping", "damping")
 
     @property
     def rigid_casing(self) -> bool:
