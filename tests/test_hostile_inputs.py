@@ -44,7 +44,7 @@ PROFILE = settings.get_profile(os.environ.get("HYPOTHESIS_PROFILE", "hostile")
 
 # Keys whose JSON value may be null by design (the other source of a motor, no calibration...).
 NULLABLE = {"config", "preset", "calibration", "failure", "running_in_end", "threshold_voltage",
-            "max_dba", "steady_from_period", "stable_level", "stable_band", "drops", "modal", "against_qst3", "column"}
+            "max_dba", "steady_from_period", "length", "stable_level", "stable_band", "drops", "modal", "against_qst3", "column"}
 _NUMBER_WORDS = re.compile(r"(?<![A-Za-z_])(nan|inf|-inf)(?![A-Za-z_])", re.IGNORECASE)
 CASES_RUN = {"exit 0": 0, "exit 2": 0}
 
@@ -53,7 +53,7 @@ CASES_RUN = {"exit 0": 0, "exit 2": 0}
 def small_limits(monkeypatch):
     """Guards low enough that nothing generated here allocates much or runs long."""
     monkeypatch.setenv("STICKSLIP_MAX_STEPS", "300000")
-    monkeypatch.setenv("STICKSLIP_MAX_GRID", "400")
+    monkeypatch.setenv("STICKSLIP_MAX_GRID", "3000")
     monkeypatch.setenv("STICKSLIP_MAX_CASES", "16")
     monkeypatch.setenv("STICKSLIP_MAX_DOFS", "3000")
     monkeypatch.setenv("STICKSLIP_MAX_FILE_BYTES", "2000000")
@@ -128,8 +128,13 @@ def grid(*valid: str):
 
 
 def option(name: str, values):
-    """[name, value] or, half of the time, nothing (the default)."""
-    return st.one_of(st.just([]), values.map(lambda v: [name, v]))
+    """[name=value] or, two times in three, nothing (the default). ``=`` lets a value that
+    starts with "-" reach the command instead of being taken for an option."""
+    return st.one_of(st.just([]), st.just([]), values.map(lambda v: [f"{name}={v}"]))
+
+
+def required(name: str, values):
+    return values.map(lambda v: [f"{name}={v}"])
 
 
 PRESETS = st.one_of(st.sampled_from(preset_names()),
@@ -151,11 +156,12 @@ def motor_options():
     return st.one_of(st.just([]), PRESETS.map(lambda p: ["--preset", p]))
 
 
-def drive_options():
+def drive_options(direction: bool = True):
     return command([option("--signal", SIGNALS), option("--frequency", quantity("2kHz", "800Hz")),
                     option("--voltage", quantity("150V", "80 V")),
                     option("--delay", quantity("0.5ms", "0 s")),
-                    option("--direction", st.sampled_from(["1", "-1", "0", "x"]))])
+                    option("--direction", st.sampled_from(["1", "-1", "0", "x"]))
+                    if direction else st.just([])])
 
 
 def commands(tmp: Path):
@@ -174,11 +180,12 @@ def commands(tmp: Path):
     frf = command([st.just(["frf"]), motor_options(),
                    option("--frequencies", grid("10Hz:20kHz:50", "1kHz:3kHz:3")),
                    option("--modal", files), option("--plot", out), flags("--json", "--overwrite")])
-    admittance = command([st.just(["admittance"]), motor_options(),
+    admittance = command([st.just(["admittance"]), st.one_of(
+                              PRESETS.map(lambda p: [f"--preset={p}"]), st.just([])),
                           option("--c0", quantity("1.2uF")), option("--cm", quantity("0.13uF")),
                           option("--lm", quantity("0.36H")), option("--rm", quantity("5ohm")),
                           option("--frequencies", grid("1kHz:3kHz:20")), flags("--json")])
-    noise = command([st.just(["noise", "--periods", "1"]), motor_options(), drive_options(),
+    noise = command([st.just(["noise", "--periods", "1"]), motor_options(), drive_options(False),
                      option("--distance", quantity("0.3m", "1 m")),
                      option("--housing", files),
                      option("--calibrate", st.sampled_from(["80dBA:x2@1kHz", "80:x2", "x",
@@ -186,25 +193,36 @@ def commands(tmp: Path):
                      flags("--json", "--friction-path")])
     loadcurve = command([st.just(["loadcurve"]), motor_options(),
                          option("--spring", quantity("200N/m")),
-                         st.sampled_from([["--periods", "2"], ["--periods", "0"],
-                                          ["--periods", "-3"], ["--periods", "1e9"]]),
+                         st.sampled_from([["--periods", "3"], ["--periods", "3"],
+                                          ["--periods", "0"], ["--periods=-3"],
+                                          ["--periods", "1000000000"]]),
                          option("--plot", out), flags("--json")])
     speed_map = command([st.just(["map", "--workers", "1", "--quiet"]), motor_options(),
                          st.tuples(st.just("--frequencies"), grid("1kHz:2kHz:2")).map(list),
                          st.tuples(st.just("--voltages"), grid("100V:150V:1")).map(list),
-                         option("--delay", quantity("0.5ms")), option("--out", out),
+                         option("--delay", quantity("0.5ms")),
+                         required("--out", st.one_of(st.just(str(tmp / "o.nc")), out)),
                          flags("--json", "--overwrite")])
     hertz = command([st.just(["contact", "hertz"]),
-                     option("--geometry", st.sampled_from(["cylinder", "sphere", "cube"])),
-                     option("--radius", quantity("30mm")), option("--length", quantity("10mm")),
-                     option("--force", quantity("5N")),
-                     option("--pair", st.sampled_from(["composite/ti6al4v", "x/y", "", "/"])),
+                     required("--geometry", st.sampled_from(["cylinder", "sphere", "cube"])),
+                     required("--radius", quantity("30mm")), option("--length", quantity("10mm")),
+                     required("--force", quantity("5N")),
+                     required("--pair", st.one_of(st.just("composite/ti6al4v"),
+                                                  st.sampled_from(["x/y", "", "/"]))),
                      option("--e1", quantity("14GPa")), option("--nu1", quantity("0.3")),
                      option("--e2", quantity("110GPa")), option("--nu2", quantity("0.3")),
                      flags("--json")])
-    modes = command([st.sampled_from([["modes", "cempf"], ["modes", "import"], ["modes", "fem"]]),
-                     files.map(lambda f: [f]), option("--out", out),
-                     option("--threshold", quantity("0.9")), flags("--json")])
+    modes = st.one_of(
+        command([st.just(["modes", "cempf"]), files.map(lambda f: [f]),
+                 option("--threshold", quantity("0.9", "0.5")),
+                 option("--direction", st.sampled_from(["x", "y", "rz", "q"])),
+                 option("--plot", out), flags("--json")]),
+        command([st.sampled_from([["modes", "import"], ["modes", "fem"]]),
+                 files.map(lambda f: [f]),
+                 required("--out", st.one_of(st.just(str(tmp / "o.json")), out)),
+                 option("--modes", st.sampled_from(["1", "3", "0", "-1", "1e9", "x"])),
+                 option("--contact-node", st.sampled_from(["1", "0", "x", "99999"])),
+                 option("--quality-factor", quantity("10")), flags("--json")]))
     tribology = st.one_of(
         command([st.just(["tribology", "lifetime"]), files.map(lambda f: [f]),
                  option("--drop-fraction", quantity("0.2")), flags("--json")]),
@@ -214,6 +232,35 @@ def commands(tmp: Path):
     presets = command([st.just(["presets"]), option("--show", PRESETS), flags("--json")])
     return st.one_of(simulate, simulate_file, frf, admittance, noise, loadcurve, speed_map, hertz,
                      modes, tribology, presets)
+
+
+def plausible_commands(tmp: Path):
+    """Valid but unusual calls: random magnitudes in their units over the physical ranges."""
+    def magnitude(low, high, unit):
+        return st.floats(low, high).map(lambda x: f"{x:.4g} {unit}")
+
+    drive = command([option("--signal", st.sampled_from(["x2", "sawtooth", "qst3", "x2-delay"])),
+                     option("--frequency", magnitude(50, 2e4, "Hz")),
+                     option("--voltage", magnitude(1, 150, "V")),
+                     option("--delay", magnitude(0, 2, "ms"))])
+    preset = st.one_of(st.just([]), st.sampled_from(preset_names()).map(
+        lambda p: [f"--preset={p}"]))
+    simulate = command([st.just(["simulate", "--json"]), preset, drive,
+                        st.sampled_from([["--periods=1"], ["--periods=2"], ["--periods=3"]]),
+                        option("--direction", st.sampled_from(["1", "-1"]))])
+    noise = command([st.just(["noise", "--json", "--periods=1"]), preset, drive,
+                     option("--distance", magnitude(0.01, 10, "m"))])
+    frf = command([st.just(["frf", "--json"]), preset, st.tuples(
+        magnitude(1, 1e3, "Hz"), magnitude(2e3, 5e4, "Hz"), st.integers(1, 300)).map(
+        lambda t: [f"--frequencies={t[0]}:{t[1]}:{t[2]}"])])
+    admittance = command([st.just(["admittance", "--json"]), st.sampled_from(preset_names()).map(
+        lambda p: [f"--preset={p}"])])
+    hertz = command([st.just(["contact", "hertz", "--json", "--pair=composite/ti6al4v"]),
+                     st.sampled_from([["--geometry=sphere"], ["--geometry=cylinder",
+                                                              "--length=10mm"]]),
+                     required("--radius", magnitude(0.1, 100, "mm")),
+                     required("--force", magnitude(0.01, 100, "N"))])
+    return st.one_of(simulate, noise, frf, admittance, hertz)
 
 
 # -- files --------------------------------------------------------------------------------------
@@ -295,6 +342,19 @@ def test_generated_cli_calls_end_in_exit_0_or_one_error_line(workspace):
 
     case()
     print(f"\nhostile CLI calls: {CASES_RUN}")
+
+
+def test_plausible_calls_end_in_exit_0_with_finite_output_or_one_error_line(workspace):
+    """Valid values anywhere in their ranges: finite results (or a one-line refusal, e.g. a
+    drive the amplifier cannot follow)."""
+
+    @settings(PROFILE, max_examples=max(20, PROFILE.max_examples // 3))
+    @given(argv=plausible_commands(workspace))
+    def case(argv):
+        assert_clean(argv, *call(argv))
+
+    case()
+    print(f"\nhostile + plausible CLI calls: {CASES_RUN}")
 
 
 def test_generated_motor_files_end_in_exit_0_or_one_error_line(workspace):
