@@ -580,3 +580,75 @@ def test_large_requests_are_refused_under_a_memory_cap(argv):
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 2, result.stderr[-2000:]
     assert result.stderr.count("\n") == 1 and "MemoryError" not in result.stderr, result.stderr
+
+
+# -- FEM result files: real CalculiX output, mutated --------------------------------------------
+@pytest.fixture(scope="module")
+def calculix_job(tmp_path_factory):
+    """A cantilever's .inp, .dat and .frd from ccx (skipped where ccx is not installed)."""
+    import shutil
+
+    if shutil.which("ccx") is None:
+        pytest.skip("CalculiX (ccx) is not on PATH: apt-get install calculix-ccx")
+    from stickslip.fem.deck import write_inp
+    from stickslip.fem.geometries import load_geometry
+
+    folder = tmp_path_factory.mktemp("ccx")
+    geometry = load_geometry("cantilever", {"length": "12 mm", "height": "3 mm", "width": "2 mm",
+                                            "divisions": [4, 1, 1]})
+    write_inp(geometry.deck, folder / "job.inp", n_modes=4)
+    subprocess.run(["ccx", "-i", "job"], cwd=folder, check=True, capture_output=True, timeout=120)
+    return {suffix: (folder / f"job.{suffix}").read_text() for suffix in ("inp", "dat", "frd")}
+
+
+def mutated(data, text: str) -> str:
+    """``text`` truncated, a line dropped/repeated/cut, a field replaced or a character added."""
+    lines = text.splitlines(keepends=True)
+    kind = data.draw(st.sampled_from(["truncate", "drop", "repeat", "field", "cut", "insert"]))
+    if kind == "truncate":
+        return text[:data.draw(st.integers(0, len(text)))]
+    index = data.draw(st.integers(0, len(lines) - 1))
+    line = lines[index]
+    if kind == "drop":
+        del lines[index]
+    elif kind == "repeat":
+        lines.insert(data.draw(st.integers(0, len(lines))), line)
+    elif kind == "field" and line.split():
+        parts = line.split()
+        parts[data.draw(st.integers(0, len(parts) - 1))] = data.draw(st.sampled_from(
+            ["nan", "x", "-1", "0", "1e999", "", "99999", "1.0E+00-2.0E-01"]))
+        lines[index] = " ".join(parts) + "\n"
+    elif kind == "cut":
+        lines[index] = line[:data.draw(st.integers(0, len(line)))] + "\n"
+    else:
+        at = data.draw(st.integers(0, len(line)))
+        lines[index] = line[:at] + data.draw(st.sampled_from(list("0123456789-. ,E*"))) + line[at:]
+    return "".join(lines)
+
+
+def test_mutated_calculix_files_are_read_or_refused_in_one_line(calculix_job, tmp_path_factory):
+    """Truncated or corrupted .inp/.dat/.frd (IndexError/KeyError in the readers before):
+    either a model or a FileFormatError/ConfigError, never another exception."""
+    from stickslip.errors import StickslipError
+    from stickslip.fem.calculix import read_frd
+    from stickslip.fem.deck import parse_inp
+    from stickslip.fem.importers import read_modes
+    from stickslip.fem.solver import frequency_analysis
+
+    folder = tmp_path_factory.mktemp("mutated")
+
+    @PROFILE
+    @given(data=st.data(), which=st.sampled_from(["inp", "dat", "frd"]))
+    def case(data, which):
+        for suffix, text in calculix_job.items():
+            (folder / f"job.{suffix}").write_text(text)
+        (folder / f"job.{which}").write_text(mutated(data, calculix_job[which]))
+        with contextlib.suppress(StickslipError):
+            if which == "inp":
+                frequency_analysis(parse_inp(folder / "job.inp"), 3)
+            elif which == "frd":
+                read_frd(folder / "job.frd")
+            else:
+                read_modes(folder / "job.dat")
+
+    case()

@@ -15,6 +15,7 @@
 
 from __future__ import annotations
 
+import io
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -138,38 +139,55 @@ def read_frd(path) -> FrdModes:
     modes: list[dict] = []
     current: dict = {}
     index = 0
+
+    def block_end(start: int) -> int:
+        """Index of the `` -3`` line closing the block opened at ``start`` (a truncated file has
+        none)."""
+        for end in range(start + 1, len(lines)):
+            if lines[end].startswith(" -3"):
+                return end
+        raise FileFormatError(f"{path}:{start + 1}: block not closed by a -3 line (the file is "
+                              "truncated)")
+
     while index < len(lines):
         line = lines[index]
-        key = line.split()[0] if line.strip() else ""
-        if key == "2C":
-            flag = int(line.split()[-1])
-            if flag > 1:
-                raise FileFormatError(f"{path}:{index + 1}: binary .frd is not supported "
-                                      "(write it as ASCII: *NODE FILE output, no OUTPUT=BINARY)")
-            index += 1
-            while not lines[index].startswith(" -3"):
-                node, xyz = _record(lines[index], flag == 1, 3, path, index + 1)
-                nodes[node] = xyz
-                index += 1
-        elif key == "1PMODE":
-            current = {"number": int(line.split()[1])}
-        elif key == "1PGM":
-            current["modal_mass"] = float(line.split()[1])
-        elif key == "100CL":
-            current["frequency"] = float(line[12:24])
-            current["long"] = line.split()[-1] == "1"
-        elif line.startswith(" -4"):
-            name = line.split()[1]
-            index += 1
-            values = {}
-            while not lines[index].startswith(" -3"):
-                if lines[index].startswith(" -1"):
-                    node, disp = _record(lines[index], current.get("long", True), 3, path,
-                                         index + 1)
-                    values[node] = disp
-                index += 1
-            if name == "DISP" and "number" in current:
-                modes.append({**current, "values": values})
+        fields = line.split()
+        key = fields[0] if fields else ""
+        try:
+            if key == "2C":
+                flag = int(fields[-1])
+                if flag > 1:
+                    raise FileFormatError(f"{path}:{index + 1}: binary .frd is not supported "
+                                          "(write it as ASCII: *NODE FILE output, no "
+                                          "OUTPUT=BINARY)")
+                end = block_end(index)
+                for number in range(index + 1, end):
+                    node, xyz = _record(lines[number], flag == 1, 3, path, number + 1)
+                    if node in nodes:
+                        raise FileFormatError(f"{path}:{number + 1}: node {node} appears twice")
+                    nodes[node] = xyz
+                index = end
+            elif key == "1PMODE":
+                current = {"number": int(fields[1])}
+            elif key == "1PGM":
+                current["modal_mass"] = float(fields[1])
+            elif key == "100CL":
+                current["frequency"] = float(line[12:24])
+                current["long"] = fields[-1] == "1"
+            elif line.startswith(" -4"):
+                name = fields[1]
+                end = block_end(index)
+                values = {}
+                for number in range(index + 1, end):
+                    if lines[number].startswith(" -1"):
+                        node, disp = _record(lines[number], current.get("long", True), 3, path,
+                                             number + 1)
+                        values[node] = disp
+                if name == "DISP" and "number" in current:
+                    modes.append({**current, "values": values, "line": index + 1})
+                index = end
+        except (ValueError, IndexError):
+            raise FileFormatError(f"{path}:{index + 1}: cannot read {line.strip()!r}") from None
         index += 1
     if not nodes:
         raise FileFormatError(f"{path}: no node block (2C) in the .frd")
@@ -181,6 +199,9 @@ def read_frd(path) -> FrdModes:
     shapes = np.zeros((len(modes), len(node_ids), 3))
     for k, mode in enumerate(modes):
         for node, disp in mode["values"].items():
+            if node not in row:
+                raise FileFormatError(f"{path}:{mode['line']}: mode {mode['number']} has a value "
+                                      f"at node {node}, which is not in the node block")
             shapes[k, row[node]] = disp
     return FrdModes(node_ids=node_ids, coordinates=np.array([nodes[n] for n in node_ids]),
                     frequencies=np.array([m.get("frequency", np.nan) for m in modes]),
@@ -208,14 +229,15 @@ def read_dat_frd(dat, frd) -> ModeSet:
 
 
 def _matrix(path: Path, size: int) -> scipy.sparse.csr_matrix:
+    text = read_text(path, "a CalculiX matrix file")
     try:
-        data = np.loadtxt(path, ndmin=2)
-    except FileNotFoundError:
-        raise FileFormatError(f"{path}: no such file") from None
+        data = np.loadtxt(io.StringIO(text), ndmin=2)
     except ValueError:
         raise FileFormatError(f"{path}: not a CalculiX matrix file (row column value)") from None
-    if data.shape[1] != 3:
+    if data.shape[1] != 3 or data.shape[0] == 0:
         raise FileFormatError(f"{path}: not a CalculiX matrix file (row column value)")
+    if not np.isfinite(data).all():
+        raise FileFormatError(f"{path}: non-finite entries in the matrix")
     rows, columns = data[:, 0].astype(np.int64) - 1, data[:, 1].astype(np.int64) - 1
     if rows.min() < 0 or max(rows.max(), columns.max()) >= size:
         raise FileFormatError(f"{path}: indices beyond the {size} degrees of freedom of the .dof")
@@ -227,11 +249,9 @@ def read_matrices(path, n_modes: int = 10, reference_point=(0.0, 0.0, 0.0)) -> M
     """Modes from ``job.sti``/``job.mas``/``job.dof`` (``path`` is any of them, or the job name)."""
     stem = Path(path).with_suffix("")
     dof_path = stem.with_suffix(".dof")
-    try:
-        dof_text = dof_path.read_text().split()
-    except FileNotFoundError:
-        raise FileFormatError(f"{dof_path}: no such file (the .dof lists the matrices' rows)"
-                              ) from None
+    if not dof_path.exists():
+        raise FileFormatError(f"{dof_path}: no such file (the .dof lists the matrices' rows)")
+    dof_text = read_text(dof_path, "a CalculiX .dof file").split()
     try:
         pairs = np.array([[int(part) for part in entry.split(".")] for entry in dof_text])
     except ValueError:

@@ -162,7 +162,7 @@ def parse_inp(path) -> Deck:
             pending = _data_line(reader, number, keyword, parameters, _fields(line), pending)
         except ConfigError:
             raise
-        except ValueError:
+        except (ValueError, IndexError, KeyError, OverflowError):
             raise reader.error(number, f"cannot read the *{keyword} data {line!r}") from None
     if pending:
         raise reader.error(len(lines), f"*ELEMENT {pending[0]}: incomplete node list")
