@@ -20,6 +20,7 @@ from ..compile import linear_part, stuck_contact_force, stuck_system
 from ..motor import Motor
 from ..signals import signal_from_dict
 from .batch import steady_speeds
+from ..limits import CASES, guard
 from .sweep import run_cases
 
 MOVING_FRACTION = 0.05  # a point "moves" above this fraction of the frequency's largest speed
@@ -57,6 +58,9 @@ def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time
     frequencies = np.asarray(frequencies, dtype=float)
     voltages = np.asarray(voltages, dtype=float)
     directions = [int(d) for d in directions]
+    guard(CASES, len(directions) * frequencies.size * voltages.size,
+          f"speed map of {frequencies.size} frequencies × {voltages.size} voltages × "
+          f"{len(directions)} directions")
     cases = [{"frequency": float(f), "voltage": float(v), "direction": d}
              for d in directions for f in frequencies for v in voltages]
     spec = {"experiment": "speed_map", "motor": motor_fingerprint(motor),
