@@ -652,3 +652,101 @@ def test_mutated_calculix_files_are_read_or_refused_in_one_line(calculix_job, tm
                 read_modes(folder / "job.dat")
 
     case()
+
+
+# -- the Python API: wrong types and values raise the CLI's exceptions -------------------------
+def api_calls():
+    """(name, function of one bad value) over the public constructors and functions."""
+    from stickslip import electrical, noise
+    from stickslip.config import load_motor, load_preset, motor_from_dict
+    from stickslip.experiments.frf import frf
+    from stickslip.friction import FrictionLaw
+    from stickslip.motor import Contact, ContactSeparation, Load, Slider
+    from stickslip.piezo import Actuator, Amplifier
+    from stickslip.signals import make_signal
+    from stickslip.simulate import simulate
+    from stickslip.structure.lumped import LumpedStructure
+    from stickslip.units import linspace_spec, quantity
+
+    motor = load_preset("SPA35XS")
+    lugre = dict(sigma1=1.0, static_coefficient=0.3, dynamic_coefficient=0.2,
+                 stribeck_velocity=0.01)
+    return {
+        "simulate(periods)": lambda v: simulate(motor, periods=v),
+        "simulate(step)": lambda v: simulate(motor, periods=1, step=v),
+        "simulate(motor)": lambda v: simulate(v, periods=1),
+        "frf(frequencies)": lambda v: frf(motor, v),
+        "frf(motor)": lambda v: frf(v, [100.0, 200.0, 300.0]),
+        "make_signal(frequency)": lambda v: make_signal("x2", frequency=v, amplitude=100),
+        "make_signal(amplitude)": lambda v: make_signal("x2", frequency=100, amplitude=v),
+        "make_signal(direction)": lambda v: make_signal("x2", frequency=100, amplitude=100,
+                                                        direction=v),
+        "make_signal(name)": lambda v: make_signal(v, frequency=100, amplitude=100),
+        "make_signal(dead_time)": lambda v: make_signal("x2", frequency=100, amplitude=100,
+                                                        dead_time=v),
+        "FrictionLaw.create(sigma0)": lambda v: FrictionLaw.create("lugre", sigma0=v, **lugre),
+        "FrictionLaw.create(name)": lambda v: FrictionLaw.create(v),
+        "Actuator(free_stroke)": lambda v: Actuator("a", v, 1e5, 1e-6, 150),
+        "Actuator(name)": lambda v: Actuator(v, 1e-5, 1e5, 1e-6, 150),
+        "Actuator(min_voltage)": lambda v: Actuator("a", 1e-5, 1e5, 1e-6, 150, min_voltage=v),
+        "Amplifier": lambda v: Amplifier(v),
+        "Slider(mass)": lambda v: Slider(v),
+        "Slider(load)": lambda v: Slider(1e-3, load=v),
+        "Load(force)": lambda v: Load("constant", force=v),
+        "Load(kind)": lambda v: Load(v),
+        "Contact(normal_force)": lambda v: Contact(v, motor.contact.friction),
+        "Contact(friction)": lambda v: Contact(5.0, v),
+        "LumpedStructure": lambda v: LumpedStructure(v),
+        "LumpedStructure(ground)": lambda v: LumpedStructure(1e-3, ground_stiffness=v),
+        "ContactSeparation": lambda v: ContactSeparation(v, 1e5, 0.1),
+        "ContactSeparation(coupling)": lambda v: ContactSeparation(1e6, 1e5, v),
+        "Motor.with_drive": lambda v: motor.with_drive(v),
+        "Motor.replace(actuator)": lambda v: motor.replace(actuator=v),
+        "Motor.replace(structure)": lambda v: motor.replace(structure=v),
+        "load_motor(preset)": lambda v: load_motor(preset=v),
+        "load_motor(config)": lambda v: load_motor(config=v),
+        "motor_from_dict": lambda v: motor_from_dict(v),
+        "quantity": lambda v: quantity(v, "kg"),
+        "linspace_spec": lambda v: linspace_spec(v, "Hz", "grid"),
+        "max_frequency_at_full_voltage(capacitance)":
+            lambda v: electrical.max_frequency_at_full_voltage(motor.drive, v, 1.0),
+        "max_frequency_at_full_voltage(signal)":
+            lambda v: electrical.max_frequency_at_full_voltage(v, 1e-6, 1.0),
+        "noise_estimates(distance)": lambda v: noise.noise_estimates([motor], distance=v,
+                                                                     periods=1),
+        "noise_estimates(motors)": lambda v: noise.noise_estimates(v, periods=1),
+        "noise_estimates(periods)": lambda v: noise.noise_estimates([motor], periods=v),
+    }
+
+
+BAD_VALUES = st.one_of(
+    st.sampled_from([None, "abc", "1 kg", "", [1, 2], {}, (), -1, 0, True, 1e300, 1e-300,
+                     float("nan"), float("inf"), -float("inf"), 3j, b"x"]),
+    st.builds(object), st.floats(), st.integers(), st.text(max_size=5),
+    st.lists(st.floats(), max_size=3))
+
+
+def test_bad_api_calls_raise_stickslip_errors(small_limits):
+    """Wrong types and values through the Python API (330 of 1500 raised raw TypeError/
+    AttributeError/LinAlgError/ZeroDivisionError): a StickslipError, or a valid result."""
+    import warnings
+
+    from stickslip.errors import StickslipError
+
+    calls = api_calls()
+    outcomes = {"refused": 0, "accepted": 0}
+
+    @settings(PROFILE, max_examples=PROFILE.max_examples * 3)
+    @given(name=st.sampled_from(sorted(calls)), value=BAD_VALUES)
+    def case(name, value):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            try:
+                calls[name](value)
+                outcomes["accepted"] += 1
+            except StickslipError as error:
+                assert "\n" not in str(error), (name, value, str(error))
+                outcomes["refused"] += 1
+
+    case()
+    print(f"\nbad API calls: {outcomes}")

@@ -21,7 +21,7 @@ from .friction import FrictionLaw
 from .friction.laws import COULOMB, N_PARAMETERS, NORMAL_CONTACT
 from .motor import Motor
 from .piezo import slew_corners, slew_windows
-from .units import positive
+from .units import expect, positive
 
 # Steps per bristle time constant 1/ω_b, and the fewest steps per drive pattern.
 STEPS_PER_CONTACT_TIME = 0.9
@@ -317,6 +317,7 @@ def checked_step(step, drive) -> float:
 
 
 def compile_motor(motor: Motor, periods: int, step: float | None = None) -> CompiledMotor:
+    expect(motor, Motor, "motor")
     periods = checked_periods(periods)
     if step is not None:
         checked_step(step, motor.drive)

@@ -23,7 +23,7 @@ from .outputs import save_figure
 from .errors import ConfigError, SimulationError
 from .signals import Signal, largest_magnitude, quadrature
 from .structure.modal_structure import ModalStructure
-from .units import non_negative, positive
+from .units import expect, non_negative, positive
 
 
 def resonance_frequency(motional_inductance: float, motional_capacitance: float) -> float:
@@ -262,6 +262,7 @@ def max_frequency_at_full_voltage(signal: Signal, capacitance: float, current_li
     frequency then), any other step may take at most ``drop_fraction`` of the pattern
     (default 0.1: x² becomes at worst a 90/10 sawtooth), so f ≤ drop_fraction/t_load.
     """
+    expect(signal, Signal, "signal")
     capacitance = positive(capacitance, "capacitance")
     current_limit = positive(current_limit, "current_limit")
     scale = 1.0 if amplitude is None else positive(amplitude, "amplitude") / signal.amplitude

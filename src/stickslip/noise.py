@@ -56,10 +56,11 @@ from . import acoustics
 from .errors import ConfigError, FileFormatError, unknown_name
 from .tabular import header_cell, read_rows
 from .experiments.batch import settling_periods
+from .compile import checked_periods
 from .motor import Motor
 from .signals import SIGNALS, Signal, make_signal
 from .simulate import simulate
-from .units import bounded, positive, quantity
+from .units import bounded, expect, positive, quantity
 
 REFERENCE_DISTANCE = 0.3  # [m] source-microphone distance of every measurement (§6.1.1, Eq.6.3)
 # assumption: the free-field 1/r law (Eq.6.3) of a small source is not meant closer than 1 mm
@@ -429,7 +430,7 @@ def relative_estimate(motor: Motor, *, housing=None, include_friction: bool = Fa
                       periods: int | None = None) -> NoiseEstimate:
     """Uncalibrated estimate at the reference distance (see :func:`estimate_noise`)."""
     housing = RigidHousing() if housing is None else housing
-    record = RECORD_PERIODS if periods is None else int(periods)
+    record = RECORD_PERIODS if periods is None else checked_periods(periods)
     if record < 1:
         raise ConfigError(f"periods: must be >= 1, got {periods}")
     settle = settling_periods(motor)
@@ -507,6 +508,11 @@ def noise_estimates(motors: list[Motor], *, housing=None, distance: float = REFE
     the result.
     """
     bounded(distance, "distance", *DISTANCE_RANGE, "m")
+    motors = list(expect(motors, (list, tuple), "motors"))
+    if not motors:
+        raise ConfigError("motors: give at least one motor")
+    for motor in motors:
+        expect(motor, Motor, "motors[...]")
     if isinstance(calibration, str):
         calibration = Calibration.parse(calibration)
     options = dict(housing=housing, include_friction=include_friction, periods=periods)

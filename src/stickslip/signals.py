@@ -25,6 +25,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import numbers
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -97,7 +98,8 @@ class Signal:
         bounded(self.frequency, "frequency", *FREQUENCY_RANGE, "Hz")
         bounded(self.amplitude, "amplitude", 0.0, MAX_AMPLITUDE, "V")
         bounded(self.dead_time, "dead_time", 0.0, MAX_DEAD_TIME, "s")
-        if isinstance(self.direction, bool) or self.direction not in (1, -1):
+        if isinstance(self.direction, bool) or not isinstance(self.direction, numbers.Integral) \
+                or self.direction not in (1, -1):
             raise ConfigError(f"direction: must be +1 or -1, got {self.direction!r}")
         _set(self, "direction", int(self.direction))
         if self.name in _DELAY_ALIASES and self.dead_time == 0:

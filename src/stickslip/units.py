@@ -125,6 +125,33 @@ def non_negative(value: float, name: str) -> float:
     return value
 
 
+def expect(value, kind, name: str):
+    """``value`` if it is an instance of ``kind`` (a type or tuple), else a one-line ConfigError
+    naming the input: the Python API refuses wrong types as the CLI does."""
+    if not isinstance(value, kind):
+        expected = " or ".join(k.__name__ for k in (kind if isinstance(kind, tuple) else (kind,)))
+        raise ConfigError(f"{name}: expected a {expected}, got {type(value).__name__}")
+    return value
+
+
+def real_array(values, name: str):
+    """``values`` as a finite 1-D float array (sized against the grid limit)."""
+    import numpy as np
+
+    from .limits import GRID_POINTS, guard
+
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise ConfigError(f"{name}: expected numbers, got {type(values).__name__}") from None
+    if array.ndim != 1:
+        raise ConfigError(f"{name}: expected a 1-D sequence of numbers, got shape {array.shape}")
+    guard(GRID_POINTS, array.size, name)
+    if not np.all(np.isfinite(array)):
+        raise ConfigError(f"{name}: every value must be finite")
+    return array
+
+
 def bounded(value, name: str, low: float, high: float, unit: str = "") -> float:
     """Return ``value`` as a float if ``low <= value <= high`` (its physical range), else a
     one-line ConfigError naming the input and the range."""

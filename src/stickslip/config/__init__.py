@@ -22,7 +22,7 @@ from ..motor import Contact, ContactSeparation, Load, Motor, Slider
 from ..piezo import Actuator, Amplifier
 from ..structure.lumped import LumpedStructure
 from ..structure.modal_structure import ModalStructure, load_modal_structure
-from ..units import quantity
+from ..units import expect, quantity
 
 _SECTIONS = {"name", "description", "reference", "actuator", "structure", "contact", "slider",
              "amplifier", "drive"}
@@ -67,6 +67,10 @@ def load_motor(preset: str | None = None, config=None, default_preset: str = "SP
     """
     if preset is not None and config is not None:
         raise ConfigError("give a preset or a config file, not both")
+    if preset is not None:
+        expect(preset, str, "preset")
+    if drive is not None:
+        expect(drive, dict, "drive")
     if config is not None:
         data = read_toml(config)
         origin, folder = str(config), Path(config).parent
@@ -127,6 +131,7 @@ def _infinite_or(value, unit: str, name: str) -> float:
 def motor_from_dict(data: dict, origin: str = "config", folder=None) -> Motor:
     """Build and validate a Motor from a parsed motor file; relative file names in it (a modal
     structure's modes file) are read from ``folder``, the config file's folder (default: here)."""
+    expect(data, dict, f"{origin}: motor description")
     extra = set(data) - _SECTIONS
     if extra:
         raise ConfigError(f"{origin}: unknown section {sorted(extra)[0]!r}")

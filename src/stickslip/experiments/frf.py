@@ -18,6 +18,7 @@ import xarray as xr
 from ..compile import linear_part, stuck_modes, stuck_system
 from ..errors import ConfigError
 from ..motor import Motor
+from ..units import expect, real_array
 from ..structure.modal_structure import ModalStructure
 
 OUTPUTS = {"oscillating_displacement": 0, "oscillating_velocity": 1}
@@ -75,8 +76,9 @@ def frf(motor: Motor, frequencies) -> xr.Dataset:
     (peaks of the velocity magnitude on the grid, refined by a parabola through the three
     points around each) and ``modes`` (the stuck modes' frequencies |λ|/2π within the grid).
     """
-    frequency = np.asarray(frequencies, dtype=float)
-    if frequency.ndim != 1 or frequency.size < 3 or np.any(np.diff(frequency) <= 0) \
+    expect(motor, Motor, "motor")
+    frequency = real_array(frequencies, "frequencies")
+    if frequency.size < 3 or np.any(np.diff(frequency) <= 0) \
             or frequency[0] <= 0:
         raise ConfigError("frequencies: give at least three increasing values > 0 Hz")
     velocity = frequency_response(motor, frequency, "oscillating_velocity")

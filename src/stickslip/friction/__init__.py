@@ -65,8 +65,8 @@ class FrictionLaw:
 
     @classmethod
     def create(cls, name: str, **parameters) -> "FrictionLaw":
-        if name not in _LAWS:
-            raise unknown_name("friction law", name, _LAWS)
+        if not isinstance(name, str) or name not in _LAWS:
+            raise unknown_name("friction law", str(name), _LAWS)
         _, defaults = _LAWS[name]
         unknown = set(parameters) - set(defaults)
         if unknown:
