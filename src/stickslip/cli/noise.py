@@ -107,8 +107,8 @@ def run(args) -> int:
     from ..config import load_motor
 
     plot = None if args.plot is None else png_target(args.plot, args.overwrite, "--plot")
-    distance = bounded(quantity(args.distance, "m", "--distance"), "--distance",
-                       *noise.DISTANCE_RANGE, "m")
+    distance = bounded(positive(quantity(args.distance, "m", "--distance"), "--distance"),
+                       "--distance", *noise.DISTANCE_RANGE, "m")
     housing = None if args.housing is None else noise.load_housing(args.housing)
     calibration = None if args.calibrate is None else noise.Calibration.parse(args.calibrate)
     motor = load_motor(preset=args.preset, config=args.config)
