@@ -33,7 +33,9 @@ from hypothesis import strategies as st
 from stickslip.cli import main
 from stickslip.config import preset_names, preset_text
 
-settings.register_profile("hostile", max_examples=int(os.environ.get("HOSTILE_EXAMPLES", 150)),
+# HOSTILE_EXAMPLES sets the scale: the CLI test runs 1.5x, the API test 3x, about 2600 cases in
+# all by default (2-3 minutes on one core).
+settings.register_profile("hostile", max_examples=int(os.environ.get("HOSTILE_EXAMPLES", 400)),
                           deadline=None, derandomize=True, print_blob=True,
                           suppress_health_check=list(HealthCheck))
 settings.register_profile("hostile-long", max_examples=1500, deadline=None,
@@ -47,6 +49,11 @@ NULLABLE = {"config", "preset", "calibration", "failure", "running_in_end", "thr
             "max_dba", "steady_from_period", "length", "stable_level", "stable_band", "drops", "modal", "against_qst3", "column"}
 _NUMBER_WORDS = re.compile(r"(?<![A-Za-z_])(nan|inf|-inf)(?![A-Za-z_])", re.IGNORECASE)
 CASES_RUN = {"exit 0": 0, "exit 2": 0}
+
+
+def scaled(factor: float):
+    """The profile with ``factor`` times its examples."""
+    return settings(PROFILE, max_examples=max(10, int(PROFILE.max_examples * factor)))
 
 
 @pytest.fixture(autouse=True)
@@ -328,7 +335,7 @@ def workspace(tmp_path_factory):
 def test_generated_cli_calls_end_in_exit_0_or_one_error_line(workspace):
     """A few hundred generated calls over every command (HOSTILE_EXAMPLES for more)."""
 
-    @PROFILE
+    @scaled(1.5)
     @given(argv=commands(workspace))
     def case(argv):
         for leftover in workspace.glob("o.*"):  # each call starts without outputs
@@ -348,7 +355,7 @@ def test_plausible_calls_end_in_exit_0_with_finite_output_or_one_error_line(work
     """Valid values anywhere in their ranges: finite results (or a one-line refusal, e.g. a
     drive the amplifier cannot follow)."""
 
-    @settings(PROFILE, max_examples=max(20, PROFILE.max_examples // 3))
+    @scaled(1 / 3)
     @given(argv=plausible_commands(workspace))
     def case(argv):
         assert_clean(argv, *call(argv))
@@ -360,7 +367,7 @@ def test_plausible_calls_end_in_exit_0_with_finite_output_or_one_error_line(work
 def test_generated_motor_files_end_in_exit_0_or_one_error_line(workspace):
     """Mutated motor files through `simulate` and `frf`."""
 
-    @PROFILE
+    @scaled(0.75)
     @given(data=st.data(), which=st.sampled_from(["simulate", "frf"]))
     def case(data, which):
         path = workspace / "mutated.toml"
@@ -736,7 +743,7 @@ def test_bad_api_calls_raise_stickslip_errors(small_limits):
     calls = api_calls()
     outcomes = {"refused": 0, "accepted": 0}
 
-    @settings(PROFILE, max_examples=PROFILE.max_examples * 3)
+    @scaled(3)
     @given(name=st.sampled_from(sorted(calls)), value=BAD_VALUES)
     def case(name, value):
         with warnings.catch_warnings():
@@ -750,3 +757,14 @@ def test_bad_api_calls_raise_stickslip_errors(small_limits):
 
     case()
     print(f"\nbad API calls: {outcomes}")
+
+
+def test_the_step_guard_sizes_runs_exactly():
+    """validation/hardening.py: the guard's planned step count is the allocated one."""
+    from stickslip.validation import all_checks
+
+    checks = [c for c in all_checks(quick=True) if c.topic == "hardening"]
+    assert len(checks) == 2
+    for registered in checks:
+        value = registered.compute()
+        assert registered.within(value), (registered.id, value)

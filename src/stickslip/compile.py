@@ -212,18 +212,30 @@ class TimeGrid:
     steps_per_period: int
 
 
-def time_grid(signal, periods: int, h_target: float, corners=()) -> TimeGrid:
-    """Steps of at most ``h_target`` whose boundaries fall on the signal's breakpoints and on
-    the extra ``corners`` (offsets within a period, e.g. where the amplifier stops slewing)."""
+def _segments(signal, h_target: float, corners=()) -> tuple[np.ndarray, np.ndarray]:
+    """(lengths, step counts as floats) of the segments of one period between breakpoints."""
     period = signal.period
     points = np.unique(np.concatenate([[0.0, period], np.asarray(signal.breakpoints(), float),
                                        np.asarray(corners, float)]))
     points = points[(points >= 0) & (points <= period)]
     lengths = np.diff(points)
     lengths = lengths[lengths > period * 1e-12]
+    return lengths, np.maximum(1.0, np.ceil(lengths / h_target - 1e-9))
+
+
+def planned_steps(signal, periods: int, h_target: float, corners=()) -> float:
+    """Steps :func:`time_grid` will make, computed without allocating them (the resource guard
+    compares it with :data:`stickslip.limits.STEPS`)."""
+    return float(periods) * float(_segments(signal, h_target, corners)[1].sum())
+
+
+def time_grid(signal, periods: int, h_target: float, corners=()) -> TimeGrid:
+    """Steps of at most ``h_target`` whose boundaries fall on the signal's breakpoints and on
+    the extra ``corners`` (offsets within a period, e.g. where the amplifier stops slewing)."""
+    period = signal.period
+    lengths, counts = _segments(signal, h_target, corners)
     # Sized before anything is allocated: a tiny step would overflow the integer counts.
-    counts = np.maximum(1.0, np.ceil(lengths / h_target - 1e-9))
-    guard(STEPS, float(periods) * float(counts.sum()),
+    guard(STEPS, float(periods) * float(counts.sum()),  # = planned_steps
           f"periods={periods} at a step of {h_target:.3g} s")
     counts = counts.astype(np.int64)
     steps = lengths / counts
