@@ -320,6 +320,11 @@ def write_inputs(tmp: Path) -> None:
                                       "1, 1, 1, 1, 1, 1, 1, 1, 1\n*MATERIAL, NAME=M\n*ELASTIC\n"
                                       "1e9, 0.3\n*DENSITY\n1000\n*SOLID SECTION, ELSET=E, "
                                       "MATERIAL=M\n*BOUNDARY\n1, 1, 3\n")
+    (tmp / "in_dup.inp").write_text("*NODE\n1, 0, 0, 0\n1, 1, 0, 0\n")
+    cantilever = (Path(__import__("stickslip.fem", fromlist=["x"]).__file__).parent
+                  / "geometries" / "cantilever.toml").read_text()
+    (tmp / "in_big_geometry.toml").write_text(re.sub(r"divisions = \[[^\]]*\]",
+                                                     "divisions = [100000, 1000, 1000]", cantilever))
     (tmp / "in_bad.dat").write_text(" E I G E N V A L U E   O U T P U T\n\n 1 x y z\n")
     (tmp / "in_bad.frd").write_text("    1C\n -4  DISP        4    1\n -1 1\n")
     (tmp / "in_circuit.toml").write_text('name = "x"\n[[stage]]\nname = 1\n')
@@ -412,6 +417,10 @@ def test_unit_parsing_failures_are_unit_errors(text):
     (["modes", "fem", "{tmp}/in_bad.inp", "--out", "{tmp}/x.json"], "in_bad.inp:2"),
     (["modes", "fem", "{tmp}/in_nodes.inp", "--out", "{tmp}/x.json"], "in_nodes.inp"),
     (["modes", "import", "{tmp}/in_bad.dat", "--out", "{tmp}/x.json"], "in_bad.dat"),
+    (["modes", "fem", "{tmp}/in_dup.inp", "--out", "{tmp}/x.json"], "in_dup.inp:3: node 1 is "
+                                                                    "defined twice"),
+    (["modes", "fem", "--geometry", "{tmp}/in_big_geometry.toml", "--out", "{tmp}/x.json"],
+     "STICKSLIP_MAX_DOFS"),
     (["modes", "import", "{tmp}/in_bad.frd", "--out", "{tmp}/x.json"], "in_bad"),
     (["simulate", "--out", "{tmp}/folder.nc", "--overwrite"], "is a folder"),
 ])

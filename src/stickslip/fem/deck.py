@@ -20,6 +20,7 @@ CalculiX, with ``*NODE FILE`` output of the mode shapes.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -242,7 +243,11 @@ def _data_line(reader: _Reader, number: int, keyword: str, parameters: dict, val
         if len(values) < 4:
             raise reader.error(number, "a *NODE line needs id, x, y, z")
         node = int(values[0])
+        if node in reader.nodes:
+            raise reader.error(number, f"node {node} is defined twice")
         reader.nodes[node] = tuple(float(v) for v in values[1:4])
+        if not all(math.isfinite(v) for v in reader.nodes[node]):
+            raise reader.error(number, f"node {node}: coordinates must be finite")
         if "NSET" in parameters:
             reader.nsets.setdefault(parameters["NSET"].upper(), []).append(node)
     elif keyword == "ELEMENT":
@@ -253,6 +258,8 @@ def _data_line(reader: _Reader, number: int, keyword: str, parameters: dict, val
         if len(pending) > needed:
             raise reader.error(number, f"element {pending[0]}: {len(pending) - 1} nodes for a "
                                        f"{reader.element_type} ({needed - 1} expected)")
+        if pending[0] in reader.elements:
+            raise reader.error(number, f"element {pending[0]} is defined twice")
         reader.elements[pending[0]] = pending[1:]
         if "ELSET" in parameters:
             reader.elsets.setdefault(parameters["ELSET"].upper(), []).append(pending[0])

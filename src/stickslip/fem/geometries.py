@@ -44,6 +44,7 @@ from typing import Callable
 import numpy as np
 
 from ..inputs import read_text
+from ..limits import FEM_DOFS, guard
 from ..errors import ConfigError, FileFormatError, unknown_name
 from ..structure.modal import ModalModel
 from ..units import positive, quantity
@@ -121,6 +122,9 @@ def extrude(patches: list[Patch], width: float, layers: int, element: str,
 
     Each patch region becomes an element set (upper case) with the material ``materials[region]``.
     """
+    # Sized before meshing: at most (2·cells + 1) nodes per direction (quadratic elements).
+    nodes = sum((2 * p.cells[0] + 1) * (2 * p.cells[1] + 1) for p in patches) * (2 * layers + 1)
+    guard(FEM_DOFS, 3 * nodes, f"{source}: a mesh of about {nodes:.3g} nodes")
     points, quads, regions = [], [], []
     offset = 0
     for patch in patches:
@@ -310,7 +314,9 @@ def prismatic_beam(parameters: dict, materials: dict[str, Material], mesh: dict,
     else:
         material = materials["BEAM"]
     divisions = mesh.get("divisions", (10, 1, 1))
-    if len(divisions) != 3 or min(divisions) < 1:
+    if not isinstance(divisions, (list, tuple)) or len(divisions) != 3 or not all(
+            isinstance(d, int) and not isinstance(d, bool) for d in divisions) \
+            or min(divisions) < 1:
         raise ConfigError(f"{name}: mesh.divisions must be three integers >= 1, got {divisions}")
     nx, ny, nz = (int(d) for d in divisions)
     patch = Patch(((0, -h / 2), (L, -h / 2), (L, h / 2), (0, h / 2)), (nx, ny), "beam")
