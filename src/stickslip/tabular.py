@@ -23,8 +23,14 @@ def read_rows(path, expected: str) -> tuple[Path, list[tuple[int, list[str]]]]:
     """
     source = Path(path)
     text = read_text(source, f"a CSV file with {expected}")
-    rows = [(number, row) for number, row in enumerate(csv.reader(text.splitlines()), start=1)
-            if row and not row[0].lstrip().startswith("#")]
+    rows = []
+    reader = csv.reader(text.splitlines())
+    try:
+        for number, row in enumerate(reader, start=1):
+            if row and not row[0].lstrip().startswith("#"):
+                rows.append((number, row))
+    except csv.Error as error:
+        raise FileFormatError(f"{source}:{reader.line_num}: not a CSV table ({error})") from None
     if not rows:
         raise FileFormatError(f"{source}: empty, expected {expected}")
     return source, rows

@@ -93,8 +93,17 @@ class Deck:
         key = elset.upper()
         if key not in self.elsets:
             raise ConfigError(f"{self.source}: no element set {elset!r}")
+        ids = self.elsets[key]
+        if not len(self.element_ids):
+            raise ConfigError(f"{self.source}: element set {elset!r}: the deck has no elements")
         order = np.argsort(self.element_ids)
-        return order[np.searchsorted(self.element_ids, self.elsets[key], sorter=order)]
+        found = order[np.minimum(np.searchsorted(self.element_ids, ids, sorter=order),
+                                 len(order) - 1)]
+        missing = self.element_ids[found] != ids
+        if missing.any():
+            raise ConfigError(f"{self.source}: element set {elset!r}: element "
+                              f"{ids[missing][0]} is not defined")
+        return found
 
 
 class _Reader:
