@@ -9,7 +9,8 @@ Each call runs in process (``stickslip.cli.main``) and must end in one of two wa
 Anything else — a traceback, another exit code, NaN — fails the test with the falsifying call.
 Runs are kept short (few periods, small grids) and the resource limits are lowered, so a call
 that would need a large run is refused by the guards (:mod:`stickslip.limits`) instead of
-running. ``HYPOTHESIS_PROFILE=hostile-long`` runs ten times more cases.
+running. ``HYPOTHESIS_PROFILE=hostile-long`` explores randomly (new cases on every run) at
+the scale ``HOSTILE_EXAMPLES`` (default 1500; the CI profile ``hostile`` is derandomized, 400).
 """
 
 from __future__ import annotations
@@ -38,7 +39,10 @@ from stickslip.config import preset_names, preset_text
 settings.register_profile("hostile", max_examples=int(os.environ.get("HOSTILE_EXAMPLES", 400)),
                           deadline=None, derandomize=True, print_blob=True,
                           suppress_health_check=list(HealthCheck))
-settings.register_profile("hostile-long", max_examples=1500, deadline=None,
+# Random (not derandomized) exploration, HOSTILE_EXAMPLES (default 1500) at the same scale.
+settings.register_profile("hostile-long",
+                          max_examples=int(os.environ.get("HOSTILE_EXAMPLES", 1500)),
+                          deadline=None, print_blob=True,
                           suppress_health_check=list(HealthCheck))
 PROFILE = settings.get_profile(os.environ.get("HYPOTHESIS_PROFILE", "hostile")
                                if os.environ.get("HYPOTHESIS_PROFILE", "").startswith("hostile")
@@ -78,8 +82,10 @@ def call(argv: list[str]) -> tuple[int, str, str]:
 
 
 def _null_numbers(value, key="") -> list[str]:
+    if key in NULLABLE:  # the key and everything under it may be null
+        return []
     if value is None:
-        return [] if key in NULLABLE else [key or "<top>"]
+        return [key or "<top>"]
     if isinstance(value, dict):
         return [p for k, v in value.items() for p in _null_numbers(v, str(k))]
     if isinstance(value, list):
@@ -423,6 +429,8 @@ def test_unit_parsing_failures_are_unit_errors(text):
      "STICKSLIP_MAX_DOFS"),
     (["modes", "import", "{tmp}/in_bad.frd", "--out", "{tmp}/x.json"], "in_bad"),
     (["simulate", "--out", "{tmp}/folder.nc", "--overwrite"], "is a folder"),
+    (["map", "--frequencies", "1kHz:2kHz:2", "--voltages", "100V:150V:1", "--delay", "1e-300",
+      "--workers", "1", "--quiet", "--out", "{tmp}/nan.nc"], "every point of the map"),
 ])
 def test_reported_exception_sites_are_one_line_errors(workspace, argv, fragment):
     one_line([a.format(tmp=workspace) for a in argv], fragment.format(tmp=workspace))

@@ -17,10 +17,11 @@ import xarray as xr
 
 from .. import metrics
 from ..compile import linear_part, stuck_contact_force, stuck_system
+from ..errors import AmplifierLimitError
+from ..limits import CASES, guard
 from ..motor import Motor
 from ..signals import signal_from_dict
 from .batch import steady_speeds
-from ..limits import CASES, guard
 from .sweep import run_cases
 
 MOVING_FRACTION = 0.05  # a point "moves" above this fraction of the frequency's largest speed
@@ -74,6 +75,12 @@ def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time
     step = np.array([r["step_size"] for r in results], dtype=float).reshape(shape)
     steady = np.array([r["steady"] for r in results], dtype=bool).reshape(shape)
     limited = np.array([r["status"] == "amplifier" for r in results]).reshape(shape)
+    if limited.all():  # a map of NaN only: refuse it rather than write it
+        raise AmplifierLimitError(
+            f"{motor.name}: every point of the map is beyond the amplifier's current limit "
+            f"({motor.amplifier.current_limit:.3g} A into "
+            f"{motor.actuator.capacitance * 1e6:.3g} µF); lower the frequencies or voltages or "
+            f"lengthen the dead time")
     dims = ("direction", "frequency", "voltage")
     dataset = xr.Dataset(
         {
