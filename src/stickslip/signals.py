@@ -63,7 +63,7 @@ _DELAY_ALIASES = {"x2-delay": "x2", "qst2-delay": "qst2", "qst3-delay": "qst3"}
 # Physical range of a drive. assumption: inertia motors run from quasi-static (mHz) to
 # ultrasonic patterns (the thesis: 100 Hz - 20 kHz); outside, periods overflow the time grid.
 FREQUENCY_RANGE = (1e-3, 1e7)  # [Hz]
-MAX_AMPLITUDE = 1e5  # [V]
+AMPLITUDE_RANGE = (1e-6, 1e5)  # [V]
 MAX_DEAD_TIME = 1e3  # [s]
 
 _BOUNDARY_TOLERANCE = 1e-12  # relative: a time this close to a boundary is on it
@@ -96,7 +96,7 @@ class Signal:
         _set(self, "amplitude", positive(_number(self.amplitude, "amplitude"), "amplitude"))
         _set(self, "dead_time", non_negative(_number(self.dead_time, "dead_time"), "dead_time"))
         bounded(self.frequency, "frequency", *FREQUENCY_RANGE, "Hz")
-        bounded(self.amplitude, "amplitude", 0.0, MAX_AMPLITUDE, "V")
+        bounded(self.amplitude, "amplitude", *AMPLITUDE_RANGE, "V")
         bounded(self.dead_time, "dead_time", 0.0, MAX_DEAD_TIME, "s")
         if isinstance(self.direction, bool) or not isinstance(self.direction, numbers.Integral) \
                 or self.direction not in (1, -1):
