@@ -23,7 +23,8 @@ from .outputs import save_figure
 from .errors import ConfigError, SimulationError
 from .signals import Signal, largest_magnitude, quadrature
 from .structure.modal_structure import ModalStructure
-from .units import expect, non_negative, positive
+from .limits import in_physical_range
+from .units import bounded, expect, non_negative, positive
 
 
 def resonance_frequency(motional_inductance: float, motional_capacitance: float) -> float:
@@ -55,6 +56,12 @@ def force_factor(stiffness: float, free_stroke: float, max_voltage: float) -> fl
             / positive(max_voltage, "max_voltage"))
 
 
+# assumption: motional inductances of piezo stacks and plates (Table 3.1: 0.36 H) lie within
+# these decades; outside, f_r = 1/(2π√(Lm·Cm)) overflows or divides by zero.
+INDUCTANCE_RANGE = (1e-9, 1e6)  # [H]
+MAX_RESISTANCE = 1e9  # [Ω]
+
+
 @dataclass(frozen=True)
 class MechanicalBranch:
     """The 1-DoF oscillator behind a motional branch."""
@@ -78,6 +85,13 @@ class BVD:
         positive(self.motional_capacitance, "motional_capacitance (Cm)")
         positive(self.motional_inductance, "motional_inductance (Lm)")
         non_negative(self.motional_resistance, "motional_resistance (Rm)")
+        for key, label in (("clamped_capacitance", "C0"), ("motional_capacitance", "Cm")):
+            in_physical_range(getattr(self, key), f"{key} ({label})", "capacitance")
+        bounded(self.motional_inductance, "motional_inductance (Lm)", *INDUCTANCE_RANGE, "H")
+        bounded(self.motional_resistance, "motional_resistance (Rm)", 0.0, MAX_RESISTANCE, "ohm")
+        if not math.isfinite(self.resonance_frequency) or not math.isfinite(
+                self.antiresonance_frequency):
+            raise ConfigError("BVD circuit: C0, Cm, Lm give no finite resonance")
 
     @property
     def resonance_frequency(self) -> float:
