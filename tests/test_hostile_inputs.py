@@ -429,6 +429,8 @@ def test_unit_parsing_failures_are_unit_errors(text):
      "STICKSLIP_MAX_DOFS"),
     (["modes", "import", "{tmp}/in_bad.frd", "--out", "{tmp}/x.json"], "in_bad"),
     (["simulate", "--out", "{tmp}/folder.nc", "--overwrite"], "is a folder"),
+    (["simulate", "--periods", "1", "--out", "/proc/stickslip-run.nc"], "cannot write"),
+    (["frf", "--plot", "/sys/stickslip-frf.png"], "cannot write"),
     (["admittance", "--c0=1.2uF", "--cm=0.13uF", "--lm=1e-320"], "motional_inductance (Lm)"),
     (["simulate", "--voltage=1e-320"], "amplitude"),
     (["map", "--frequencies", "1kHz:2kHz:2", "--voltages", "100V:150V:1", "--delay", "1e-300",

@@ -38,6 +38,10 @@ def output_lock(target):
     if key in _HELD:
         yield
         return
+    try:  # filelock reads a lock file it cannot create as "held": name the real cause
+        os.close(os.open(path, os.O_RDWR | os.O_CREAT, 0o644))
+    except OSError as error:
+        raise _write_error(target, error) from None
     lock = filelock.FileLock(str(path), timeout=0)
     try:
         lock.acquire()
