@@ -371,8 +371,10 @@ def test_plausible_calls_end_in_exit_0_with_finite_output_or_one_error_line(work
     def case(argv):
         assert_clean(argv, *call(argv))
 
+    before = dict(CASES_RUN)
     case()
-    print(f"\nhostile + plausible CLI calls: {CASES_RUN}")
+    print(f"\nplausible CLI calls: exit 0 {CASES_RUN['exit 0'] - before['exit 0']}, "
+          f"exit 2 {CASES_RUN['exit 2'] - before['exit 2']}")
 
 
 def test_generated_motor_files_end_in_exit_0_or_one_error_line(workspace):
@@ -387,7 +389,10 @@ def test_generated_motor_files_end_in_exit_0_or_one_error_line(workspace):
                 else [which, "--config", path, "--frequencies", "100Hz:10kHz:20", "--json"])
         assert_clean(argv, *call(argv))
 
+    before = dict(CASES_RUN)
     case()
+    print(f"\nmutated motor files: exit 0 {CASES_RUN['exit 0'] - before['exit 0']}, "
+          f"exit 2 {CASES_RUN['exit 2'] - before['exit 2']}")
 
 
 # -- regressions: each exception site of the report --------------------------------------------
@@ -678,8 +683,13 @@ def test_mutated_calculix_files_are_read_or_refused_in_one_line(calculix_job, tm
                 read_frd(folder / "job.frd")
             else:
                 read_modes(folder / "job.dat")
+            outcomes["read"] += 1
+            return
+        outcomes["refused"] += 1
 
+    outcomes = {"read": 0, "refused": 0}
     case()
+    print(f"\nmutated CalculiX files: {outcomes}")
 
 
 # -- the Python API: wrong types and values raise the CLI's exceptions -------------------------
