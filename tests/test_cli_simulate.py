@@ -69,10 +69,10 @@ def test_config_file(capsys, tmp_path):
     (["--signal", "square"], "unknown signal 'square'"),
     (["--frequency", "5kg"], "--frequency: '5kg' has the wrong dimension, expected Hz"),
     (["--voltage", "lots"], "--voltage: cannot read 'lots'"),
-    (["--frequency", "20kHz"], "amplifier cannot follow"),
+    (["--frequency", "20kHz", "--voltage", "150V"], "amplifier cannot follow"),
     (["--periods", "0"], "--periods must be >= 1"),
     (["--config", "/nonexistent/motor.toml"], "config file /nonexistent/motor.toml not found"),
-    (["--out", "run.csv"], "--out: unknown format '.csv'"),
+    (["--out", "run.csv"], "--out: writes .nc/.zarr, got 'run.csv'"),
 ])
 def test_bad_input_is_one_line_and_exit_2(capsys, argv, message):
     code, out, err = run(capsys, "simulate", *FAST, *argv)

@@ -411,12 +411,12 @@ def test_unit_parsing_failures_are_unit_errors(text):
 
 
 @pytest.mark.parametrize("argv, fragment", [
-    (["simulate", "--step", "1e-300"], "STICKSLIP_MAX_STEPS"),  # overflowed into the coarsest grid
+    (["simulate", "--step", "1e-300 s"], "STICKSLIP_MAX_STEPS"),  # overflowed into the coarsest grid
     (["simulate", "--step", "1s"], "longer than 1/10 of the"),
     (["simulate", "--periods", "10000000"], "STICKSLIP_MAX_STEPS"),
     (["map", "--frequencies", "1kHz:2kHz:100000", "--voltages", "1V:2V:2", "--out", "{tmp}/m.nc"],
      "STICKSLIP_MAX_GRID"),
-    (["noise", "--distance", "1e-300", "--periods", "1"], "--distance"),
+    (["noise", "--distance", "1e-300 m", "--periods", "1"], "--distance"),
     (["noise", "--housing", "{tmp}/in_huge.csv", "--periods", "1"], "in_huge.csv"),
     (["simulate", "--config", "{tmp}/in_big_sigma.toml"], "sigma2"),
     (["modes", "cempf", "/dev/zero"], "not a regular file"),
@@ -436,9 +436,9 @@ def test_unit_parsing_failures_are_unit_errors(text):
     (["simulate", "--out", "{tmp}/folder.nc", "--overwrite"], "is a folder"),
     (["simulate", "--periods", "1", "--out", "/proc/stickslip-run.nc"], "cannot write"),
     (["frf", "--plot", "/sys/stickslip-frf.png"], "cannot write"),
-    (["admittance", "--c0=1.2uF", "--cm=0.13uF", "--lm=1e-320"], "motional_inductance (Lm)"),
-    (["simulate", "--voltage=1e-320"], "amplitude"),
-    (["map", "--frequencies", "1kHz:2kHz:2", "--voltages", "100V:150V:1", "--delay", "1e-300",
+    (["admittance", "--c0=1.2uF", "--cm=0.13uF", "--lm=1e-320 H"], "motional_inductance (Lm)"),
+    (["simulate", "--voltage=1e-320 V"], "amplitude"),
+    (["map", "--frequencies", "1kHz:2kHz:2", "--voltages", "100V:150V:1", "--delay", "1e-300 s",
       "--workers", "1", "--quiet", "--out", "{tmp}/nan.nc"], "every point of the map"),
 ])
 def test_reported_exception_sites_are_one_line_errors(workspace, argv, fragment):
@@ -455,16 +455,18 @@ def test_a_motor_file_without_a_drive_frequency_takes_the_command_line_one(works
     assert json.loads(out)["signal"]["frequency"] == 2000.0
 
 
-def test_plot_html_is_written_with_the_dataset(tmp_path):
-    """`--plot FILE.html` crashed after --out was written; now a page with the figure."""
-    code, out, err = call(["simulate", "--periods", "2", "--out", tmp_path / "run.nc", "--plot",
-                           tmp_path / "run.html"])
-    assert code == 0, err
+def test_plot_html_is_refused_before_any_output_and_written_by_the_library(tmp_path):
+    """`--plot FILE.html` crashed after --out was written: the command refuses it before
+    anything runs (the option language's figure formats); the plotting module writes a page."""
+    from stickslip.config import load_preset
+    from stickslip.simulate import simulate
+
+    one_line(["simulate", "--periods", "2", "--out", tmp_path / "run.nc", "--plot",
+              tmp_path / "run.html"], "--plot")
+    assert list(tmp_path.iterdir()) == []
+    simulate(load_preset("SPA35XS"), 2).plot(tmp_path / "run.html")
     page = (tmp_path / "run.html").read_text()
-    assert page.startswith("<!DOCTYPE html>") and "data:image/png;base64," in page
-    code, out, err = call(["frf", "--frequencies", "100Hz:10kHz:50", "--plot",
-                           tmp_path / "frf.htm"])
-    assert code == 0 and (tmp_path / "frf.htm").read_text().count("<img") == 1
+    assert page.startswith("<!DOCTYPE html>") and page.count("data:image/png;base64,") == 1
 
 
 def test_a_full_disk_is_one_line_and_leaves_no_file(tmp_path, monkeypatch):
@@ -599,7 +601,7 @@ MEMORY_SCRIPT = textwrap.dedent("""
 
 @pytest.mark.parametrize("argv", [
     ["simulate", "--periods", "10000000"],
-    ["simulate", "--step", "1e-12"],
+    ["simulate", "--step", "1e-12 s"],
     ["modes", "cempf", "/dev/zero"],
     ["frf", "--frequencies", "1Hz:1MHz:100000000"],
     ["admittance", "--frequencies", "1Hz:1MHz:1000000000"],

@@ -13,6 +13,8 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .errors import ConfigError, unknown_name
 from .friction import FrictionLaw
 from .piezo import Actuator, Amplifier
@@ -20,7 +22,7 @@ from .limits import PHYSICAL_RANGES, in_physical_range
 from .units import non_negative, positive, real
 
 STANDARD_GRAVITY = 9.80665  # [m/s²]
-LOAD_KINDS = ("none", "constant", "gravity", "spring")
+LOAD_KINDS = ("none", "constant", "gravity", "spring", "external")
 
 
 @dataclass(frozen=True)
@@ -63,11 +65,18 @@ class ContactSeparation:
 
 @dataclass(frozen=True)
 class Contact:
-    """The driving friction contact between oscillating and moving mass."""
+    """The driving friction contact between oscillating and moving mass.
+
+    ``reverse_normal_force`` (default: ``normal_force``) is the preload while the moving mass
+    slides backwards on the driver (relative velocity v_slider - v_driver < 0): a
+    direction-dependent normal force, one of the asymmetry sources of §2.2.3.3 (e.g. the moment
+    of a friction force off the thrust axis, §3.1.1.4).
+    """
 
     normal_force: float  # [N], the preload
     friction: FrictionLaw
     separation: ContactSeparation | None = None
+    reverse_normal_force: float | None = None  # [N], preload sliding in the negative sense
 
     def __post_init__(self):
         positive(self.normal_force, "contact.normal_force")
@@ -78,6 +87,18 @@ class Contact:
         if self.separation is not None and not isinstance(self.separation, ContactSeparation):
             raise ConfigError(f"contact.separation: expected a ContactSeparation or None, got "
                               f"{type(self.separation).__name__}")
+        if self.reverse_normal_force is not None:
+            positive(self.reverse_normal_force, "contact.reverse_normal_force")
+            if not math.isfinite(self.reverse_normal_force):
+                raise ConfigError("contact.reverse_normal_force: must be finite, got "
+                                  f"{self.reverse_normal_force!r}")
+
+    @property
+    def reverse_normal_change(self) -> float:
+        """Relative change a of the normal force sliding in the negative sense, F_N·(1 + a)."""
+        if self.reverse_normal_force is None:
+            return 0.0
+        return self.reverse_normal_force / self.normal_force - 1.0
 
     @property
     def active_separation(self) -> ContactSeparation | None:
@@ -92,7 +113,10 @@ class Load:
     * ``constant``: a force ``force`` [N] (negative opposes the forward direction);
     * ``gravity``: the weight at a mounting ``angle`` [rad] from horizontal (π/2: moving up);
     * ``spring``: a spring ``stiffness`` [N/m] whose free end sits at ``position`` [m]
-      (the hanging-mode test of Fig.6.12 with ``position`` ahead of the slider).
+      (the hanging-mode test of Fig.6.12 with ``position`` ahead of the slider);
+    * ``external``: a time-varying force ``history`` on the slider [N] — a function of time, a
+      Signal (its values in newtons), a ``(time, force)`` table or its CSV file (see
+      :func:`stickslip.friction.standalone.external_force`).
     """
 
     kind: str = "none"
@@ -100,6 +124,7 @@ class Load:
     angle: float = 0.0
     stiffness: float = 0.0
     position: float = 0.0
+    history: object = field(default=None, compare=False)
 
     def __post_init__(self):
         if not isinstance(self.kind, str) or self.kind not in LOAD_KINDS:
@@ -113,6 +138,17 @@ class Load:
                               f"{PHYSICAL_RANGES['force'][1]:g} N")
         if self.kind == "spring":
             positive(self.stiffness, "slider.load.stiffness")
+        if (self.kind == "external") != (self.history is not None):
+            raise ConfigError("slider.load: kind 'external' takes a force history (a function, "
+                              "Signal, table or CSV file), and only it does")
+        if self.history is not None:
+            from .friction.standalone import external_force
+            object.__setattr__(self, "history", external_force(self.history))
+
+    def external_force(self, time) -> np.ndarray:
+        """The time-varying external force at ``time`` [N] (0 without one)."""
+        time = np.asarray(time, dtype=float)
+        return np.zeros_like(time) if self.history is None else self.history(time)
 
 
 @dataclass(frozen=True)

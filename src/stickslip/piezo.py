@@ -8,6 +8,16 @@ shell), so its blocked force is ``k·free_stroke`` (Eq.1.7) and its stroke again
 The amplifier delivers at most ``current_limit``: into the piezo capacitance C the applied voltage
 then slews at most at ``I_lim/C`` (footnote to Eq.1.11, t_load = C·ΔV/I_lim), which makes the
 instant drop of an x² signal continuous.
+
+Asymmetry sources of §2.2.3.3 (each symmetric by default, which leaves every number as it was):
+
+* amplifier rise/fall asymmetry (Breguet 1998: 2.3 µs electrical response rising, 4 µs falling):
+  a ``falling_current_limit`` below ``current_limit`` slews falling edges more slowly
+  (2.3/4 × I_lim gives Breguet's ratio of response times);
+* actuator tension/compression force asymmetry (Belly 2011): ``contraction_force_ratio`` scales
+  the force factor over the contraction half of the stroke (voltage below the drive's mid-range
+  V_c = ΔV/2) against the extension half: F = N·(V_c + (V - V_c)) above V_c and
+  N·(V_c + r·(V - V_c)) below, continuous at V_c.
 """
 
 from __future__ import annotations
@@ -34,9 +44,14 @@ class Actuator:
     max_voltage: float  # [V]
     min_voltage: float = 0.0  # [V]
     damping: float = 0.0  # [N s/m] internal, in parallel with the stiffness
+    contraction_force_ratio: float = 1.0  # [-] force factor contracting / extending (§2.2.3.3)
 
     def __post_init__(self):
         positive(self.free_stroke, "actuator.free_stroke")
+        positive(self.contraction_force_ratio, "actuator.contraction_force_ratio")
+        if not math.isfinite(self.contraction_force_ratio):
+            raise ConfigError("actuator.contraction_force_ratio: must be finite, got "
+                              f"{self.contraction_force_ratio!r}")
         positive(self.stiffness, "actuator.stiffness")
         positive(self.capacitance, "actuator.capacitance")
         positive(self.max_voltage, "actuator.max_voltage")
@@ -64,6 +79,17 @@ class Actuator:
         """Force per volt N [N/V] of the source k·δ_free(V); the electromechanical ratio."""
         return self.blocked_force / self.max_voltage
 
+    def piezo_force(self, voltage, amplitude: float) -> np.ndarray:
+        """Force of the source k·δ_free(V) [N] for a drive spanning [0, ``amplitude``] V, the
+        contraction half of the stroke (V below amplitude/2) scaled by contraction_force_ratio."""
+        voltage = np.asarray(voltage, dtype=float)
+        if self.contraction_force_ratio == 1.0:
+            return self.force_factor * voltage
+        pivot = 0.5 * amplitude
+        excursion = voltage - pivot
+        scale = np.where(excursion < 0.0, self.contraction_force_ratio, 1.0)
+        return self.force_factor * (pivot + scale * excursion)
+
     def stroke_against_spring(self, spring_stiffness: float, voltage: float | None = None) -> float:
         """Static stroke against an external spring [m] (Eq.1.8)."""
         voltage = self.max_voltage if voltage is None else voltage
@@ -73,29 +99,52 @@ class Actuator:
 
 @dataclass(frozen=True)
 class Amplifier:
-    """Voltage amplifier with a current limit; ``current_limit = inf`` is an ideal amplifier."""
+    """Voltage amplifier with a current limit; ``current_limit = inf`` is an ideal amplifier.
 
-    current_limit: float = math.inf  # [A]
+    ``falling_current_limit`` (default: ``current_limit``) is the limit while the voltage falls,
+    the rise/fall asymmetry of §2.2.3.3."""
+
+    current_limit: float = math.inf  # [A], while the voltage rises (and falls, by default)
+    falling_current_limit: float | None = None  # [A], while the voltage falls
 
     def __post_init__(self):
         positive(self.current_limit, "amplifier.current_limit")
         in_physical_range(self.current_limit, "amplifier.current_limit", "current",
                           allow_infinite=True)
+        if self.falling_current_limit is not None:
+            positive(self.falling_current_limit, "amplifier.falling_current_limit")
+            if math.isinf(self.current_limit) != math.isinf(self.falling_current_limit):
+                raise ConfigError("amplifier.falling_current_limit: give a finite current_limit "
+                                  "with it (an ideal amplifier has no slew rate to differ)")
 
     @property
     def ideal(self) -> bool:
         return math.isinf(self.current_limit)
 
-    def slew_rate(self, capacitance: float) -> float:
-        """Largest |dV/dt| into the piezo capacitance [V/s]."""
-        return self.current_limit / capacitance
+    def limit(self, sign: float = 1.0) -> float:
+        """Current limit [A] for a rising (``sign`` > 0) or falling (< 0) voltage."""
+        if sign < 0 and self.falling_current_limit is not None:
+            return self.falling_current_limit
+        return self.current_limit
+
+    @property
+    def lowest_limit(self) -> float:
+        """The smaller of the rising and falling current limits [A]."""
+        return min(self.current_limit, self.limit(-1.0))
+
+    def slew_rate(self, capacitance: float, sign: float = 1.0) -> float:
+        """Largest |dV/dt| into the piezo capacitance [V/s], rising or falling (``sign``)."""
+        return self.limit(sign) / capacitance
 
     def load_time(self, capacitance: float, voltage_step: float) -> float:
-        """t_load = C·ΔV / I_lim [s] (footnote to Eq.1.11)."""
-        return capacitance * abs(voltage_step) / self.current_limit
+        """t_load = C·ΔV / I_lim [s] (footnote to Eq.1.11), at the limit of the step's sense."""
+        return capacitance * abs(voltage_step) / self.limit(voltage_step)
 
 
-_SLEW_SEARCH_SAMPLES = 2000
+# One-sided limits at a breakpoint are taken this far from it (relative to the period).
+_ONE_SIDED = 1e-9
+# Samples of one smooth segment (clustered at its start) bracketing where a ramp catches up.
+_SEGMENT_SAMPLES = 64
 
 
 @dataclass(frozen=True)
@@ -108,6 +157,38 @@ class SlewWindow:
     sign: float  # +1 ramping up, -1 down
 
 
+def _ramp_end(drive, nodes, start, level, sign, rate, inset):
+    """Where the ramp level + sign·rate·(t - start) meets the command again, or None.
+
+    The command is smooth between the ``nodes`` (breakpoints after ``start``), so the gap
+    sign·(command - ramp) is smooth on each segment; on a segment whose slope stays below the
+    slew rate (what check_amplifier accepts) it decreases strictly and has one root at most.
+    Each segment is searched in turn, wherever it lies in the period, so a ramp of any length
+    against any period is found: its end is a root on a segment (brentq) or a node where the
+    command jumps onto or past the ramp.
+    """
+    def gap(t):
+        return sign * (float(drive.voltage(t)) - (level + sign * rate * (t - start)))
+
+    low = start
+    for node in nodes:
+        a, b = low + inset, node - inset
+        if b > a:
+            samples = a + (b - a) * np.concatenate([[0.0], np.geomspace(1e-9, 1.0, _SEGMENT_SAMPLES)])
+            values = sign * (drive.voltage(samples) - (level + sign * rate * (samples - start)))
+            behind = np.nonzero(values <= 0.0)[0]
+            if behind.size:
+                k = int(behind[0])
+                if k == 0:
+                    return a
+                return brentq(gap, samples[k - 1], samples[k], xtol=1e-15 * max(node, 1.0),
+                              rtol=4 * np.finfo(float).eps)
+        if gap(node + inset) <= 0.0:  # the command jumps onto or past the ramp at the node
+            return node
+        low = node
+    return None
+
+
 def slew_windows(drive, amplifier: Amplifier, capacitance: float,
                  initial: bool = False) -> list[SlewWindow]:
     """The amplifier's slewing windows in the periodic regime (``initial``: in the first period,
@@ -115,30 +196,45 @@ def slew_windows(drive, amplifier: Amplifier, capacitance: float,
 
     A drive the amplifier accepts (compile.check_amplifier) stays within I_lim on its smooth
     parts, so slewing only follows a breakpoint where the command jumps: from the voltage
-    before it the output ramps at the slew rate until it meets the command, found by root
-    finding. The applied voltage is then exact, kinks included (steps end on them).
+    before it the output ramps at the slew rate until it meets the command. The end of each
+    ramp is located segment by segment between the command's breakpoints and root-found
+    (:func:`_ramp_end`), so it is exact at any frequency, however short the ramp is against the
+    period. A breakpoint inside a running ramp does not start a new one. The applied voltage is
+    then exact, kinks included (steps end on them).
     """
     if amplifier.ideal:
         return []
     period = drive.period
-    rate = amplifier.slew_rate(capacitance)
+    inset = _ONE_SIDED * period
+    breaks = np.unique(np.mod(np.asarray(drive.breakpoints(), dtype=float), period))
     windows = []
-    for start in np.asarray(drive.breakpoints(), dtype=float):
-        level = 0.0 if initial and start == 0.0 else float(drive.voltage(start - 1e-9 * period))
-        time = start + np.linspace(0.0, period, _SLEW_SEARCH_SAMPLES + 1)[1:]
-        command = drive.voltage(time)
-        sign = np.sign(command[0] - level)
-        ahead = sign * (command - (level + sign * rate * (time - start))) > 0
-        if sign == 0 or not ahead[0]:
-            continue  # the output follows the command from the start
-        k = int(np.argmin(ahead))  # first sample where the ramp has caught up
-
-        def gap(t):  # command minus the ramp: zero where the amplifier catches up
-            return float(drive.voltage(t)) - (level + sign * rate * (t - start))
-
-        low = time[k - 1] if k > 0 else start
-        end = brentq(gap, low, time[k]) if gap(low) * gap(time[k]) < 0 else time[k]
-        windows.append(SlewWindow(start, end, level, float(sign)))
+    busy_until = -math.inf  # end of the ramp running now (absolute time)
+    # In the periodic regime a ramp started near the end of the period may run into the next
+    # one: walk the breakpoints of two periods and keep the windows of the second.
+    cycles = (0,) if initial else (0, 1)
+    for cycle in cycles:
+        for offset in breaks:
+            start = cycle * period + offset
+            if start < busy_until:
+                continue  # the ramp already running goes on through this breakpoint
+            if initial and start == 0.0:
+                level = 0.0
+            else:  # the left limit, extrapolated to the breakpoint to second order
+                level = float(drive.voltage(start - inset) + drive.derivative(start - inset) * inset)
+            jump = float(drive.voltage(start + inset)) - level
+            if abs(jump) <= 1e-12 * max(drive.amplitude, 1.0):
+                continue  # the output follows the command from the start
+            sign = 1.0 if jump > 0 else -1.0
+            rate = amplifier.slew_rate(capacitance, sign)
+            nodes = [start + d for d in np.sort(np.mod(breaks - offset, period)) if d > 0]
+            nodes.append(start + period)
+            end = _ramp_end(drive, nodes, start, level, sign, rate, inset)
+            if end is None:
+                continue  # never meets the command within a period: the drive is refused
+                          # upstream (check_amplifier)
+            busy_until = end
+            if cycle == cycles[-1]:
+                windows.append(SlewWindow(offset, end - cycle * period, level, sign))
     return windows
 
 

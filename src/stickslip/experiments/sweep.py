@@ -48,19 +48,42 @@ class LocalProcesses:
     def __init__(self, workers: int | None = None):
         self.workers = workers or os.cpu_count() or 1
 
-    def map(self, function, chunks):
+    def _pool(self) -> concurrent.futures.ProcessPoolExecutor:
         # "spawn": forking a process whose numba threads already ran is unsafe (OpenMP).
         context = multiprocessing.get_context("spawn")
-        with concurrent.futures.ProcessPoolExecutor(self.workers, mp_context=context,
-                                                    initializer=_single_threaded) as pool:
-            futures = {pool.submit(function, chunk): index for index, chunk in enumerate(chunks)}
-            try:
-                for future in concurrent.futures.as_completed(futures):
-                    yield futures[future], future.result()
-            except BaseException:
-                for future in futures:
-                    future.cancel()
-                raise
+        return concurrent.futures.ProcessPoolExecutor(self.workers, mp_context=context,
+                                                      initializer=_single_threaded)
+
+    def map(self, function, chunks):
+        with self._pool() as pool:
+            yield from _map_on(pool, function, chunks)
+
+
+class ProcessPool(LocalProcesses):
+    """Local processes kept alive between calls, for callers that run many small sweeps (an
+    optimiser's iterations): ``with ProcessPool(workers) as pool: run_cases(..., backend=pool)``.
+    """
+
+    def __enter__(self) -> "ProcessPool":
+        self._executor = self._pool()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._executor.shutdown(cancel_futures=True)
+
+    def map(self, function, chunks):
+        yield from _map_on(self._executor, function, chunks)
+
+
+def _map_on(pool, function, chunks):
+    futures = {pool.submit(function, chunk): index for index, chunk in enumerate(chunks)}
+    try:
+        for future in concurrent.futures.as_completed(futures):
+            yield futures[future], future.result()
+    except BaseException:
+        for future in futures:
+            future.cancel()
+        raise
 
 
 class Store:
@@ -116,13 +139,15 @@ def run_cases(evaluate, cases: list[dict], *, store=None, spec: dict | None = No
               backend=None, workers: int | None = None, chunk_size: int = 8,
               progress: bool = True, description: str = "",
               restart_other: bool = False) -> list[dict]:
-    """Results of ``evaluate`` for every case, in the order of ``cases``.
+    """Results of ``evaluate`` for every case, in the order of ``cases``; ``store`` is a path or an
+    open :class:`Store`.
 
-    ``store`` is locked while the sweep runs (a second process on it is refused); a store of
-    another sweep is an error, or restarted with ``restart_other``.
+    A store given by path is locked while the sweep runs (a second process on it is refused); a
+    store of another sweep is an error, or restarted with ``restart_other``.
     """
-    if store is None:
-        return _run_cases(evaluate, cases, None, backend, workers, chunk_size, progress,
+    if store is None or isinstance(store, Store):
+        # A Store already open (a caller running many sweeps on one record) is used as it is.
+        return _run_cases(evaluate, cases, store, backend, workers, chunk_size, progress,
                           description)
     with output_lock(store):
         return _run_cases(evaluate, cases, Store(store, spec or {}, restart_other), backend,

@@ -5,6 +5,9 @@ force linear in time between its step-end values (first-order hold):
 
     x1 = Φ x0 + Γp0·Fp0 + Γp1·(Fp1 - Fp0) + Γc0·F0 + Γc_hold·(F1 - F0) + Γe
 
+The driving inputs Fp are the piezo force and, when the slider has a time-varying external load,
+that force too (one column of Γp0/Γp1 each; ``integrate`` takes a single input as a vector).
+
 where Γc_hold is Γc1 for a contact force held first-order and Γc0 for one held zero-order (see
 compile.discretise). Only the contact forces F1 are unknown; each contact's relative velocity at
 the end of the step is affine in them, so each contact solves one scalar implicit equation
@@ -41,12 +44,20 @@ def _dot(a, b):
 KERNEL_FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
 
 
-@njit(cache=True, fastmath=KERNEL_FASTMATH)
+# Steps between two writes of the steps done (``done[0]``), which a progress bar reads from
+# another thread while the stepper runs without the GIL.
+PROGRESS_EVERY = 4096
+
+
+@njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
 def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
-         law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out):
-    """Integrate ``n_steps`` steps; store every ``stride``-th state. Returns (status, step)."""
+         law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out, done):
+    """Integrate ``n_steps`` steps; store every ``stride``-th state. Returns (status, step).
+
+    ``done[0]`` holds the steps integrated so far (every PROGRESS_EVERY steps, and at the end)."""
     n = x0.size
     nc = law_ids.size
+    n_inputs = piezo.shape[1]
     x = x0.copy()
     xp = np.empty(n)
     force = np.zeros(nc)
@@ -73,9 +84,10 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
     for k in range(n_steps):
         s = step_set[k]
         h = h_values[s]
-        dp = piezo[k + 1] - piezo[k]
         for i in range(n):
-            acc = Gp0[s, i] * piezo[k] + Gp1[s, i] * dp + Ge[s, i]
+            acc = Ge[s, i]
+            for q in range(n_inputs):
+                acc += Gp0[s, i, q] * piezo[k, q] + Gp1[s, i, q] * (piezo[k + 1, q] - piezo[k, q])
             for m in range(n):
                 acc += Phi[s, i, m] * x[m]
             for j in range(nc):
@@ -135,33 +147,52 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
             force_out[record] = force
             z_out[record] = z
             record += 1
+        if (k + 1) % PROGRESS_EVERY == 0:
+            done[0] = k + 1
+    done[0] = n_steps
     return OK, n_steps
 
 
+def _input_columns(piezo, Gp0, Gp1, piezo_rank):
+    """The inputs as columns: a single input vector (rank ``piezo_rank``) gets an input axis."""
+    piezo = np.asarray(piezo, dtype=float)
+    if piezo.ndim == piezo_rank:
+        return (np.ascontiguousarray(piezo[..., None]), np.ascontiguousarray(Gp0[..., None]),
+                np.ascontiguousarray(Gp1[..., None]))
+    return piezo, Gp0, Gp1
+
+
 def integrate(step_set, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
-              law_ids, params, normal_force, normal_source, stride=1):
-    """Integrate one compiled motor. Returns (x, force, z, status, failed_step)."""
+              law_ids, params, normal_force, normal_source, stride=1, done=None):
+    """Integrate one compiled motor. Returns (x, force, z, status, failed_step).
+
+    ``piezo`` is (steps + 1,) for the piezo force alone, with Γp0/Γp1 (sets, n), or
+    (steps + 1, inputs) with Γp0/Γp1 (sets, n, inputs). ``done``: an int64 array of one element
+    the stepper updates with the steps integrated (for a progress bar in another thread; the
+    stepper releases the GIL)."""
+    piezo, Gp0, Gp1 = _input_columns(piezo, Gp0, Gp1, 1)
     n_steps = step_set.size
+    done = np.zeros(1, dtype=np.int64) if done is None else done
     rows = n_steps // stride + 1
     x_out = np.empty((rows, x0.size))  # every row is written unless the run fails (status)
     force_out = np.zeros((rows, law_ids.size))
     z_out = np.zeros((rows, law_ids.size))
     status, step = _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx,
                         piezo, x0, law_ids, params, normal_force, normal_source, stride, x_out,
-                        force_out, z_out)
+                        force_out, z_out, done)
     return x_out, force_out, z_out, status, step
 
 
 @njit(parallel=True, cache=True)
 def _run_batch(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
                law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out,
-               status, failed):
+               status, failed, done):
     for c in prange(x0.shape[0]):
         status[c], failed[c] = _run(step_set[c], n_steps[c], h_values[c], Phi[c], Gp0[c],
                                     Gp1[c], Gc0[c], G_hold[c], Ge[c], Cv[c], Cx[c], piezo[c],
                                     x0[c], law_ids[c], params[c], normal_force[c],
                                     normal_source[c], stride[c], x_out[c], force_out[c],
-                                    z_out[c])
+                                    z_out[c], done[c])
 
 
 def integrate_batch(cases, rows):
@@ -170,6 +201,9 @@ def integrate_batch(cases, rows):
     ``cases`` is a dict of stacked arrays (see ``stickslip.experiments.batch._stack``); each case
     stores ``rows`` states, every ``stride[c]``-th step. Returns (x, force, z, status, failed).
     """
+    cases = dict(cases)
+    cases["piezo"], cases["Gp0"], cases["Gp1"] = _input_columns(cases["piezo"], cases["Gp0"],
+                                                                cases["Gp1"], 2)
     count, n = cases["x0"].shape
     nc = cases["law_ids"].shape[1]
     x_out = np.full((count, rows, n), np.nan)
@@ -181,5 +215,5 @@ def integrate_batch(cases, rows):
                cases["Gp0"], cases["Gp1"], cases["Gc0"], cases["G_hold"], cases["Ge"], cases["Cv"],
                cases["Cx"], cases["piezo"], cases["x0"], cases["law_ids"], cases["params"],
                cases["normal_force"], cases["normal_source"], cases["stride"], x_out, force_out,
-               z_out, status, failed)
+               z_out, status, failed, np.zeros((count, 1), dtype=np.int64))
     return x_out, force_out, z_out, status, failed
