@@ -63,23 +63,21 @@ def _check_exponents(text: str, unit: str, name: str) -> None:
         try:
             exponent = float(operand)
         except ValueError:
-            raise UnitError(f"{name}: {text!r}: an exponent must be a plain number "
-                            f"(quantity in {unit})") from None
+            raise UnitError(f"{name}: cannot read {text!r} as a quantity in {unit}") from None
         if not abs(exponent) <= _MAX_EXPONENT:
-            raise UnitError(f"{name}: {text!r}: exponent {operand} is out of range "
-                            f"(|exponent| <= {_MAX_EXPONENT})")
+            raise UnitError(f"{name}: cannot read {text!r} as a quantity in {unit}")
         rest = text[match.end():].lstrip()
         if rest.startswith(("**", "^")):
-            raise UnitError(f"{name}: {text!r}: chained exponents are not accepted")
+            raise UnitError(f"{name}: cannot read {text!r} as a quantity in {unit}")
 
 
 def _parse_with_unit(text: str, unit: str, name: str) -> float:
     import pint
 
     if len(text) > _MAX_TEXT:
-        raise UnitError(f"{name}: quantity text longer than {_MAX_TEXT} characters")
+        raise UnitError(f"{name}: cannot read {text[:20]!r}... as a quantity in {unit}")
     if any(not (c.isprintable()) for c in text):
-        raise UnitError(f"{name}: {text!r} holds non-printable characters")
+        raise UnitError(f"{name}: cannot read {text!r} as a quantity in {unit}")
     _check_exponents(text, unit, name)
     registry = _registry()
     normalised = _MICRO.sub("micro", text)

@@ -56,9 +56,10 @@ def run(args) -> int:
     # The lock on the final file covers its partial store: a second map on the same --out is
     # refused while this one runs. --overwrite replaces the final file only: a partial store of
     # the same map is resumed, one of other arguments restarted (sweep.Store).
+    processes = workers(args)
     with output_lock(out):
         dataset = speed_map(motor, frequencies, voltages, directions=directions, store=store,
-                            workers=workers(args), progress=show_progress(args),
+                            workers=processes, progress=show_progress(args),
                             restart_other=args.overwrite)
         write_dataset(dataset, out)
         store.unlink()

@@ -153,7 +153,7 @@ def load_motor_from(args):
     given = {key: value for key, value in drive_overrides(args).items()
              if key in ("frequency", "amplitude")}
     return load_motor(preset=args.preset, config=args.config, default_preset=DEFAULT_PRESET,
-                      drive=given)
+                      **({"drive": given} if given else {}))
 
 
 def motor_source(args, motor) -> dict:

@@ -86,6 +86,17 @@ def _map_on(pool, function, chunks):
         raise
 
 
+def holds_spec(path, spec: dict) -> bool:
+    """Whether the store at ``path`` records the sweep ``spec`` (False for another sweep or an
+    unreadable file)."""
+    try:
+        first = read_text(path, "a sweep store").splitlines()[:1]
+        header = json.loads(first[0])["spec"] if first else None
+    except (FileFormatError, json.JSONDecodeError, KeyError, TypeError):
+        return False
+    return header == json.loads(json.dumps(spec, sort_keys=True))
+
+
 class Store:
     """JSON-lines record of finished cases; the header line holds the sweep's spec."""
 
@@ -106,11 +117,7 @@ class Store:
 
     def same_spec(self) -> bool:
         """Whether the store on disk records this sweep (False for another or an unreadable one)."""
-        try:
-            header = self._header(read_text(self.path, "a sweep store").splitlines()[:1])
-        except FileFormatError:
-            return False
-        return header == json.loads(json.dumps(self.spec, sort_keys=True))
+        return holds_spec(self.path, self.spec)
 
     def _load(self) -> None:
         lines = read_text(self.path, "a sweep store").splitlines()

@@ -46,7 +46,7 @@ _LAWS = {
 # motor is meant (σ0 above the Hertz stiffness of hardened steel pins, ~1e9 N/m, by 1e4; a
 # damping that sets free oscillations above GHz), and the step they force cannot be run.
 UPPER_BOUNDS = {
-    "static_coefficient": 10.0, "dynamic_coefficient": 10.0, "viscous_coefficient": 1e7,
+    "static_coefficient": 100.0, "dynamic_coefficient": 100.0, "viscous_coefficient": 1e7,
     "stick_band": 1.0, "sigma0": 1e13, "sigma1": 1e7, "sigma2": 1e7, "stribeck_velocity": 100.0,
     "stribeck_exponent": 100.0, "breakaway_ratio": 1.0,
 }
