@@ -104,6 +104,9 @@ def _parse_with_unit(text: str, unit: str, name: str) -> float:
 
 def real(value, name: str) -> float:
     """``value`` as a float; a non-number (str, None, bool, array) is a one-line ConfigError."""
+    if getattr(value, "ndim", None) == 0 and getattr(value, "dtype", None) is not None \
+            and value.dtype.kind in "iuf":  # a numpy 0-d array (an optimiser's coordinate)
+        return float(value)
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ConfigError(f"{name}: expected a number, got {type(value).__name__} {value!r:.60}")
     return float(value)
