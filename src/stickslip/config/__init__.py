@@ -77,9 +77,9 @@ def load_motor(preset: str | None = None, config=None, default_preset: str = "SP
                drive: dict | None = None) -> Motor:
     """The motor named by ``preset`` or described by the TOML file ``config``.
 
-    ``drive``: entries replacing those of the file's ``[drive]`` table (``frequency``,
-    ``amplitude``, ``dead_time``, ``direction``; SI or with units), so a file may leave out what
-    the command line gives.
+    ``drive``: entries for the file's ``[drive]`` table where it has none (``frequency``,
+    ``amplitude``, ...; SI or with units), so a file may leave out what the command line gives;
+    the command line then applies its drive options to the motor as usual.
     """
     if preset is not None and config is not None:
         raise ConfigError("give a preset or a config file, not both")
@@ -97,7 +97,7 @@ def load_motor(preset: str | None = None, config=None, default_preset: str = "SP
         table = data.get("drive", {})
         if not isinstance(table, dict):
             raise ConfigError(f"{origin}: [drive] must be a table")
-        data = {**data, "drive": {**table, **drive}}
+        data = {**data, "drive": {**drive, **table}}
     return motor_from_dict(data, origin=origin, folder=folder)
 
 
