@@ -106,25 +106,22 @@ def write_dataset(dataset: xr.Dataset, path, title: str, *, what: str = "",
                   metrics: dict | None = None) -> Path:
     """Write ``dataset`` with CF attributes to ``path``: ``.nc`` (netCDF-4) or ``.zarr``.
 
-    A zarr store is written in format 2 with consolidated metadata, which every reader (xarray,
-    zarr 2 and 3) opens without a warning.
+    Written atomically (:func:`stickslip.outputs.write_dataset`); a zarr store in format 2 with
+    consolidated metadata, which every reader (xarray, zarr 2 and 3) opens without a warning.
     """
     target = Path(path)
     if target.suffix not in DATASET_SUFFIXES:
         raise ConfigError(f"{target}: unknown format {target.suffix!r}; use .nc or .zarr")
-    annotated = annotate(dataset, title, what=what, metrics=metrics)
-    if target.suffix == ".zarr":
-        annotated.to_zarr(target, mode="w", consolidated=True, zarr_format=2)
-    else:
-        annotated.to_netcdf(target, engine="h5netcdf")
-    return target
+    from .outputs import write_dataset as write_atomically
+
+    return write_atomically(annotate(dataset, title, what=what, metrics=metrics), target)
 
 
 def to_netcdf(dataset: xr.Dataset, path, title: str, metrics: dict | None = None) -> Path:
-    """:func:`write_dataset` to a netCDF-4 file (any suffix)."""
-    annotated = annotate(dataset, title, metrics=metrics)
-    annotated.to_netcdf(path, engine="h5netcdf")
-    return Path(path)
+    """:func:`write_dataset` without the suffix check (netCDF-4 unless the path ends ``.zarr``)."""
+    from .outputs import write_dataset as write_atomically
+
+    return write_atomically(annotate(dataset, title, metrics=metrics), path)
 
 
 def open_dataset(path) -> xr.Dataset:

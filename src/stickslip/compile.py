@@ -8,6 +8,7 @@ with first-order hold (augmented matrix exponential).
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,10 +16,12 @@ from scipy.linalg import expm
 
 from .electrical import max_frequency_at_full_voltage
 from .errors import AmplifierLimitError, ConfigError
+from .limits import STEPS, guard
 from .friction import FrictionLaw
 from .friction.laws import COULOMB, END_STOP, N_PARAMETERS, NORMAL_CONTACT, REVERSE_NORMAL
 from .motor import Motor
 from .piezo import slew_corners, slew_windows
+from .units import expect, positive
 
 # Steps per bristle time constant 1/ω_b, and the fewest steps per drive pattern.
 STEPS_PER_CONTACT_TIME = 0.9
@@ -231,16 +234,32 @@ class TimeGrid:
     steps_per_period: int
 
 
-def time_grid(signal, periods: int, h_target: float, corners=()) -> TimeGrid:
-    """Steps of at most ``h_target`` whose boundaries fall on the signal's breakpoints and on
-    the extra ``corners`` (offsets within a period, e.g. where the amplifier stops slewing)."""
+def _segments(signal, h_target: float, corners=()) -> tuple[np.ndarray, np.ndarray]:
+    """(lengths, step counts as floats) of the segments of one period between breakpoints."""
     period = signal.period
     points = np.unique(np.concatenate([[0.0, period], np.asarray(signal.breakpoints(), float),
                                        np.asarray(corners, float)]))
     points = points[(points >= 0) & (points <= period)]
     lengths = np.diff(points)
     lengths = lengths[lengths > period * 1e-12]
-    counts = np.maximum(1, np.ceil(lengths / h_target - 1e-9).astype(int))
+    return lengths, np.maximum(1.0, np.ceil(lengths / h_target - 1e-9))
+
+
+def planned_steps(signal, periods: int, h_target: float, corners=()) -> float:
+    """Steps :func:`time_grid` will make, computed without allocating them (the resource guard
+    compares it with :data:`stickslip.limits.STEPS`)."""
+    return float(periods) * float(_segments(signal, h_target, corners)[1].sum())
+
+
+def time_grid(signal, periods: int, h_target: float, corners=()) -> TimeGrid:
+    """Steps of at most ``h_target`` whose boundaries fall on the signal's breakpoints and on
+    the extra ``corners`` (offsets within a period, e.g. where the amplifier stops slewing)."""
+    period = signal.period
+    lengths, counts = _segments(signal, h_target, corners)
+    # Sized before anything is allocated: a tiny step would overflow the integer counts.
+    guard(STEPS, float(periods) * float(counts.sum()),  # = planned_steps
+          f"periods={periods} at a step of {h_target:.3g} s")
+    counts = counts.astype(np.int64)
     steps = lengths / counts
     h_values, set_of_segment = np.unique(np.round(steps, 15), return_inverse=True)
     one_period_sets = np.repeat(set_of_segment, counts)
@@ -340,11 +359,37 @@ def check_amplifier(motor: Motor) -> None:
             f"{motor.actuator.capacitance * 1e6:.3g} µF; highest frequency {highest:.4g} Hz")
 
 
+# The coarsest step accepted: a drive pattern resolved by fewer steps than this is not simulated.
+MIN_STEPS_PER_PATTERN_GIVEN = 10
+
+
+def checked_periods(periods) -> int:
+    """``periods`` as an int >= 1 (a bool, float or string is a ConfigError)."""
+    if isinstance(periods, bool) or not isinstance(periods, numbers.Integral):
+        raise ConfigError(f"periods: expected an integer, got {periods!r:.60}")
+    if periods < 1:
+        raise ConfigError(f"periods must be >= 1, got {periods}")
+    return int(periods)
+
+
+def checked_step(step, drive) -> float:
+    """A given time step: > 0 and at most 1/MIN_STEPS_PER_PATTERN_GIVEN of the drive pattern
+    (the lower end is bounded by the step count, see :data:`stickslip.limits.STEPS`)."""
+    longest = drive.pattern_duration / MIN_STEPS_PER_PATTERN_GIVEN
+    step = positive(step, "step")
+    if step > longest:
+        raise ConfigError(f"step: {step:.3g} s is longer than 1/{MIN_STEPS_PER_PATTERN_GIVEN} of "
+                          f"the {drive.pattern_duration:.3g} s drive pattern ({longest:.3g} s)")
+    return step
+
+
 def compile_motor(motor: Motor, periods: int, step: float | None = None,
                   start: RunState | None = None) -> CompiledMotor:
     """Arrays for the kernel: ``periods`` drive periods, from rest or from ``start``."""
-    if periods < 1:
-        raise ConfigError(f"periods must be >= 1, got {periods}")
+    expect(motor, Motor, "motor")
+    periods = checked_periods(periods)
+    if step is not None:
+        checked_step(step, motor.drive)
     check_amplifier(motor)
     part = linear_part(motor)
     start_voltage = 0.0
@@ -360,8 +405,6 @@ def compile_motor(motor: Motor, periods: int, step: float | None = None,
         part.initial_state = np.array(start.state, dtype=float)
         start_voltage = float(start.voltage)
     h_target = automatic_step(motor, part) if step is None else step
-    if not h_target > 0:
-        raise ConfigError(f"step must be > 0, got {h_target:g}")
     grid = time_grid(motor.drive, periods, h_target,
                      slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance,
                                   start_level=start_voltage))

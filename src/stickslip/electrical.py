@@ -20,10 +20,12 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import minimize_scalar
 
+from .outputs import save_figure
 from .errors import ConfigError, SimulationError
 from .signals import Signal, largest_magnitude, quadrature
 from .structure.modal_structure import ModalStructure
-from .units import non_negative, positive
+from .limits import in_physical_range
+from .units import bounded, expect, non_negative, positive
 
 
 def resonance_frequency(motional_inductance: float, motional_capacitance: float) -> float:
@@ -55,6 +57,12 @@ def force_factor(stiffness: float, free_stroke: float, max_voltage: float) -> fl
             / positive(max_voltage, "max_voltage"))
 
 
+# assumption: motional inductances of piezo stacks and plates (Table 3.1: 0.36 H) lie within
+# these decades; outside, f_r = 1/(2π√(Lm·Cm)) overflows or divides by zero.
+INDUCTANCE_RANGE = (1e-9, 1e6)  # [H]
+MAX_RESISTANCE = 1e9  # [Ω]
+
+
 @dataclass(frozen=True)
 class MechanicalBranch:
     """The 1-DoF oscillator behind a motional branch."""
@@ -78,6 +86,13 @@ class BVD:
         positive(self.motional_capacitance, "motional_capacitance (Cm)")
         positive(self.motional_inductance, "motional_inductance (Lm)")
         non_negative(self.motional_resistance, "motional_resistance (Rm)")
+        for key, label in (("clamped_capacitance", "C0"), ("motional_capacitance", "Cm")):
+            in_physical_range(getattr(self, key), f"{key} ({label})", "capacitance")
+        bounded(self.motional_inductance, "motional_inductance (Lm)", *INDUCTANCE_RANGE, "H")
+        bounded(self.motional_resistance, "motional_resistance (Rm)", 0.0, MAX_RESISTANCE, "ohm")
+        if not math.isfinite(self.resonance_frequency) or not math.isfinite(
+                self.antiresonance_frequency):
+            raise ConfigError("BVD circuit: C0, Cm, Lm give no finite resonance")
 
     @property
     def resonance_frequency(self) -> float:
@@ -282,6 +297,7 @@ def max_frequency_at_full_voltage(signal: Signal, capacitance: float, current_li
     frequency then), any other step may take at most ``drop_fraction`` of the pattern
     (default 0.1: x² becomes at worst a 90/10 sawtooth), so f ≤ drop_fraction/t_load.
     """
+    expect(signal, Signal, "signal")
     capacitance = positive(capacitance, "capacitance")
     current_limit = positive(current_limit, "current_limit")
     scale = 1.0 if amplitude is None else positive(amplitude, "amplitude") / signal.amplitude
@@ -300,9 +316,10 @@ def max_frequency_at_full_voltage(signal: Signal, capacitance: float, current_li
                     f"{slew_time:.3g} s at current_limit, longer than its dead time "
                     f"{signal.dead_time:.3g} s"
                 )
-        else:
+        elif slew_time > 0:
             limits.append(drop_fraction / slew_time)
-    return min(limits)
+    # No smooth slope and no step to slew (a flat drive): the amplifier follows any frequency.
+    return min(limits, default=math.inf)
 
 
 def _clamped_capacitance(capacitance, bvd) -> float:
@@ -359,4 +376,4 @@ def plot_admittance(path, bvd: BVD, frequency, admittance) -> None:
         axes.axvline(f_a, color="tab:green", linestyle="--", label=f"f_a = {f_a:.4g} Hz")
         axes.grid(True, which="both", alpha=0.3)
     magnitude_axes.legend()
-    figure.savefig(path, dpi=120)
+    save_figure(figure, path, dpi=120)

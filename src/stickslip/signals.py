@@ -25,6 +25,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import numbers
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -33,8 +34,10 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
+from .inputs import read_text
+from .outputs import write_text
 from .errors import ConfigError, FileFormatError, unknown_name
-from .units import non_negative, positive, quantity
+from .units import bounded, non_negative, positive, quantity
 
 # Eq.6.4 with the QST-2f shape: sin θ + 1/3·sin(2θ + Φ), Φ = π (Eq.6.6 writes it as −1/3·sin 2θ).
 QST2_COEFFICIENTS = (1.0, 1.0 / 3.0)
@@ -56,6 +59,12 @@ ULTRASONIC_SECOND_MODE_WEIGHT = 0.34
 
 # "qst2-delay" is "qst2" with a dead time (Eq.6.6), "x2-delay" is "x2" with one (Eq.6.7).
 _DELAY_ALIASES = {"x2-delay": "x2", "qst2-delay": "qst2", "qst3-delay": "qst3"}
+
+# Physical range of a drive. assumption: inertia motors run from quasi-static (mHz) to
+# ultrasonic patterns (the thesis: 100 Hz - 20 kHz); outside, periods overflow the time grid.
+FREQUENCY_RANGE = (1e-3, 1e7)  # [Hz]
+AMPLITUDE_RANGE = (1e-6, 1e5)  # [V]
+MAX_DEAD_TIME = 1e3  # [s]
 
 _BOUNDARY_TOLERANCE = 1e-12  # relative: a time this close to a boundary is on it
 MAX_TABULATED_PERIOD = 1e6  # [s] assumption: a sampled drive period is shorter than 11 days
@@ -87,7 +96,11 @@ class Signal:
         _set(self, "frequency", positive(_number(self.frequency, "frequency"), "frequency"))
         _set(self, "amplitude", positive(_number(self.amplitude, "amplitude"), "amplitude"))
         _set(self, "dead_time", non_negative(_number(self.dead_time, "dead_time"), "dead_time"))
-        if isinstance(self.direction, bool) or self.direction not in (1, -1):
+        bounded(self.frequency, "frequency", *FREQUENCY_RANGE, "Hz")
+        bounded(self.amplitude, "amplitude", *AMPLITUDE_RANGE, "V")
+        bounded(self.dead_time, "dead_time", 0.0, MAX_DEAD_TIME, "s")
+        if isinstance(self.direction, bool) or not isinstance(self.direction, numbers.Integral) \
+                or self.direction not in (1, -1):
             raise ConfigError(f"direction: must be +1 or -1, got {self.direction!r}")
         _set(self, "direction", int(self.direction))
         if self.name in _DELAY_ALIASES and self.dead_time == 0:
@@ -199,8 +212,9 @@ class Signal:
         edges = _period_edges(self)
         inset = 1e-9 * np.diff(edges)  # one-sided limits at the ends of each smooth piece
         return max(
-            largest_magnitude(self.derivative, np.linspace(start + gap, stop - gap, 513))
-            for start, stop, gap in zip(edges[:-1], edges[1:], inset)
+            (largest_magnitude(self.derivative, np.linspace(start + gap, stop - gap, 513))
+             for start, stop, gap in zip(edges[:-1], edges[1:], inset) if stop > start),
+            default=0.0,  # no smooth piece: every change is an edge
         )
 
     def fourier(self, harmonics: int) -> tuple[float, np.ndarray, np.ndarray]:
@@ -619,7 +633,7 @@ def signal_names() -> list[str]:
     return sorted(SIGNALS)
 
 
-def make_signal(name: str, *, frequency, amplitude, dead_time=None, direction=1,
+def make_signal(name: str, *, frequency=None, amplitude=None, dead_time=None, direction=1,
                 **parameters) -> Signal:
     """Build a registered signal; quantities may carry units ("2kHz", "150 V", "0.5 ms").
 
@@ -639,6 +653,9 @@ def make_signal(name: str, *, frequency, amplitude, dead_time=None, direction=1,
                 and f.name not in ("name", "frequency", "amplitude")]
     if required:
         raise ConfigError(f"signal {name!r}: parameter {required[0]!r} is required")
+    for key, value in (("frequency", frequency), ("amplitude", amplitude)):
+        if value is None:
+            raise ConfigError(f"signal {name!r}: {key} is required")
     frequency = positive(quantity(frequency, "Hz", "frequency"), "frequency")
     if dead_time is None:
         dead_time = 1.0 / frequency if name in _DELAY_ALIASES else 0.0
@@ -706,8 +723,7 @@ def save_signal(signal: Signal, path, *, overwrite: bool = False) -> Path:
         text = json.dumps(content, indent=2) + "\n"
     else:
         text = "".join(f"{key} = {_toml_value(value)}\n" for key, value in content.items())
-    target.write_text(text, encoding="utf-8")
-    return target
+    return write_text(target, text, overwrite=overwrite)
 
 
 def load_signal(path) -> Signal:
@@ -717,10 +733,7 @@ def load_signal(path) -> Signal:
     if source.suffix.lower() == ".csv":
         return load_waveform(source)
     suffix = _file_suffix(source)
-    try:
-        text = source.read_text(encoding="utf-8")
-    except OSError as error:
-        raise FileFormatError(f"{source}: cannot read ({error.strerror or error})") from None
+    text = read_text(source, "a signal file (.toml or .json)")
     try:
         content = tomllib.loads(text) if suffix == ".toml" else json.loads(text)
     except (tomllib.TOMLDecodeError, json.JSONDecodeError) as error:

@@ -96,22 +96,26 @@ def run_compiled(compiled: CompiledMotor, output_every: int = 1, progress=None,
     """Run the kernel on a compiled motor: (x, force, z), and if asked the final state
     (contact forces and states, stuck flags, x); ``progress`` as for :func:`simulate`."""
     part, grid = compiled.part, compiled.grid
-    done = np.zeros(1, dtype=np.int64)
-    contacts = None if compiled.start is None else compiled.start.contacts
-    arguments = (grid.step_set, grid.h_values, *compiled.matrices, part.C_relative,
-                 part.C_relative_position, compiled.inputs, part.initial_state,
-                 part.law_ids, part.law_params, part.normal_force, part.normal_source,
-                 output_every, done, contacts)
-    if progress is None:
-        x, force, z, status, failed, final = integrate(*arguments)
-    else:  # the stepper releases the GIL: this thread reads `done` while it runs
-        with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
-            future = pool.submit(integrate, *arguments)
-            while not future.done():
-                progress(int(done[0]), grid.step_set.size)
-                concurrent.futures.wait([future], timeout=PROGRESS_POLL)
-            x, force, z, status, failed, final = future.result()
-        progress(int(done[0]), grid.step_set.size)
+    try:
+        done = np.zeros(1, dtype=np.int64)
+        contacts = None if compiled.start is None else compiled.start.contacts
+        arguments = (grid.step_set, grid.h_values, *compiled.matrices, part.C_relative,
+                     part.C_relative_position, compiled.inputs, part.initial_state,
+                     part.law_ids, part.law_params, part.normal_force, part.normal_source,
+                     output_every, done, contacts)
+        if progress is None:
+            x, force, z, status, failed, final = integrate(*arguments)
+        else:  # the stepper releases the GIL: this thread reads `done` while it runs
+            with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+                future = pool.submit(integrate, *arguments)
+                while not future.done():
+                    progress(int(done[0]), grid.step_set.size)
+                    concurrent.futures.wait([future], timeout=PROGRESS_POLL)
+                x, force, z, status, failed, final = future.result()
+            progress(int(done[0]), grid.step_set.size)
+    except ZeroDivisionError:  # the compiled kernel met a degenerate contact (zero gain, ...)
+        raise SimulationError(f"{compiled.motor.name}: the contact solve divided by zero; the "
+                              "contact parameters are degenerate for this step") from None
     raise_for_status(status, failed, compiled)
     return (x, force, z, final) if final_state else (x, force, z)
 

@@ -10,6 +10,7 @@ import csv
 import re
 from pathlib import Path
 
+from .inputs import read_text
 from .errors import FileFormatError
 
 _HEADER = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*(?:\[([^\]]*)\])?\s*$")
@@ -21,14 +22,15 @@ def read_rows(path, expected: str) -> tuple[Path, list[tuple[int, list[str]]]]:
     ``expected`` says what the header should hold, for the error on an empty file.
     """
     source = Path(path)
+    text = read_text(source, f"a CSV file with {expected}")
+    rows = []
+    reader = csv.reader(text.splitlines())
     try:
-        text = source.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise FileFormatError(f"{source}: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise FileFormatError(f"{source}: cannot read ({error})") from None
-    rows = [(number, row) for number, row in enumerate(csv.reader(text.splitlines()), start=1)
-            if row and not row[0].lstrip().startswith("#")]
+        for number, row in enumerate(reader, start=1):
+            if row and not row[0].lstrip().startswith("#"):
+                rows.append((number, row))
+    except csv.Error as error:
+        raise FileFormatError(f"{source}:{reader.line_num}: not a CSV table ({error})") from None
     if not rows:
         raise FileFormatError(f"{source}: empty, expected {expected}")
     return source, rows

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import ConfigError
+from ..outputs import output_lock
 from .common import in_unit, print_json, write_dataset
 from .options import (DATASET_FORMATS, FIGURE_FORMATS, add_drive_options, add_motor_options,
                       add_output_options, add_progress_option, add_workers_option,
@@ -52,12 +53,16 @@ def run(args) -> int:
     motor = motor_with_drive(args)
     directions = (1, -1) if args.directions == "both" else (int(args.directions),)
     store = partial_store(out)
-    if args.overwrite and store.exists():
+    # The lock on the final file covers its partial store: a second map on the same --out is
+    # refused while this one runs. --overwrite replaces the final file only: a partial store of
+    # the same map is resumed, one of other arguments restarted (sweep.Store).
+    processes = workers(args)
+    with output_lock(out):
+        dataset = speed_map(motor, frequencies, voltages, directions=directions, store=store,
+                            workers=processes, progress=show_progress(args),
+                            restart_other=args.overwrite)
+        write_dataset(dataset, out, f"stickslip speed map of {motor.name}", what="map")
         store.unlink()
-    dataset = speed_map(motor, frequencies, voltages, directions=directions, store=store,
-                        workers=workers(args), progress=show_progress(args))
-    write_dataset(dataset, out, f"stickslip speed map of {motor.name}", what="map")
-    store.unlink()
     if targets["plot"] is not None:
         plot_speed_map(dataset, targets["plot"])
     if curves is not None:

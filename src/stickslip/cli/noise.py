@@ -7,7 +7,7 @@
 
 from __future__ import annotations
 
-from ..units import positive
+from ..units import bounded, positive
 from .common import print_json, shown
 from .options import (add_drive_options, add_motor_options, add_output_options,
                       add_progress_option, drive_signals, load_motor_from, motor_source,
@@ -49,8 +49,9 @@ def noise_options(args) -> dict:
     from .. import noise
 
     return {"housing": None if args.housing is None else noise.load_housing(args.housing),
-            "distance": positive(read_quantity(args.distance, "distance", "--distance"),
-                                 "--distance"),
+            "distance": bounded(positive(read_quantity(args.distance, "distance",
+                                                       "--distance"), "--distance"),
+                                "--distance", *noise.DISTANCE_RANGE, "m"),
             "calibration": None if args.calibrate is None
             else noise.Calibration.parse(args.calibrate),
             "include_friction": args.friction_path}

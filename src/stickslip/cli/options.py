@@ -149,7 +149,11 @@ def load_motor_from(args):
     """The motor of ``--preset``/``--config`` (the default preset when neither is given)."""
     from ..config import load_motor
 
-    return load_motor(preset=args.preset, config=args.config, default_preset=DEFAULT_PRESET)
+    # A motor file may leave out the drive frequency or voltage the command line gives.
+    given = {key: value for key, value in drive_overrides(args).items()
+             if key in ("frequency", "amplitude")}
+    return load_motor(preset=args.preset, config=args.config, default_preset=DEFAULT_PRESET,
+                      **({"drive": given} if given else {}))
 
 
 def motor_source(args, motor) -> dict:

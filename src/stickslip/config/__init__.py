@@ -26,17 +26,19 @@ the moving mass.
 from __future__ import annotations
 
 import math
+import os
 import tomllib
 from importlib import resources
 from pathlib import Path
 
 from ..errors import ConfigError, FileFormatError, unknown_name
+from ..inputs import read_text
 from ..friction import PARAMETER_UNITS, FrictionLaw
 from ..motor import Contact, ContactSeparation, Load, Motor, Slider
 from ..piezo import Actuator, Amplifier
 from ..structure.lumped import LumpedStructure
 from ..structure.modal_structure import ModalStructure, load_modal_structure
-from ..units import quantity
+from ..units import expect, quantity
 
 _SECTIONS = {"name", "description", "reference", "actuator", "structure", "contact", "slider",
              "amplifier", "drive"}
@@ -59,15 +61,13 @@ def preset_text(name: str) -> str:
 
 def read_toml(path) -> dict:
     """Parse a TOML file; a missing or malformed file is a one-line FileFormatError."""
-    path = Path(path)
-    if not path.is_file():
+    if isinstance(path, (str, os.PathLike)) and not os.path.lexists(path):
         raise FileFormatError(f"config file {path} not found")
+    text = read_text(path, "a motor TOML file")
     try:
-        return tomllib.loads(path.read_text())
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise FileFormatError(f"{path}: not valid TOML ({error})") from None
-    except UnicodeDecodeError:
-        raise FileFormatError(f"{path}: not a text file") from None
 
 
 def load_preset(name: str) -> Motor:
@@ -75,13 +75,32 @@ def load_preset(name: str) -> Motor:
     return motor_from_dict(tomllib.loads(preset_text(name)), origin=f"preset {name}")
 
 
-def load_motor(preset: str | None = None, config=None, default_preset: str = "SPA35XS") -> Motor:
-    """The motor named by ``preset`` or described by the TOML file ``config``."""
+def load_motor(preset: str | None = None, config=None, default_preset: str = "SPA35XS",
+               drive: dict | None = None) -> Motor:
+    """The motor named by ``preset`` or described by the TOML file ``config``.
+
+    ``drive``: entries for the file's ``[drive]`` table where it has none (``frequency``,
+    ``amplitude``, ...; SI or with units), so a file may leave out what the command line gives;
+    the command line then applies its drive options to the motor as usual.
+    """
     if preset is not None and config is not None:
         raise ConfigError("give a preset or a config file, not both")
+    if preset is not None:
+        expect(preset, str, "preset")
+    if drive is not None:
+        expect(drive, dict, "drive")
     if config is not None:
-        return motor_from_dict(read_toml(config), origin=str(config), folder=Path(config).parent)
-    return load_preset(preset or default_preset)
+        data = read_toml(config)
+        origin, folder = str(config), Path(config).parent
+    else:
+        data, origin, folder = tomllib.loads(preset_text(preset or default_preset)), \
+            f"preset {preset or default_preset}", None
+    if drive:
+        table = data.get("drive", {})
+        if not isinstance(table, dict):
+            raise ConfigError(f"{origin}: [drive] must be a table")
+        data = {**data, "drive": {**drive, **table}}
+    return motor_from_dict(data, origin=origin, folder=folder)
 
 
 class _Reader:
@@ -130,6 +149,7 @@ def _infinite_or(value, unit: str, name: str) -> float:
 def motor_from_dict(data: dict, origin: str = "config", folder=None) -> Motor:
     """Build and validate a Motor from a parsed motor file; relative file names in it (a modal
     structure's modes file) are read from ``folder``, the config file's folder (default: here)."""
+    expect(data, dict, f"{origin}: motor description")
     extra = set(data) - _SECTIONS
     if extra:
         raise ConfigError(f"{origin}: unknown section {sorted(extra)[0]!r}")
@@ -277,5 +297,9 @@ def drive_from_dict(table: dict, provenance: dict | None = None):
 
     r = _Reader(table, "drive", {} if provenance is None else provenance)
     name = r.text("signal")
+    for key in ("frequency", "amplitude"):
+        if key not in table:
+            raise ConfigError(f"[drive] {key} is required (in the motor file or on the command "
+                              f"line)")
     options = {key: r.raw(key) for key in table if key != "signal"}
     return make_signal(name, **options)

@@ -17,6 +17,8 @@ import xarray as xr
 
 from .. import metrics
 from ..compile import linear_part, stuck_contact_force, stuck_system
+from ..errors import AmplifierLimitError
+from ..limits import CASES, guard
 from ..motor import Motor
 from ..signals import signal_from_dict
 from .batch import steady_speeds
@@ -48,23 +50,37 @@ def motor_fingerprint(motor: Motor) -> str:
 
 
 def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time=None,
-              store=None, workers=None, progress: bool = True) -> xr.Dataset:
-    """Mean steady speed over (direction, frequency, voltage) and what follows from it."""
+              store=None, workers=None, progress: bool = True,
+              restart_other: bool = False) -> xr.Dataset:
+    """Mean steady speed over (direction, frequency, voltage) and what follows from it.
+
+    ``store``: resumable record of finished points; one of another map is an error, or
+    restarted with ``restart_other``."""
     frequencies = np.asarray(frequencies, dtype=float)
     voltages = np.asarray(voltages, dtype=float)
     directions = [int(d) for d in directions]
+    guard(CASES, len(directions) * frequencies.size * voltages.size,
+          f"speed map of {frequencies.size} frequencies × {voltages.size} voltages × "
+          f"{len(directions)} directions")
     cases = [{"frequency": float(f), "voltage": float(v), "direction": d}
              for d in directions for f in frequencies for v in voltages]
     spec = {"experiment": "speed_map", "motor": motor_fingerprint(motor),
             "frequencies": frequencies.tolist(), "voltages": voltages.tolist(),
             "directions": directions, "dead_time": dead_time}
     results = run_cases(functools.partial(_evaluate, motor, dead_time), cases, store=store,
-                        spec=spec, workers=workers, progress=progress, description="speed map")
+                        spec=spec, workers=workers, progress=progress, description="speed map",
+                        restart_other=restart_other)
     shape = (len(directions), frequencies.size, voltages.size)
     speed = np.array([r["mean_speed"] for r in results], dtype=float).reshape(shape)
     step = np.array([r["step_size"] for r in results], dtype=float).reshape(shape)
     steady = np.array([r["steady"] for r in results], dtype=bool).reshape(shape)
     limited = np.array([r["status"] == "amplifier" for r in results]).reshape(shape)
+    if limited.all():  # a map of NaN only: refuse it rather than write it
+        raise AmplifierLimitError(
+            f"{motor.name}: every point of the map is beyond the amplifier's current limit "
+            f"({motor.amplifier.current_limit:.3g} A into "
+            f"{motor.actuator.capacitance * 1e6:.3g} µF); lower the frequencies or voltages or "
+            f"lengthen the dead time")
     dims = ("direction", "frequency", "voltage")
     dataset = xr.Dataset(
         {

@@ -20,12 +20,15 @@ CalculiX, with ``*NODE FILE`` output of the mode shapes.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..inputs import read_text
+from ..outputs import write_text
 from ..errors import ConfigError, FileFormatError
 
 # Nodes per element; C3D20R/C3D8R (reduced integration) and C3D8I are different elements.
@@ -93,8 +96,17 @@ class Deck:
         key = elset.upper()
         if key not in self.elsets:
             raise ConfigError(f"{self.source}: no element set {elset!r}")
+        ids = self.elsets[key]
+        if not len(self.element_ids):
+            raise ConfigError(f"{self.source}: element set {elset!r}: the deck has no elements")
         order = np.argsort(self.element_ids)
-        return order[np.searchsorted(self.element_ids, self.elsets[key], sorter=order)]
+        found = order[np.minimum(np.searchsorted(self.element_ids, ids, sorter=order),
+                                 len(order) - 1)]
+        missing = self.element_ids[found] != ids
+        if missing.any():
+            raise ConfigError(f"{self.source}: element set {elset!r}: element "
+                              f"{ids[missing][0]} is not defined")
+        return found
 
 
 class _Reader:
@@ -138,12 +150,7 @@ def _fields(text: str) -> list[str]:
 def parse_inp(path) -> Deck:
     """Read a deck (see the module docstring for the keywords supported)."""
     path = Path(path)
-    try:
-        lines = path.read_text(errors="strict").splitlines()
-    except FileNotFoundError:
-        raise FileFormatError(f"{path}: no such file") from None
-    except UnicodeDecodeError:
-        raise FileFormatError(f"{path}: not a text input deck") from None
+    lines = read_text(path, "a text input deck").splitlines()
     reader = _Reader(path)
     keyword, parameters, pending = None, {}, []
     if not any(line.lstrip().startswith("*") and not line.lstrip().startswith("**")
@@ -168,7 +175,7 @@ def parse_inp(path) -> Deck:
             pending = _data_line(reader, number, keyword, parameters, _fields(line), pending)
         except ConfigError:
             raise
-        except ValueError:
+        except (ValueError, IndexError, KeyError, OverflowError):
             raise reader.error(number, f"cannot read the *{keyword} data {line!r}") from None
     if pending:
         raise reader.error(len(lines), f"*ELEMENT {pending[0]}: incomplete node list")
@@ -180,7 +187,7 @@ def read_nodes(path) -> tuple[np.ndarray, np.ndarray]:
     path = Path(path)
     nodes: dict[int, tuple[float, float, float]] = {}
     in_nodes = False
-    for number, raw in enumerate(path.read_text(errors="replace").splitlines(), start=1):
+    for number, raw in enumerate(read_text(path, "a text input deck").splitlines(), start=1):
         line = raw.strip()
         if not line or line.startswith("**"):
             continue
@@ -248,7 +255,11 @@ def _data_line(reader: _Reader, number: int, keyword: str, parameters: dict, val
         if len(values) < 4:
             raise reader.error(number, "a *NODE line needs id, x, y, z")
         node = int(values[0])
+        if node in reader.nodes:
+            raise reader.error(number, f"node {node} is defined twice")
         reader.nodes[node] = tuple(float(v) for v in values[1:4])
+        if not all(math.isfinite(v) for v in reader.nodes[node]):
+            raise reader.error(number, f"node {node}: coordinates must be finite")
         if "NSET" in parameters:
             reader.nsets.setdefault(parameters["NSET"].upper(), []).append(node)
     elif keyword == "ELEMENT":
@@ -259,6 +270,8 @@ def _data_line(reader: _Reader, number: int, keyword: str, parameters: dict, val
         if len(pending) > needed:
             raise reader.error(number, f"element {pending[0]}: {len(pending) - 1} nodes for a "
                                        f"{reader.element_type} ({needed - 1} expected)")
+        if pending[0] in reader.elements:
+            raise reader.error(number, f"element {pending[0]} is defined twice")
         reader.elements[pending[0]] = pending[1:]
         if "ELSET" in parameters:
             reader.elsets.setdefault(parameters["ELSET"].upper(), []).append(pending[0])
@@ -382,5 +395,4 @@ def write_inp(deck: Deck, path, n_modes: int | None = None) -> Path:
     lines.append("*BOUNDARY")
     lines += [f"{target}, {first}, {last}" for target, first, last in deck.fixed]
     lines += ["*STEP", "*FREQUENCY", str(n_modes), "*NODE FILE", "U", "*END STEP"]
-    path.write_text("\n".join(lines) + "\n")
-    return path
+    return write_text(path, "\n".join(lines) + "\n")

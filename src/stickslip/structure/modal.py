@@ -98,6 +98,8 @@ from types import MappingProxyType
 
 import numpy as np
 
+from ..inputs import read_json
+from ..outputs import write_text
 from ..errors import ConfigError, FileFormatError
 from ..units import quantity
 from .statespace import StateSpace
@@ -303,9 +305,7 @@ class ModalModel:
 
     def save(self, path) -> Path:
         """Write the modes file to ``path``."""
-        target = Path(path)
-        target.write_text(json.dumps(self.to_dict(), indent=2) + "\n")
-        return target
+        return write_text(path, json.dumps(self.to_dict(), indent=2) + "\n")
 
     @classmethod
     def from_dict(cls, data, source: str = "") -> "ModalModel":
@@ -343,12 +343,7 @@ class ModalModel:
     def load(cls, path) -> "ModalModel":
         """Read a modes file (docs/modal-format.md)."""
         path = Path(path)
-        try:
-            data = json.loads(path.read_text())
-        except FileNotFoundError:
-            raise FileFormatError(f"{path}: no such file") from None
-        except (UnicodeDecodeError, json.JSONDecodeError) as error:
-            raise FileFormatError(f"{path}: not a JSON modes file ({error})") from None
+        data = read_json(path, "a JSON modes file")
         model = cls.from_dict(data, source=str(path))
         return model if model.source else replace(model, source=str(path))
 

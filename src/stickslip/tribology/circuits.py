@@ -43,6 +43,8 @@ from importlib import resources
 from pathlib import Path
 
 from ..contact.materials import material
+from ..inputs import read_text
+from ..outputs import save_figure
 from ..errors import ConfigError, FileFormatError, unknown_name
 
 FLOWS = {
@@ -367,12 +369,7 @@ def load_circuit(name_or_path) -> Circuit:
     path = Path(text_name)
     if path.suffix.lower() != ".toml" and not path.exists():
         raise unknown_name("circuit", text_name, shipped_circuits())
-    try:
-        text = path.read_text("utf-8")
-    except FileNotFoundError:
-        raise FileFormatError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise FileFormatError(f"{path}: cannot read ({error})") from None
+    text = read_text(path, "a tribological circuit TOML file")
     return parse_circuit(text, str(path))
 
 
@@ -535,6 +532,4 @@ def plot_circuit(circuit: Circuit, path, log_x: bool = False) -> Path:
         positive_ends = [s.end for s in circuit.stages if s.end > 0]
         flow_axis.set_xscale("symlog", linthresh=min(positive_ends) if positive_ends else 1.0)
     figure.suptitle(_heading(circuit))
-    target = Path(path)
-    figure.savefig(target)
-    return target
+    return save_figure(figure, path)
