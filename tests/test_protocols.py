@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from stickslip import load_preset, simulate
 from stickslip.cli import main
-from stickslip.errors import ConfigError, FileFormatError
+from stickslip.errors import ConfigError, FileFormatError, ResourceLimitError
 from stickslip.protocols import Protocol, Step, load_protocol, run_protocol
 from stickslip.signals import TabulatedSignal, load_signal, load_waveform, make_signal
 
@@ -322,3 +322,21 @@ def test_impact_mode_continues_with_its_normal_force():
         scale = float(np.max(np.abs(single[name].values)))
         np.testing.assert_allclose(joined[name], single[name], rtol=0, atol=1e-9 * scale,
                                    err_msg=name)
+
+
+def test_the_samples_of_all_steps_together_are_bounded(monkeypatch):
+    # Each step alone fits the limit; together they do not: refused before they are joined.
+    motor = load_preset("SPA35XS")
+    one = simulate(motor, periods=4).dataset.sizes["time"]
+    monkeypatch.setenv("STICKSLIP_MAX_STEPS", str(int(1.5 * one)))
+    protocol = Protocol([Step.drive(4), Step.drive(4)])
+    with pytest.raises(ResourceLimitError, match=r"^protocol steps 0\.\.1: needs .* "
+                                                 r"STICKSLIP_MAX_STEPS"):
+        run_protocol(motor, protocol)
+
+
+def test_progress_is_reported_after_each_step():
+    reports = []
+    protocol = Protocol([Step.drive(2), Step.reverse(2), Step.hold("1 ms")])
+    run_protocol(load_preset("SPA35XS"), protocol, progress=lambda d, t: reports.append((d, t)))
+    assert reports == [(1, 3), (2, 3), (3, 3)]

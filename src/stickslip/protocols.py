@@ -32,6 +32,7 @@ import numpy as np
 import xarray as xr
 
 from .errors import ConfigError, FileFormatError, unknown_name
+from .limits import STEPS, guard
 from .motor import LOAD_KINDS, Load, Motor
 from .units import non_negative, positive, quantity
 
@@ -240,7 +241,8 @@ def load_protocol(path) -> Protocol:
         raise type(error)(f"{source}: {error}") from None
 
 
-def run_protocol(motor: Motor, protocol, step: float | None = None) -> xr.Dataset:
+def run_protocol(motor: Motor, protocol, step: float | None = None,
+                 progress=None) -> xr.Dataset:
     """Run every step of ``protocol`` (a :class:`Protocol`, or the path of a protocol file) on
     ``motor``, each from the previous one's final state.
 
@@ -251,7 +253,11 @@ def run_protocol(motor: Motor, protocol, step: float | None = None) -> xr.Datase
     ``step_amplitude``, ``step_direction``, ``step_periods``, ``step_start``, ``step_duration``,
     ``step_distance`` (moving mass), ``step_mean_speed``, ``step_size`` (mean displacement per
     period once steady, or over the last quarter) and ``step_peak_current``. ``step`` [s] fixes
-    the integration step (None: the protocol's ``time_step``, else automatic).
+    the integration step (None: the protocol's ``time_step``, else automatic). ``progress``:
+    a ``report(done, total)`` callback, called after each step.
+
+    Each step's run is bounded by :data:`stickslip.limits.STEPS`, and so are the samples of all
+    steps together, before they are joined into one Dataset.
     """
     from .simulate import simulate
 
@@ -263,7 +269,7 @@ def run_protocol(motor: Motor, protocol, step: float | None = None) -> xr.Datase
         raise ConfigError(f"protocol: expected a Protocol or a file, got {type(protocol).__name__}")
     step = protocol.time_step if step is None else positive(step, "step")
     current, state = motor, None
-    pieces, rows = [], []
+    pieces, rows, samples = [], [], 0
     for index, item in enumerate(protocol.steps):
         try:
             current, driven, periods = _apply(item, current, state)
@@ -278,8 +284,12 @@ def run_protocol(motor: Motor, protocol, step: float | None = None) -> xr.Datase
                            {"long_name": "index of the protocol step", "units": "1"})
         dataset.attrs = {}
         pieces.append(dataset)
+        samples += dataset.sizes["time"]
+        guard(STEPS, samples, f"protocol steps 0..{index}")
         rows.append(_step_row(item, driven, result, start))
         state = result.final_state
+        if progress is not None:
+            progress(index + 1, len(protocol.steps))
     combined = xr.concat(pieces, dim="time", data_vars="all", combine_attrs="drop")
     for key, (unit, long_name) in _ROW_VARIABLES.items():
         combined[key] = ("protocol_step", np.array([row[key] for row in rows]),

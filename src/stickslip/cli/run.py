@@ -6,8 +6,9 @@ from pathlib import Path
 
 from ..units import quantity
 from .common import print_json, write_dataset
-from .options import (DATASET_FORMATS, add_motor_options, add_output_options, load_motor_from,
-                      output_targets, report_written)
+from .options import (DATASET_FORMATS, add_motor_options, add_output_options,
+                      add_progress_option, load_motor_from, output_targets, progress_callback,
+                      report_written)
 
 
 def register(subparsers) -> None:
@@ -21,6 +22,7 @@ def register(subparsers) -> None:
     parser.add_argument("--step", help="time step, e.g. 1us (default: the protocol's "
                                        "time_step, else automatic)")
     add_output_options(parser, out=DATASET_FORMATS, plot=None, out_help="write the time series")
+    add_progress_option(parser)
     parser.set_defaults(handler=run)
 
 
@@ -34,7 +36,8 @@ def run(args) -> int:
     protocol = load_protocol(args.protocol)
     if motor is None:
         motor = protocol.motor()
-    dataset = run_protocol(motor, protocol, step)
+    with progress_callback(args, "protocol", unit="step") as report:
+        dataset = run_protocol(motor, protocol, step, progress=report)
     metrics = step_metrics(dataset)
     if target is not None:
         title = f"stickslip protocol {protocol.name or Path(args.protocol).name} on {motor.name}"
