@@ -800,3 +800,26 @@ def test_the_step_guard_sizes_runs_exactly():
     for registered in checks:
         value = registered.compute()
         assert registered.within(value), (registered.id, value)
+
+
+def test_two_identifications_on_one_folder_are_serialised(tmp_path):
+    """identify's store is locked like every output: a second run on the same --out is refused
+    with one line while the first holds it, and nothing of the folder is touched."""
+    targets = tmp_path / "targets.toml"
+    targets.write_text('[[target]]\nkind = "free_oscillation"\nvalue = "2.3 kHz"\n'
+                       '[[free]]\npath = "structure.ground_stiffness"\nlower = "1e5 N/m"\n'
+                       'upper = "1e7 N/m"\n')
+    folder = tmp_path / "fit"
+    folder.mkdir()
+    store = folder / "evaluations.partial.jsonl"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    holder = subprocess.Popen([sys.executable, "-c", HOLD_LOCK, str(store)], env=env, text=True,
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        err = one_line(["identify", targets, "--out", folder, "--quiet", "--no-sensitivity",
+                        "--workers", "1"], "another stickslip process is writing it")
+        assert str(store) in err
+        assert sorted(p.name for p in folder.iterdir() if not p.name.startswith(".")) == []
+    finally:
+        holder.communicate("", timeout=60)

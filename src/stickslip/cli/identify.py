@@ -5,6 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import ConfigError
+from ..inputs import read_text
+from ..outputs import output_lock
 from .common import print_json
 from .options import (DEFAULT_PRESET, add_motor_options, add_output_options,
                       add_progress_option, add_workers_option, load_motor_from, report_written,
@@ -60,17 +62,21 @@ def run(args) -> int:
     preset = args.preset or (None if args.config else targets.motor or DEFAULT_PRESET)
     folder = check_folder(args.out, targets.targets, args.overwrite)
     motor = motor or load_motor(preset=preset)
-    text = Path(args.config).read_text(encoding="utf-8") if args.config else preset_text(preset)
-    folder.mkdir(exist_ok=True)
+    text = read_text(args.config, "motor file") if args.config else preset_text(preset)
+    try:
+        folder.mkdir(exist_ok=True)
+    except OSError as error:
+        raise ConfigError(f"--out {folder}: cannot create the folder ({error.strerror})") from None
     store = folder / STORE_NAME
-    if args.overwrite and store.exists():
+    # One identification per folder at a time: a second one on the same --out is refused.
+    with output_lock(store):
+        if args.overwrite and store.exists():
+            store.unlink()
+        fit = identify(motor, targets, workers=processes, store=store, method=args.method,
+                       samples=args.samples, starts=args.starts,
+                       sensitivity=not args.no_sensitivity, progress=show_progress(args))
+        written = write_report(fit, folder, overwrite=True, motor_text=text)
         store.unlink()
-    fit = identify(motor, targets, workers=processes, store=store, method=args.method,
-                   samples=args.samples,
-                   starts=args.starts, sensitivity=not args.no_sensitivity,
-                   progress=show_progress(args))
-    written = write_report(fit, folder, overwrite=True, motor_text=text)
-    store.unlink()
     if args.json:
         report_written(args, *(written[name] for name in sorted(written)))
         print_json(json.loads(Path(written["summary.json"]).read_text()))
