@@ -159,3 +159,17 @@ def test_map_refuses_to_overwrite(capsys, tmp_path):
                  "100V:150V:2", "--out", str(out)])
     assert code == 2 and "exists; pass --overwrite" in capsys.readouterr().err
     assert out.read_text() == "user data"
+
+
+def test_a_map_no_point_of_which_can_be_simulated_is_refused_with_the_reason(monkeypatch):
+    # Each point needs more steps than the limit allows: a one-line error naming the cause
+    # instead of a map of NaN written with exit 0.
+    from stickslip.errors import ConfigError
+    from stickslip.experiments.speedmap import speed_map
+
+    monkeypatch.setenv("STICKSLIP_MAX_STEPS", "100")
+    with pytest.raises(ConfigError, match=r"no point of the map could be simulated; .*"
+                                          r"STICKSLIP_MAX_STEPS") as error:
+        speed_map(load_preset("SPA35XS"), [1000.0, 2000.0], [150.0], directions=(1,),
+                  workers=1, progress=False)
+    assert "\n" not in str(error.value)

@@ -13,12 +13,15 @@ from .errors import ConfigError, ResourceLimitError
 
 @dataclass(frozen=True)
 class Limit:
+    """A size limit: ``default`` of ``what``, raised or lowered by the environment ``variable``."""
+
     variable: str  # environment variable that overrides the default
     default: float
     what: str  # what is counted, for the message
 
     @property
     def value(self) -> float:
+        """The limit in force: the environment variable when set (a number > 0), else the default."""
         text = os.environ.get(self.variable)
         if text is None or not text.strip():
             return self.default

@@ -24,6 +24,7 @@ _HELD: dict[str, object] = {}  # locks this process holds, by absolute lock path
 
 
 def lock_path(target) -> Path:
+    """The hidden lock file beside ``target`` (``.NAME.lock``)."""
     target = Path(target)
     return target.with_name(f".{target.name}.lock")
 

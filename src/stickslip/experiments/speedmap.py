@@ -17,7 +17,7 @@ import xarray as xr
 
 from .. import metrics
 from ..compile import linear_part, stuck_contact_force, stuck_system
-from ..errors import AmplifierLimitError
+from ..errors import AmplifierLimitError, ConfigError
 from ..limits import CASES, guard
 from ..motor import Motor
 from ..signals import signal_from_dict
@@ -81,6 +81,9 @@ def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time
             f"({motor.amplifier.current_limit:.3g} A into "
             f"{motor.actuator.capacitance * 1e6:.3g} µF); lower the frequencies or voltages or "
             f"lengthen the dead time")
+    if not np.isfinite(speed).any():  # no point could be simulated: say why, write nothing
+        reason = next(r["status"] for r in results if r["status"] not in ("ok", "amplifier"))
+        raise ConfigError(f"{motor.name}: no point of the map could be simulated; {reason}")
     dims = ("direction", "frequency", "voltage")
     dataset = xr.Dataset(
         {
