@@ -151,3 +151,61 @@ def test_any_force_beyond_every_blocked_force_is_refused_as_force(factor):
     target = f"{factor * strongest / 0.9} N"  # its lower tolerance bound above every actuator
     with pytest.raises(SpecificationError, match=r"milestone 'force'"):
         ms.check_consistency(spec(force=target), catalogue)
+
+
+def test_lifetime_wear_depth_follows_archard_and_the_shallow_flat_closed_form():
+    """V = k·F_N·s with s = cycles × 2·stroke (ideal stick-slip: the pin slides by the travel,
+    §4.3.1); a shallow flat on a cylinder holds V = L·(4/3)·√(2R)·h^(3/2)."""
+    from stickslip.contact.materials import wear_rate
+
+    asked = spec(normal_force="5 N", stroke="20 mm", lifetime="1e6")
+    milestone = ms.lifetime(asked)
+    wear = ms.pin_wear(5.0, 1e6, 2 * 20e-3)
+    k = wear_rate("ti6al4v", "composite").specific_wear_rate  # §4.2 pair, an assumption
+    assert wear.sliding_distance == pytest.approx(1e6 * 40e-3)
+    assert wear.volume == pytest.approx(k * 5.0 * 40e3)
+    pin = ms.pin_size(5.0)
+    closed = (wear.volume / (pin.length * 4 / 3 * math.sqrt(2 * pin.radius))) ** (2 / 3)
+    assert wear.depth == pytest.approx(closed, rel=0.01)
+    assert milestone.value == pytest.approx(wear.depth)
+    assert milestone.limit == ms.ALLOWABLE_WEAR_DEPTH == 100e-6  # §3.1.1.2
+    assert milestone.passed == (wear.depth <= 100e-6)
+    # Without a stroke the cycle is the thesis' 2 mm operating cycle (§3.3 note 11).
+    assert ms.cycle_path(spec(normal_force="5 N", lifetime="1e6")) == pytest.approx(2e-3)
+
+
+def test_lifetime_beyond_the_wear_allowance_is_refused_naming_the_lifetime_milestone():
+    catalogue = load_catalogue()
+    # Depth grows as (cycles)^(2/3): the cycles that wear exactly 100 µm, then ten times more.
+    ok = spec(normal_force="5 N", stroke="20 mm", lifetime="1e6")
+    depth = ms.lifetime(ok).value
+    limit_cycles = 1e6 * (100e-6 / depth) ** 1.5
+    assert ms.lifetime(spec(normal_force="5 N", stroke="20 mm",
+                            lifetime=f"{0.9 * limit_cycles}")).passed
+    worn = spec(normal_force="5 N", stroke="20 mm", lifetime=f"{10 * limit_cycles}")
+    assert not ms.lifetime(worn).passed
+    with pytest.raises(SpecificationError, match="milestone 'lifetime'"):
+        ms.check_consistency(worn, catalogue)
+
+
+def test_stroke_milestone_sizes_the_guidance_and_refuses_a_short_one():
+    """The pin sweeps stroke + contact width over the pad (§4.3.1, tribology.wear); the
+    guidance must allow it (§7.2: the M-SPA stroke is limited by the guidance)."""
+    from stickslip.tribology.wear import _distances
+
+    free = ms.stroke(spec(normal_force="5 N", stroke="90 mm"))
+    width = ms.pin_size(5.0).contact_width
+    assert free.passed and free.value == pytest.approx(90e-3 + width)
+    assert free.value == pytest.approx(_distances(1.0, width, 90e-3).track_length)
+    assert 50e-6 < width < 150e-6  # Table 3.2: 70 µm at 5 N on R30 (here the 10 MPa pin)
+
+    def guided(length):
+        return spec_from_dict({"name": "s", "targets": {"speed": "5 mm/s", "normal_force": "5 N",
+                                                        "stroke": "90 mm"},
+                               "supply": SUPPLY, "budget": {"guidance": length}})
+
+    assert ms.stroke(guided("100 mm")).passed  # Fig.7.4: a 10-cm guidance
+    short = guided("90 mm")  # the stroke alone, without the contact width
+    assert not ms.stroke(short).passed
+    with pytest.raises(SpecificationError, match="milestone 'stroke'"):
+        ms.check_consistency(short, load_catalogue())

@@ -148,3 +148,40 @@ def test_hybrid_check_on_the_modal_twin_reproduces_the_lumped_speeds(tribometer,
     assert backward == pytest.approx(best.result["backward_speed"], rel=0.05)
     write_outputs(result, tmp_path / "out", count=1, load_curves=False, modes=modes)
     assert "hybrid model" in (tmp_path / "out" / "design-01.html").read_text()
+
+
+def test_tribometer_front_meets_the_force_target_by_simulation(tribometer):
+    """Every admissible design had its load curve simulated both ways, and the worse blocked
+    force carries the target (0.3 N - 10 %); it stays below the μs·F_N bound."""
+    from stickslip.design.milestones import required_force
+    from stickslip.experiments.loadcurve import blocked_force_bound
+
+    spec, result, _ = tribometer
+    assert result.front
+    for candidate in result.front:
+        force = candidate.result["blocked_force"]
+        motor = design_motor(spec, result.settings.actuators[candidate.case["actuator"]],
+                             candidate.case)
+        assert required_force(spec) <= force < blocked_force_bound(motor)
+    # Only candidates that met the speed were load-tested (the screening).
+    for candidate in result.candidates:
+        if not candidate.speed_ok:
+            assert math.isnan(candidate.result["blocked_force"])
+
+
+def test_force_that_no_simulated_candidate_reaches_is_reported_naming_the_force():
+    """2 N at F_N = 5 N passes the μ·F_N milestone (2.5 N) but the tribometer designs deliver
+    well under 1 N by simulation: no feasible design, the force named."""
+    import dataclasses
+
+    from stickslip.design.spec import Target
+
+    spec = load_spec(SPECS / "tribometer.toml")
+    strong = dataclasses.replace(spec, force=Target(2.0, 0.1))
+    actuators = viable(strong)
+    assert "APA60S" in actuators  # the milestones pass
+    result = search(strong, actuators, **TINY)
+    assert any(c.speed_ok for c in result.candidates)  # the speed is easy
+    assert not result.front
+    message = result.infeasibility()
+    assert "target 'force'" in message and "1.8 N asked" in message

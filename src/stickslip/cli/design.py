@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import ConfigError
+from ..errors import ConfigError, SpecificationError
 from .common import print_json
 from .options import (add_output_options, add_progress_option, add_workers_option,
                       report_written, show_progress, workers)
@@ -106,9 +106,10 @@ def _search(args, spec, actuators) -> int:
                     seed=args.seed, store=store, workers=workers(args),
                     progress=show_progress(args), housing=housing)
     if not result.front:
-        raise ConfigError(f"specification {spec.name}: no candidate of the {args.budget} "
-                          f"evaluated meets the speed target within its tolerance; raise "
-                          f"--budget or widen the [search] ranges")
+        raise SpecificationError(f"specification {spec.name}: no feasible design among the "
+                                 f"{len(result.candidates)} evaluated: "
+                                 f"{result.infeasibility()}; raise --budget or widen the "
+                                 f"[search] ranges")
     written = write_outputs(result, folder, count=args.designs, overwrite=args.overwrite,
                             load_curves=not args.no_load_curves, datasheets=args.datasheet,
                             modes=args.modes)

@@ -20,7 +20,19 @@ and limit it compares. In the order of Fig.7.1 (mechanical design, then performa
   footnote of Eq.1.11; :func:`stickslip.electrical.max_frequency_at_full_voltage`);
 * ``budget`` — the volume (from the ceramic) or mass budget;
 * ``contact`` — the pin sized by Hertz for ≈ 10 MPa (Table 3.2, :mod:`stickslip.contact`),
-  coated Ti-6Al-4V on the pin (it is always sliding, §4.2), dry machining and assembly.
+  coated Ti-6Al-4V on the pin (it is always sliding, §4.2), dry machining and assembly;
+* ``stroke`` — the pin-on-pad configuration takes any stroke the guidance allows (§7.2,
+  Fig.7.2: "no matter the necessary stroke", M-SPA stroke "limited to the length of the
+  guidance"): the pin sweeps a track of the stroke plus its contact width over the pad
+  (:func:`stickslip.tribology.wear.pad_sliding_distance`), which the guidance and the pad (on
+  the tribometer, the observation window in the OM, §3.1.1.2) must allow;
+* ``lifetime`` — Archard wear of the pin over the lifetime target (:mod:`stickslip.tribology.
+  wear`): the pin always slides (§4.3.1), ideal stick-slip slides it by the travel, so a cycle
+  (back and forth over the stroke, or the thesis' 2 mm operating cycle, §3.3 note 11) slides it
+  by its path; V = k·F_N·s with the wear rate of the 1st-body pair of §4.2 (coated Ti-6Al-4V
+  pin on the composite pad, an order-of-magnitude assumption of ``data/materials.toml``), worn
+  as a flat on the cylinder pin, whose depth must stay below the 100 µm the hinge and the
+  preload spring are sized for (§3.1.1.2).
 
 :func:`consistency` runs them for every catalogue actuator; :func:`refusal` names the milestone
 that rules out the whole catalogue (``SpecificationError``, one line).
@@ -52,8 +64,11 @@ PIN_MATERIAL, PAD_MATERIAL = "ti6al4v", "composite"  # §4.2: coated Ti-6Al-4V o
 # Volume of an SPA against its ceramic's (assumption: §3.1.1.1 puts a classical SPA under
 # 200 mm³ around a 2x5x10 mm³ = 100 mm³ ceramic).
 VOLUME_PER_CERAMIC = 2.0
+# Allowable wear depth of the pin: "anticipated maximum wear height is arbitrarily estimated to
+# 100 µm" (§3.1.1.2), what the hinge angle and the preload spring are sized for.
+ALLOWABLE_WEAR_DEPTH = 100e-6  # [m] §3.1.1.2
 ORDER = ("amplification", "speed", "frequency", "force", "threshold", "supply", "budget",
-         "contact")
+         "contact", "stroke", "lifetime")
 TITLES = {
     "amplification": "amplification ratio in the window",
     "speed": "speed ≈ step × frequency below resonance",
@@ -63,11 +78,14 @@ TITLES = {
     "supply": "frequency at full voltage (capacitance, current limit)",
     "budget": "volume / mass budget",
     "contact": "Hertz pressure ≈ 10 MPa: pin radius and length",
+    "stroke": "stroke within the guidance (pin track over the pad)",
+    "lifetime": "pin wear over the lifetime (Archard) below the allowable depth",
 }
 SECTIONS = {"amplification": "Fig.2.5-2.6", "speed": "§2.2.3, §7.2", "frequency": "§7.2, §6.2.3",
             "force": "§7.2, Fig.4.9, Eq.1.12", "threshold": "§2.2.3.2",
             "supply": "Eq.1.4, Eq.1.11 footnote", "budget": "§3.1.1.1",
-            "contact": "Table 3.2, §4.2, §7.2"}
+            "contact": "Table 3.2, §4.2, §7.2", "stroke": "§7.2 Fig.7.2, §3.1.1.2, §4.3.1",
+            "lifetime": "§3.1.1.2, §3.3, §4.2, §4.3.1"}
 
 
 @dataclass(frozen=True)
@@ -283,6 +301,79 @@ def contact(normal_force: float) -> Milestone:
                      f"{pin.contact_width * 1e6:.3g} µm; machine and assemble dry")
 
 
+def stroke(spec: Spec, normal_force: float | None = None) -> Milestone:
+    """The track the pin sweeps over the pad, stroke + contact width of the pin sized for the
+    preload (:func:`stickslip.tribology.wear.pad_sliding_distance`), against the guidance
+    length ``[budget] guidance``; without one the milestone sizes the guidance (passes)."""
+    if spec.stroke is None:
+        return Milestone("stroke", True, math.inf, 0.0, math.inf, "m", "no stroke target")
+    normal = preload(spec) if normal_force is None else normal_force
+    width = pin_size(normal).contact_width
+    track = spec.stroke + width
+    detail = (f"stroke {spec.stroke * 1e3:.4g} mm + contact width {width * 1e6:.3g} µm: a "
+              f"guidance and pad of at least {track * 1e3:.4g} mm")
+    if spec.guidance is None:
+        return Milestone("stroke", True, math.inf, track, math.inf, "m",
+                         detail + " (no [budget] guidance given)")
+    return _upper("stroke", track, spec.guidance, "m",
+                  detail + f" against the guidance {spec.guidance * 1e3:.4g} mm")
+
+
+def cycle_path(spec: Spec) -> float:
+    """Travel [m] of one lifetime cycle: back and forth over the stroke, or the thesis'
+    operating cycle of 2 mm (§3.3 note 11) when the spec gives no stroke."""
+    from ..tribology.wear import OPERATING_CYCLE_PATH
+
+    return OPERATING_CYCLE_PATH if spec.stroke is None else 2.0 * spec.stroke
+
+
+@dataclass(frozen=True)
+class Wear:
+    """Archard wear of the pin over a lifetime: sliding, volume, depth of the flat."""
+
+    cycles: float
+    sliding_distance: float  # [m] of the pin (always sliding)
+    specific_wear_rate: float  # [m^3/(N m)]
+    volume: float  # [m^3]
+    depth: float  # [m] of the flat worn on the cylinder pin (inf: worn past its axis)
+    pin: Pin
+    source: str
+
+
+def pin_wear(normal_force: float, cycles: float, path: float, slip_ratio: float = 1.0) -> Wear:
+    """Pin wear after ``cycles`` of ``path`` [m]: the pin slides ``slip_ratio`` × the travel
+    (1 for ideal stick-slip, :func:`stickslip.tribology.wear.sliding_per_operating_cycle`),
+    V = k·F_N·s (Archard, k of the §4.2 pair), the depth of that flat on the pin sized by
+    :func:`pin_size`."""
+    from ..contact.materials import wear_rate
+    from ..tribology.wear import archard_wear_volume, circular_segment_area, worn_depth
+
+    pin = pin_size(normal_force)
+    rate = wear_rate(PIN_MATERIAL, PAD_MATERIAL)
+    sliding = cycles * path * slip_ratio
+    volume = archard_wear_volume(normal_force, sliding, rate.specific_wear_rate)
+    full = pin.length * circular_segment_area(pin.radius, pin.radius)
+    depth = math.inf if volume > full else worn_depth(volume, pin.radius, pin.length)
+    return Wear(cycles, sliding, rate.specific_wear_rate, volume, depth, pin,
+                rate.assumption or rate.source)
+
+
+def lifetime(spec: Spec, normal_force: float | None = None,
+             allowable_depth: float = ALLOWABLE_WEAR_DEPTH) -> Milestone:
+    """The pin's wear depth over the lifetime target against ``allowable_depth`` (§3.1.1.2)."""
+    if spec.lifetime is None:
+        return Milestone("lifetime", True, math.inf, 0.0, math.inf, "m", "no lifetime target")
+    normal = preload(spec) if normal_force is None else normal_force
+    wear = pin_wear(normal, spec.lifetime, cycle_path(spec))
+    return _upper("lifetime", wear.depth, allowable_depth, "m",
+                  f"{spec.lifetime:.3g} cycles of {cycle_path(spec) * 1e3:.4g} mm: pin sliding "
+                  f"{wear.sliding_distance / 1e3:.4g} km at F_N {normal:.3g} N, k "
+                  f"{wear.specific_wear_rate:.2g} m³/(N·m) ({PIN_MATERIAL} on {PAD_MATERIAL}, "
+                  f"assumption of data/materials.toml), V {wear.volume * 1e9:.3g} mm³, flat "
+                  f"{wear.depth * 1e6:.3g} µm deep on R{wear.pin.radius * 1e3:.3g} × "
+                  f"{wear.pin.length * 1e3:.3g} mm (allowed {allowable_depth * 1e6:.3g} µm)")
+
+
 def actuator_milestones(spec: Spec, actuator: CatalogueActuator) -> list[Milestone]:
     """The spec-level milestones of one catalogue actuator, in the order of Fig.7.1."""
     normal = preload(spec)
@@ -291,7 +382,8 @@ def actuator_milestones(spec: Spec, actuator: CatalogueActuator) -> list[Milesto
     results.append(frequency(needed_frequency(spec, actuator), resonance, spec.signal_family,
                              f"{actuator.name}: "))
     results += [force(spec, actuator, normal), threshold(spec, actuator, normal),
-                supply(spec, actuator), budget(spec, actuator), contact(normal)]
+                supply(spec, actuator), budget(spec, actuator), contact(normal),
+                stroke(spec, normal), lifetime(spec, normal)]
     return results
 
 

@@ -33,7 +33,7 @@ FLOW = (("I", "mechanical design: milestones", "§7.2 Fig.7.1 (pre-sizing)"),
 
 CSV_FIELDS = ("design", "actuator", "oscillating_mass", "moving_mass", "normal_force", "signal",
               "frequency", "dead_time", "forward_speed", "backward_speed", "speed_error",
-              "mass", "peak_current", "dba")
+              "blocked_force", "mass", "peak_current", "dba")
 
 
 def motor_toml(table: dict) -> str:
@@ -69,6 +69,7 @@ def _row(result: DesignResult, index: int | None, candidate: Candidate) -> dict:
             "dead_time": case["dead_fraction"] / case["frequency"],
             "forward_speed": r["forward_speed"], "backward_speed": r["backward_speed"],
             "speed_error": candidate.speed_error,
+            "blocked_force": r.get("blocked_force", math.nan),
             "mass": candidate.mass(result.settings.actuators),
             "peak_current": r["peak_current"], "dba": r["dba"]}
 
@@ -176,6 +177,12 @@ def performance_rows(result: DesignResult, candidate: Candidate, curves, hybrid=
              "mm/s", spec.backward_speed.within(abs(r["backward_speed"])), "II"),
             ("peak drive current (smooth parts)", r["peak_current"],
              f"≤ {spec.current_limit:.3g}", "A", r["peak_current"] <= spec.current_limit, "II")]
+    if spec.force is not None:
+        required = ms.required_force(spec)
+        rows.append((f"{spec.force_mode} force target: simulated blocked force, worse "
+                     f"direction (search)", r.get("blocked_force", math.nan),
+                     f"≥ {required:.3g} (target − tolerance + payload weight)", "N",
+                     candidate.force_ok, "III"))
     if isinstance(curves, dict):
         for direction, label in ((1, "forward"), (-1, "backward")):
             force = curves[direction].blocked_force
@@ -202,8 +209,9 @@ def _spec_text(spec) -> str:
     """The spec's targets in one sentence, with those the search does not use said so."""
     parts = [f"speed {spec.speed.value * 1e3:.4g} mm/s ± {spec.speed.tolerance:.0%}"]
     if spec.force is not None:
-        parts.append(f"{spec.force_mode} force {spec.force.value:.3g} N (milestone μ·F_N; "
-                     f"the load curve below)")
+        parts.append(f"{spec.force_mode} force {spec.force.value:.3g} N ± "
+                     f"{spec.force.tolerance:.0%} (milestone μ·F_N, then the simulated blocked "
+                     f"force of every candidate that meets the speed)")
     if spec.frequency is not None:
         parts.append(f"frequency {spec.frequency.value:.4g} Hz")
     if spec.normal_force is not None:
@@ -215,14 +223,11 @@ def _spec_text(spec) -> str:
                  f"{spec.current_limit:.3g} A")
     if spec.noise_priority:
         parts.append("noise first")
-    unused = []
     if spec.stroke is not None:
-        unused.append(f"stroke {spec.stroke * 1e3:.4g} mm")
+        parts.append(f"stroke {spec.stroke * 1e3:.4g} mm (milestone 'stroke')")
     if spec.lifetime is not None:
-        unused.append(f"lifetime {spec.lifetime:.3g} cycles")
+        parts.append(f"lifetime {spec.lifetime:.3g} cycles (milestone 'lifetime')")
     text = "; ".join(parts) + "."
-    if unused:
-        text += " Recorded, not sized by this version: " + ", ".join(unused) + "."
     if spec.notes:
         text += f" Environment: {spec.notes}"
     return text

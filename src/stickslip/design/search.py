@@ -11,12 +11,19 @@ both ways), and, when noise is the priority or a housing is given, by the noise 
 (:func:`stickslip.experiments.sweep.run_cases`): parallel, with a progress bar, every evaluated
 candidate stored, so an interrupted search resumes and a rerun replays.
 
+The force target is a constraint by simulation: a candidate that meets the speed target both
+ways (and only such a one: a load curve costs 10-100 times a steady speed) has its load curve
+simulated both ways (the hanging-mode spring test, Fig.6.12, by
+:func:`stickslip.experiments.compare.blocked_force`), and the worse direction's blocked force
+must carry the force target plus the payload's weight uphill (:func:`.milestones.
+required_force`). The μ·F_N milestone (Fig.4.9) only screens: it is an upper bound, and a loose
+one.
+
 Objectives (minimised): the relative speed error against the spec (the worse direction), the
 motor's mass (actuator + OM + MM), and the dBA level when noise is the priority. Constraints:
-the screening milestones, the speed within its tolerance both ways, and the dBA cap. The force
-target enters through the milestones (μ·F_N, Fig.4.9); the best designs' load curves are
-simulated by the report (:mod:`.report`), not inside the search (a load curve costs 10-100 times
-a steady speed).
+the screening milestones (lifetime wear at the candidate's preload among them), the speed
+within its tolerance both ways, the simulated blocked force, a run that succeeded and the dBA
+cap.
 """
 
 from __future__ import annotations
@@ -35,6 +42,7 @@ from .. import noise
 from ..config import motor_from_dict, preset_text
 from ..errors import ConfigError, StickslipError
 from ..experiments.batch import steady_speeds
+from ..experiments.compare import blocked_force
 from ..experiments.sweep import LocalProcesses, Serial, _single_threaded, run_cases
 from ..motor import Motor
 from ..signals import make_signal
@@ -139,7 +147,8 @@ def design_motor(spec: Spec, actuator: CatalogueActuator, case: dict) -> Motor:
 
 
 def screen(spec: Spec, actuator: CatalogueActuator, case: dict) -> list[ms.Milestone]:
-    """The candidate-level milestones: slip resonance, supply, force and payload."""
+    """The candidate-level milestones: slip resonance, supply, force, payload and the pin's
+    wear over the lifetime at the candidate's preload."""
     resonance = ms.slip_resonance(actuator.stiffness, case["oscillating_mass"],
                                   spec.mounting_stiffness)
     amplitude = min(actuator.max_voltage, spec.voltage[1])
@@ -150,7 +159,19 @@ def screen(spec: Spec, actuator: CatalogueActuator, case: dict) -> list[ms.Miles
                       f"{case['signal']} with {case['dead_fraction']:.2g} patterns of dead time"),
             ms.force(spec, actuator, case["normal_force"]),
             ms._upper("budget", spec.payload_mass, case["moving_mass"], "kg",
-                      "the moving mass carries the payload")]
+                      "the moving mass carries the payload"),
+            ms.lifetime(spec, case["normal_force"])]
+
+
+def speed_error(spec: Spec, forward: float, backward: float) -> float:
+    """The worse relative error of |v| against the target, over both directions."""
+    return max(abs(abs(forward) / spec.speed.value - 1.0),
+               abs(abs(backward) / spec.backward_speed.value - 1.0))
+
+
+def speed_tolerance(spec: Spec) -> float:
+    """The tighter of the two directions' speed tolerances."""
+    return min(spec.speed.tolerance, spec.backward_speed.tolerance)
 
 
 def evaluate_case(settings: Settings, case: dict) -> dict:
@@ -158,9 +179,10 @@ def evaluate_case(settings: Settings, case: dict) -> dict:
     spec = settings.spec
     actuator = settings.actuators[case["actuator"]]
     checks = screen(spec, actuator, case)
-    result = {f"violation_{m.key}": max(0.0, -m.margin) for m in checks}
+    result = {f"violation_{m.key}": min(max(0.0, -m.margin), 1e3) for m in checks}
     result.update(forward_speed=math.nan, backward_speed=math.nan, dba=math.nan,
-                  peak_current=math.nan, simulated=0.0, failed=0.0)
+                  peak_current=math.nan, blocked_force=math.nan, violation_simulated_force=0.0,
+                  simulated=0.0, failed=0.0)
     if any(not m.passed for m in checks):
         return result
     motor = design_motor(spec, actuator, case)
@@ -172,6 +194,18 @@ def evaluate_case(settings: Settings, case: dict) -> dict:
     result["forward_speed"] = forward.mean_speed
     result["backward_speed"] = backward.mean_speed
     result["peak_current"] = actuator.capacitance * motor.drive.peak_slope()
+    if spec.force is not None and speed_error(spec, forward.mean_speed, backward.mean_speed
+                                              ) <= speed_tolerance(spec):
+        # Screened by the speed: only candidates that meet it get their load curves.
+        try:
+            forces = [blocked_force(m, run.mean_speed) for m, run in
+                      ((motor, forward), (motor.with_drive(motor.drive.reversed()), backward))]
+        except StickslipError:
+            result["failed"] = 1.0
+            return result
+        result["blocked_force"] = min(forces)
+        result["violation_simulated_force"] = max(
+            0.0, 1.0 - result["blocked_force"] / ms.required_force(spec))
     if settings.noise:
         try:
             estimate = noise.relative_estimate(motor, housing=settings.housing)
@@ -206,14 +240,22 @@ class Candidate:
         """The worse relative error of |v| against the target, over both directions."""
         if not self.simulated:
             return math.inf
-        return max(abs(abs(self.result["forward_speed"]) / self.spec.speed.value - 1.0),
-                   abs(abs(self.result["backward_speed"]) / self.spec.backward_speed.value - 1.0))
+        return speed_error(self.spec, self.result["forward_speed"],
+                           self.result["backward_speed"])
 
     @property
     def speed_ok(self) -> bool:
         """True when the speed error is within the specification's tolerance."""
-        low = min(self.spec.speed.tolerance, self.spec.backward_speed.tolerance)
-        return self.speed_error <= low
+        return self.speed_error <= speed_tolerance(self.spec)
+
+    @property
+    def force_ok(self) -> bool:
+        """True when the spec sets no force, or the simulated blocked force (worse direction)
+        carries the force target plus the payload's weight uphill."""
+        if self.spec.force is None:
+            return True
+        force = self.result.get("blocked_force", math.nan)
+        return math.isfinite(force) and self.result["violation_simulated_force"] == 0.0
 
     def mass(self, actuators) -> float:
         """Mass of actuator, oscillating and moving mass [kg]."""
@@ -221,8 +263,9 @@ class Candidate:
                 + self.case["moving_mass"])
 
     def admissible(self) -> bool:
-        """True when simulated, within the speed tolerance and, if asked, the noise limit."""
-        if not (self.simulated and self.speed_ok):
+        """True when simulated, within the speed tolerance, above the force target and, if
+        asked, below the noise limit."""
+        if not (self.simulated and self.speed_ok and self.force_ok):
             return False
         if self.spec.dba is not None:
             return math.isfinite(self.result["dba"]) and self.result["dba"] <= self.spec.dba
@@ -267,6 +310,30 @@ class DesignResult:
     def best(self, count: int = 3) -> list[Candidate]:
         """The first ``count`` designs of the front."""
         return self.front[:count]
+
+    def infeasibility(self) -> str:
+        """Why no candidate is admissible: the first target of speed, force, noise that no
+        simulated candidate meets, with the closest candidate's value."""
+        spec = self.spec
+        run = [c for c in self.candidates if c.simulated]
+        if not run:
+            return ("no candidate passed the screening milestones "
+                    f"({len(self.candidates)} evaluated)")
+        fast = [c for c in run if c.speed_ok]
+        if not fast:
+            closest = min(run, key=lambda c: c.speed_error)
+            return (f"target 'speed' missed by every simulated candidate (closest "
+                    f"{closest.speed_error:.0%} off, tolerance {speed_tolerance(spec):.0%})")
+        strong = [c for c in fast if c.force_ok]
+        if not strong:
+            forces = [c.result["blocked_force"] for c in fast
+                      if math.isfinite(c.result.get("blocked_force", math.nan))]
+            best = max(forces) if forces else math.nan
+            return (f"target 'force' ({spec.force_mode}) missed by every candidate that meets "
+                    f"the speed: simulated blocked force at most {best:.3g} N against "
+                    f"{ms.required_force(spec):.3g} N asked (the μ·F_N milestone passed)")
+        return (f"target 'dba' missed: the quietest candidate meeting speed and force gives "
+                f"{min(c.result['dba'] for c in strong):.3g} dBA against {spec.dba:.3g}")
 
 
 class PersistentProcesses(LocalProcesses):
@@ -371,7 +438,7 @@ def search(spec: Spec, catalogue: dict[str, CatalogueActuator], *, budget: int =
     names = [n for n, _, _ in names_bounds]
     lower = np.array([lo for _, lo, _ in names_bounds])
     upper = np.array([hi for _, _, hi in names_bounds])
-    constraints = 6 + (spec.dba is not None)
+    constraints = 8 + (spec.dba is not None)
     problem = Problem(n_var=len(names), n_obj=len(objectives), n_ieq_constr=constraints,
                       xl=lower, xu=upper)
     algorithm = NSGA2(pop_size=population, eliminate_duplicates=True)
@@ -417,14 +484,16 @@ def _objective(result: DesignResult, candidate: Candidate, name: str) -> float:
 
 
 def _constraints(candidate: Candidate) -> list[float]:
-    """<= 0 when satisfied: the four screening milestones, the speed tolerance, a failed run,
-    and the dBA cap."""
+    """<= 0 when satisfied: the five screening milestones, the speed tolerance, the simulated
+    blocked force (0 until the speed is met: it is simulated only then), a failed run, and the
+    dBA cap."""
     r = candidate.result
     spec = candidate.spec
     values = [r["violation_frequency"], r["violation_supply"], r["violation_force"],
-              r["violation_budget"]]
-    tolerance = min(spec.speed.tolerance, spec.backward_speed.tolerance)
+              r["violation_budget"], r["violation_lifetime"]]
+    tolerance = speed_tolerance(spec)
     values.append(min(candidate.speed_error, 10.0) - tolerance if candidate.simulated else 1.0)
+    values.append(r["violation_simulated_force"])
     values.append(r["failed"])
     if spec.dba is not None:
         dba = r["dba"]

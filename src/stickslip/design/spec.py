@@ -10,7 +10,8 @@ DEFAULT_TOLERANCE). Sections and keys::
                 stroke, payload = "36 g" or { mass, angle }, lifetime (cycles)
     [supply]    voltage = "150 V" or ["-20 V", "150 V"], current_limit
     [priority]  noise = true|false, dba (cap, needs calibration), distance, calibration
-    [budget]    volume or mass, ceramic = "5x5x20 mm", actuators = [names], catalogue = file
+    [budget]    volume or mass, ceramic = "5x5x20 mm", actuators = [names], catalogue = file,
+                guidance (length the guidance and pad allow the pin to travel)
     [mounting]  stiffness (of the frame behind the actuator, default rigid)
     [search]    oscillating_mass, moving_mass, frequency, dead_time (patterns): [low, high]
                 ranges; signals = ["x2", "qst3"]
@@ -39,7 +40,7 @@ _KEYS = {
                 "payload", "lifetime"},
     "supply": {"voltage", "current_limit"},
     "priority": {"noise", "dba", "distance", "calibration", "housing"},
-    "budget": {"volume", "mass", "ceramic", "actuators", "catalogue"},
+    "budget": {"volume", "mass", "ceramic", "actuators", "catalogue", "guidance"},
     "mounting": {"stiffness"},
     "search": {"oscillating_mass", "moving_mass", "frequency", "dead_time", "signals"},
     "environment": {"notes"},
@@ -102,6 +103,7 @@ class Spec:
     dead_time: tuple[float, float]
     signals: tuple[str, ...]
     notes: str = ""
+    guidance: float | None = None  # [m] length of the guidance / pad track
     origin: str = field(default="spec", compare=False)
 
     @property
@@ -266,7 +268,8 @@ def spec_from_dict(data: dict, origin: str = "spec") -> Spec:
         moving_mass=_range(search.get("moving_mass"), "kg", "search.moving_mass"),
         frequency_range=_range(search.get("frequency"), "Hz", "search.frequency"),
         dead_time=dead_time, signals=tuple(signals),
-        notes=str(environment.get("notes", "")), origin=origin)
+        notes=str(environment.get("notes", "")),
+        guidance=_optional(budget, "guidance", "m", "budget.guidance"), origin=origin)
 
 
 def load_spec(path) -> Spec:
