@@ -82,3 +82,18 @@ def test_design_writes_loadable_motors_and_keeps_existing_files(tmp_path, capsys
     assert code == 2 and "exists" in err and err.count("\n") == 1
     code, _, err = run(capsys, *args, "--overwrite")
     assert code == 0, err
+
+
+def test_force_out_of_simulated_reach_exits_2_naming_the_force(tmp_path, capsys):
+    """The tribometer spec asking 2 N: the μ·F_N milestone (2.5 N at 5 N) passes, the load
+    curves of the candidates that meet the speed do not reach it."""
+    text = Path(TRIBOMETER).read_text().replace(
+        'force = { value = "0.3 N", mode = "blocked" }', 'force = "2 N"')
+    assert 'force = "2 N"' in text
+    (tmp_path / "strong.toml").write_text(text)
+    code, out, err = run(capsys, "design", tmp_path / "strong.toml", "--out", tmp_path / "out",
+                         "--budget", "16", "--population", "8", "--quiet")
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1
+    assert "no feasible design" in err and "target 'force'" in err and "1.8 N asked" in err
+    assert not (tmp_path / "out" / "design-01.toml").exists()

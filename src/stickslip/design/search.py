@@ -59,7 +59,11 @@ FRICTION_PRESET = "SPA-tribometer"
 # 0.5 g (SPA35XS, Table 5.1) to 20 g (tribometer, Fig.3.8) for the OM).
 DEFAULT_OM = (0.3e-3, 20e-3)
 DEFAULT_MM = (0.5e-3, 60e-3)
-PRELOAD_SPAN = 3.0  # the free preload ranges over [F_N, 3 F_N] from the force milestone
+# The free preload ranges over [F_N, PRELOAD_SPAN·F_N] from the force milestone (F_N = F/μ):
+# assumption: the simulated blocked force of the designs is 10-30 % of μ·F_N (the tribometer
+# design 0.64 N at 5 N, the QST-3f designs on APA35XS 0.25 N at 4.2 N), so the preload that
+# delivers a force target by simulation is several times the μ·F_N sizing.
+PRELOAD_SPAN = 10.0
 
 
 @dataclass(frozen=True)
@@ -313,8 +317,10 @@ class DesignResult:
 
     def infeasibility(self) -> str:
         """Why no candidate is admissible: the first target of speed, force, noise that no
-        simulated candidate meets, with the closest candidate's value."""
+        simulated candidate meets, with the closest candidate's value ("" when one is)."""
         spec = self.spec
+        if self.front:
+            return ""
         run = [c for c in self.candidates if c.simulated]
         if not run:
             return ("no candidate passed the screening milestones "
