@@ -185,3 +185,30 @@ def test_force_that_no_simulated_candidate_reaches_is_reported_naming_the_force(
     assert not result.front
     message = result.infeasibility()
     assert "target 'force'" in message and "1.8 N asked" in message
+
+
+def test_report_wears_the_pin_with_the_designs_simulated_sliding(tribometer):
+    """The pin's relative path is at least the moving mass' travel (the OM returns each period),
+    so the simulated sliding per travel is >= 1, the ideal stick-slip of the milestone; the
+    report's wear over the lifetime scales the milestone's by it (Archard is linear in s)."""
+    import dataclasses
+
+    from stickslip.design import milestones as ms
+    from stickslip.design.report import lifetime_wear, performance_rows, slip_ratio
+
+    spec, result, _ = tribometer
+    best = result.best(1)[0]
+    motor = design_motor(spec, result.settings.actuators[best.case["actuator"]], best.case)
+    run = simulate(motor, periods=12)
+    ratio = slip_ratio(run)
+    assert ratio >= 0.99
+    lasting = dataclasses.replace(spec, lifetime=1e5)
+    worn, same = lifetime_wear(lasting, best, run)
+    ideal = ms.pin_wear(best.case["normal_force"], 1e5, ms.cycle_path(lasting))
+    assert same == ratio and worn.volume == pytest.approx(ratio * ideal.volume)
+    assert worn.sliding_distance == pytest.approx(1e5 * 2 * spec.stroke * ratio)
+    rows = performance_rows(result, best, None, wear=(worn, ratio))
+    row = next(r for r in rows if r[0].startswith("pin wear depth"))
+    assert row[1] == pytest.approx(worn.depth * 1e6) and row[4] == (worn.depth <= 100e-6)
+    force = next(r for r in rows if "simulated blocked force" in r[0])
+    assert force[1] == best.result["blocked_force"] and force[4] is True

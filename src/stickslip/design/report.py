@@ -85,6 +85,30 @@ def hybrid_speeds(motor, modes) -> tuple[float, float]:
     return forward.mean_speed, backward.mean_speed
 
 
+def slip_ratio(run) -> float:
+    """Pin sliding per metre of moving-mass travel in a simulated run (1 for ideal stick-slip;
+    :func:`stickslip.tribology.wear.sliding_per_operating_cycle` over a 1 m cycle), from the
+    steady half of the run."""
+    from ..tribology.wear import sliding_per_operating_cycle
+
+    data = run.dataset
+    half = data["time"].size // 2
+    width = 1.0  # the pin's sliding does not depend on the contact width
+    return sliding_per_operating_cycle(
+        data["time"].values[half:], data["oscillating_displacement"].values[half:],
+        data["moving_displacement"].values[half:], width, cycle_path=1.0).pin
+
+
+def lifetime_wear(spec, candidate: Candidate, run):
+    """The pin's wear over the spec's lifetime at the design's preload, with the sliding per
+    cycle of the design's own simulated run (``None`` without a lifetime target)."""
+    if spec.lifetime is None:
+        return None
+    ratio = slip_ratio(run)
+    return ms.pin_wear(candidate.case["normal_force"], spec.lifetime, ms.cycle_path(spec),
+                       ratio), ratio
+
+
 def write_outputs(result: DesignResult, folder, *, count: int = 3, overwrite: bool = False,
                   load_curves: bool = True, datasheets: bool = False, modes=None,
                   progress: bool = False) -> list[Path]:
@@ -159,15 +183,16 @@ def _design_files(result, candidate, name, targets, folder, load_curves, datashe
         written.append(write_datasheet(motor, folder / f"{name}-datasheet", progress=progress))
     hybrid = None if modes is None else hybrid_speeds(motor, modes)
     page = targets[f"{name}.html"]
-    page.write_text(_html(result, candidate, name, curves, datasheets, hybrid))
+    page.write_text(_html(result, candidate, name, curves, datasheets, hybrid,
+                          lifetime_wear(spec, candidate, run)))
     written.append(page)
     return written
 
 
-def performance_rows(result: DesignResult, candidate: Candidate, curves, hybrid=None
-                     ) -> list[tuple]:
+def performance_rows(result: DesignResult, candidate: Candidate, curves, hybrid=None,
+                     wear=None) -> list[tuple]:
     """(quantity, predicted, target, unit, passed, Fig.7.1 step) of a design; ``hybrid``: its
-    (forward, backward) speeds on the hybrid model."""
+    (forward, backward) speeds on the hybrid model; ``wear``: :func:`lifetime_wear`."""
     spec, r = result.spec, candidate.result
     rows = [("no-load speed, forward", abs(r["forward_speed"]) * 1e3,
              f"{spec.speed.value * 1e3:.4g} ± {spec.speed.tolerance:.0%}", "mm/s",
@@ -197,6 +222,12 @@ def performance_rows(result: DesignResult, candidate: Candidate, curves, hybrid=
             rows.append((f"no-load speed, {label}, hybrid model", abs(speed) * 1e3,
                          f"{target.value * 1e3:.4g} ± {target.tolerance:.0%}", "mm/s",
                          target.within(abs(speed)), "IV"))
+    if wear is not None:
+        worn, ratio = wear
+        rows.append((f"pin wear depth over {worn.cycles:.3g} cycles (simulated sliding "
+                     f"{ratio:.3g} × the travel)", worn.depth * 1e6,
+                     f"≤ {ms.ALLOWABLE_WEAR_DEPTH * 1e6:.3g} (§3.1.1.2)", "µm",
+                     worn.depth <= ms.ALLOWABLE_WEAR_DEPTH, "III"))
     if math.isfinite(r["dba"]):
         target = "—" if spec.dba is None else f"≤ {spec.dba:.3g}"
         unit = "dBA" if spec.calibration else "dBA re arbitrary"
@@ -246,7 +277,7 @@ def _verdict(passed) -> str:
 
 
 def _html(result: DesignResult, candidate: Candidate, name: str, curves, datasheet,
-          hybrid=None) -> str:
+          hybrid=None, wear=None) -> str:
     spec = result.spec
     actuator = result.settings.actuators[candidate.case["actuator"]]
     spec_level = ms.actuator_milestones(spec, actuator)
@@ -259,7 +290,7 @@ def _html(result: DesignResult, candidate: Candidate, name: str, curves, datashe
     performance = "\n".join(
         f"<tr><td>{step}</td><td>{html.escape(q)}</td><td class='num'>{_cell(v)}</td>"
         f"<td>{_cell(t)}</td><td>{html.escape(u)}</td><td>{_verdict(p)}</td></tr>"
-        for q, v, t, u, p, step in performance_rows(result, candidate, curves, hybrid))
+        for q, v, t, u, p, step in performance_rows(result, candidate, curves, hybrid, wear))
     case = candidate.case
     flow = "\n".join(f"<li><b>{step}</b> {html.escape(text)} <i>({html.escape(src)})</i></li>"
                      for step, text, src in FLOW)
