@@ -1,6 +1,6 @@
 """Design helpers and milestones against the thesis: hinge of §3.1.1.2 (Eq.3.1-3.5), springs in
 series, dovetail (Eq.3.6), pin sizing (Table 3.2), and the lumped sizing of Fig.3.3 / Fig.3.8
-through the design search's own evaluation.
+through the design search's own evaluation, the sliding of the lifetime milestone (§3.3).
 
 Where §3.1.1.2's printed numbers do not follow from its own equations and inputs, the check
 keeps the thesis' number and tolerance and declares the departure with the arithmetic.
@@ -118,3 +118,18 @@ def _():
        unit="mm/s", rel_tol=0.10, quick=False)
 def _():
     return _sizing_speed(12e-3, 36e-3)
+
+
+@check("s3.3-lifetime-sliding", quantity="pin sliding of the lifetime milestone over 1e6 "
+       "operating cycles (ideal stick-slip, no stroke given: the 2 mm cycle)",
+       source="thesis §3.3 notes 11-12 (1e6 cycles are 2 km of equivalent sliding)",
+       reference=2e3, unit="m", rel_tol=1e-9)
+def _():
+    from ..design import milestones as ms
+    from ..design.spec import spec_from_dict
+
+    spec = spec_from_dict({"name": "lifetime", "targets": {"speed": "20 mm/s",
+                                                           "normal_force": "5 N",
+                                                           "lifetime": 1e6},
+                           "supply": {"voltage": "150 V", "current_limit": "1 A"}})
+    return ms.pin_wear(5.0, spec.lifetime, ms.cycle_path(spec)).sliding_distance
