@@ -2,7 +2,8 @@
 
 The tribometer specification (§3.1.1) with a budget of 256 candidates (populations of 32), once
 on one process and once on every core through the sweep engine; the numba kernel and the worker
-processes are warmed up first. Run: python benchmarks/bench_design.py
+processes are warmed up first. Candidates that meet the speed target also get their load curves
+(the simulated force constraint), which dominates the time. Run: python benchmarks/bench_design.py
 """
 
 from __future__ import annotations
@@ -33,11 +34,13 @@ def main() -> None:
                         workers=workers, progress=False)
         elapsed = time.perf_counter() - start
         simulated = sum(c.simulated for c in result.candidates)
-        rows.append((workers, elapsed, len(result.candidates), simulated))
+        loaded = sum(c.result["blocked_force"] == c.result["blocked_force"]  # not NaN
+                     for c in result.candidates)
+        rows.append((workers, elapsed, len(result.candidates), simulated, loaded))
     print(f"tribometer design search: budget {BUDGET}, population {POPULATION}")
-    for workers, elapsed, count, simulated in rows:
+    for workers, elapsed, count, simulated, loaded in rows:
         print(f"  {workers:2d} worker(s)  {elapsed:7.2f} s  {count / elapsed:7.2f} candidates/s  "
-              f"({simulated} of {count} simulated)")
+              f"({simulated} of {count} simulated, {loaded} load-tested)")
     print(f"  speed-up {rows[0][1] / rows[1][1]:.2f} x on {cores} cores")
 
 
