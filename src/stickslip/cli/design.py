@@ -19,7 +19,8 @@ def register(subparsers) -> None:
                     "milestones of the thesis (§7.2) for every catalogue actuator, refuse it "
                     "naming the limiting milestone when none can meet it, otherwise search "
                     "(NSGA-II over actuator, masses, preload, signal, frequency, dead time; "
-                    "each candidate simulated both ways) and write to DIR: pareto.csv, "
+                    "each candidate simulated both ways, its blocked force by load curves "
+                    "once it meets the speed) and write to DIR: pareto.csv, "
                     "pareto.json, design-01.toml (the best by the spec's priority), "
                     "design-02.toml, ... (motor files for --config) and an HTML report per "
                     f"design. Resumable: evaluated candidates are kept in DIR/{STORE}.")
