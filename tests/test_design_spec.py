@@ -77,3 +77,18 @@ def test_search_ranges(values):
     else:
         with pytest.raises(ConfigError, match="search.oscillating_mass"):
             spec_from_dict(data)
+
+
+@given(st.one_of(st.floats(max_value=0.0, allow_nan=False), st.just("-5 mm"),
+                 st.just("5 N"), st.just("zero")))
+def test_a_bad_guidance_length_is_one_error_naming_it(value):
+    with pytest.raises(ConfigError, match="budget.guidance"):
+        spec_from_dict(with_("budget", guidance=value))
+
+
+def test_guidance_and_lifetime_parse_in_si():
+    spec = spec_from_dict({**with_("budget", guidance="10 cm"),
+                           "targets": {"speed": "20 mm/s", "lifetime": "1e6",
+                                       "stroke": "90 mm"}})
+    assert spec.guidance == pytest.approx(0.1) and spec.lifetime == 1e6
+    assert spec.stroke == pytest.approx(0.09)
