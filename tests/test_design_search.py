@@ -148,3 +148,67 @@ def test_hybrid_check_on_the_modal_twin_reproduces_the_lumped_speeds(tribometer,
     assert backward == pytest.approx(best.result["backward_speed"], rel=0.05)
     write_outputs(result, tmp_path / "out", count=1, load_curves=False, modes=modes)
     assert "hybrid model" in (tmp_path / "out" / "design-01.html").read_text()
+
+
+def test_tribometer_front_meets_the_force_target_by_simulation(tribometer):
+    """Every admissible design had its load curve simulated both ways, and the worse blocked
+    force carries the target (0.3 N - 10 %); it stays below the μs·F_N bound."""
+    from stickslip.design.milestones import required_force
+    from stickslip.experiments.loadcurve import blocked_force_bound
+
+    spec, result, _ = tribometer
+    assert result.front
+    for candidate in result.front:
+        force = candidate.result["blocked_force"]
+        motor = design_motor(spec, result.settings.actuators[candidate.case["actuator"]],
+                             candidate.case)
+        assert required_force(spec) <= force < blocked_force_bound(motor)
+    # Only candidates that met the speed were load-tested (the screening).
+    for candidate in result.candidates:
+        if not candidate.speed_ok:
+            assert math.isnan(candidate.result["blocked_force"])
+
+
+def test_force_that_no_simulated_candidate_reaches_is_reported_naming_the_force():
+    """2 N at F_N = 5 N passes the μ·F_N milestone (2.5 N) but the tribometer designs deliver
+    well under 1 N by simulation: no feasible design, the force named."""
+    import dataclasses
+
+    from stickslip.design.spec import Target
+
+    spec = load_spec(SPECS / "tribometer.toml")
+    strong = dataclasses.replace(spec, force=Target(2.0, 0.1))
+    actuators = viable(strong)
+    assert "APA60S" in actuators  # the milestones pass
+    result = search(strong, actuators, **TINY)
+    assert any(c.speed_ok for c in result.candidates)  # the speed is easy
+    assert not result.front
+    message = result.infeasibility()
+    assert "target 'force'" in message and "1.8 N asked" in message
+
+
+def test_report_wears_the_pin_with_the_designs_simulated_sliding(tribometer):
+    """The pin's relative path is at least the moving mass' travel (the OM returns each period),
+    so the simulated sliding per travel is >= 1, the ideal stick-slip of the milestone; the
+    report's wear over the lifetime scales the milestone's by it (Archard is linear in s)."""
+    import dataclasses
+
+    from stickslip.design import milestones as ms
+    from stickslip.design.report import lifetime_wear, performance_rows, slip_ratio
+
+    spec, result, _ = tribometer
+    best = result.best(1)[0]
+    motor = design_motor(spec, result.settings.actuators[best.case["actuator"]], best.case)
+    run = simulate(motor, periods=12)
+    ratio = slip_ratio(run)
+    assert ratio >= 0.99
+    lasting = dataclasses.replace(spec, lifetime=1e5)
+    worn, same = lifetime_wear(lasting, best, run)
+    ideal = ms.pin_wear(best.case["normal_force"], 1e5, ms.cycle_path(lasting))
+    assert same == ratio and worn.volume == pytest.approx(ratio * ideal.volume)
+    assert worn.sliding_distance == pytest.approx(1e5 * 2 * spec.stroke * ratio)
+    rows = performance_rows(result, best, None, wear=(worn, ratio))
+    row = next(r for r in rows if r[0].startswith("pin wear depth"))
+    assert row[1] == pytest.approx(worn.depth * 1e6) and row[4] == (worn.depth <= 100e-6)
+    force = next(r for r in rows if "simulated blocked force" in r[0])
+    assert force[1] == best.result["blocked_force"] and force[4] is True

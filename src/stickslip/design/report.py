@@ -33,7 +33,7 @@ FLOW = (("I", "mechanical design: milestones", "§7.2 Fig.7.1 (pre-sizing)"),
 
 CSV_FIELDS = ("design", "actuator", "oscillating_mass", "moving_mass", "normal_force", "signal",
               "frequency", "dead_time", "forward_speed", "backward_speed", "speed_error",
-              "mass", "peak_current", "dba")
+              "blocked_force", "mass", "peak_current", "dba")
 
 
 def motor_toml(table: dict) -> str:
@@ -69,6 +69,7 @@ def _row(result: DesignResult, index: int | None, candidate: Candidate) -> dict:
             "dead_time": case["dead_fraction"] / case["frequency"],
             "forward_speed": r["forward_speed"], "backward_speed": r["backward_speed"],
             "speed_error": candidate.speed_error,
+            "blocked_force": r.get("blocked_force", math.nan),
             "mass": candidate.mass(result.settings.actuators),
             "peak_current": r["peak_current"], "dba": r["dba"]}
 
@@ -82,6 +83,30 @@ def hybrid_speeds(motor, modes) -> tuple[float, float]:
     hybrid = motor.replace(structure=load_modal_structure(modes))
     forward, backward = steady_speeds([hybrid, hybrid.with_drive(hybrid.drive.reversed())])
     return forward.mean_speed, backward.mean_speed
+
+
+def slip_ratio(run) -> float:
+    """Pin sliding per metre of moving-mass travel in a simulated run (1 for ideal stick-slip;
+    :func:`stickslip.tribology.wear.sliding_per_operating_cycle` over a 1 m cycle), from the
+    steady half of the run."""
+    from ..tribology.wear import sliding_per_operating_cycle
+
+    data = run.dataset
+    half = data["time"].size // 2
+    width = 1.0  # the pin's sliding does not depend on the contact width
+    return sliding_per_operating_cycle(
+        data["time"].values[half:], data["oscillating_displacement"].values[half:],
+        data["moving_displacement"].values[half:], width, cycle_path=1.0).pin
+
+
+def lifetime_wear(spec, candidate: Candidate, run):
+    """The pin's wear over the spec's lifetime at the design's preload, with the sliding per
+    cycle of the design's own simulated run (``None`` without a lifetime target)."""
+    if spec.lifetime is None:
+        return None
+    ratio = slip_ratio(run)
+    return ms.pin_wear(candidate.case["normal_force"], spec.lifetime, ms.cycle_path(spec),
+                       ratio), ratio
 
 
 def write_outputs(result: DesignResult, folder, *, count: int = 3, overwrite: bool = False,
@@ -158,15 +183,16 @@ def _design_files(result, candidate, name, targets, folder, load_curves, datashe
         written.append(write_datasheet(motor, folder / f"{name}-datasheet", progress=progress))
     hybrid = None if modes is None else hybrid_speeds(motor, modes)
     page = targets[f"{name}.html"]
-    page.write_text(_html(result, candidate, name, curves, datasheets, hybrid))
+    page.write_text(_html(result, candidate, name, curves, datasheets, hybrid,
+                          lifetime_wear(spec, candidate, run)))
     written.append(page)
     return written
 
 
-def performance_rows(result: DesignResult, candidate: Candidate, curves, hybrid=None
-                     ) -> list[tuple]:
+def performance_rows(result: DesignResult, candidate: Candidate, curves, hybrid=None,
+                     wear=None) -> list[tuple]:
     """(quantity, predicted, target, unit, passed, Fig.7.1 step) of a design; ``hybrid``: its
-    (forward, backward) speeds on the hybrid model."""
+    (forward, backward) speeds on the hybrid model; ``wear``: :func:`lifetime_wear`."""
     spec, r = result.spec, candidate.result
     rows = [("no-load speed, forward", abs(r["forward_speed"]) * 1e3,
              f"{spec.speed.value * 1e3:.4g} ± {spec.speed.tolerance:.0%}", "mm/s",
@@ -176,6 +202,12 @@ def performance_rows(result: DesignResult, candidate: Candidate, curves, hybrid=
              "mm/s", spec.backward_speed.within(abs(r["backward_speed"])), "II"),
             ("peak drive current (smooth parts)", r["peak_current"],
              f"≤ {spec.current_limit:.3g}", "A", r["peak_current"] <= spec.current_limit, "II")]
+    if spec.force is not None:
+        required = ms.required_force(spec)
+        rows.append((f"{spec.force_mode} force target: simulated blocked force, worse "
+                     f"direction (search)", r.get("blocked_force", math.nan),
+                     f"≥ {required:.3g} (target − tolerance + payload weight)", "N",
+                     candidate.force_ok, "III"))
     if isinstance(curves, dict):
         for direction, label in ((1, "forward"), (-1, "backward")):
             force = curves[direction].blocked_force
@@ -190,6 +222,12 @@ def performance_rows(result: DesignResult, candidate: Candidate, curves, hybrid=
             rows.append((f"no-load speed, {label}, hybrid model", abs(speed) * 1e3,
                          f"{target.value * 1e3:.4g} ± {target.tolerance:.0%}", "mm/s",
                          target.within(abs(speed)), "IV"))
+    if wear is not None:
+        worn, ratio = wear
+        rows.append((f"pin wear depth over {worn.cycles:.3g} cycles (simulated sliding "
+                     f"{ratio:.3g} × the travel)", worn.depth * 1e6,
+                     f"≤ {ms.ALLOWABLE_WEAR_DEPTH * 1e6:.3g} (§3.1.1.2)", "µm",
+                     worn.depth <= ms.ALLOWABLE_WEAR_DEPTH, "III"))
     if math.isfinite(r["dba"]):
         target = "—" if spec.dba is None else f"≤ {spec.dba:.3g}"
         unit = "dBA" if spec.calibration else "dBA re arbitrary"
@@ -202,8 +240,9 @@ def _spec_text(spec) -> str:
     """The spec's targets in one sentence, with those the search does not use said so."""
     parts = [f"speed {spec.speed.value * 1e3:.4g} mm/s ± {spec.speed.tolerance:.0%}"]
     if spec.force is not None:
-        parts.append(f"{spec.force_mode} force {spec.force.value:.3g} N (milestone μ·F_N; "
-                     f"the load curve below)")
+        parts.append(f"{spec.force_mode} force {spec.force.value:.3g} N ± "
+                     f"{spec.force.tolerance:.0%} (milestone μ·F_N, then the simulated blocked "
+                     f"force of every candidate that meets the speed)")
     if spec.frequency is not None:
         parts.append(f"frequency {spec.frequency.value:.4g} Hz")
     if spec.normal_force is not None:
@@ -215,14 +254,11 @@ def _spec_text(spec) -> str:
                  f"{spec.current_limit:.3g} A")
     if spec.noise_priority:
         parts.append("noise first")
-    unused = []
     if spec.stroke is not None:
-        unused.append(f"stroke {spec.stroke * 1e3:.4g} mm")
+        parts.append(f"stroke {spec.stroke * 1e3:.4g} mm (milestone 'stroke')")
     if spec.lifetime is not None:
-        unused.append(f"lifetime {spec.lifetime:.3g} cycles")
+        parts.append(f"lifetime {spec.lifetime:.3g} cycles (milestone 'lifetime')")
     text = "; ".join(parts) + "."
-    if unused:
-        text += " Recorded, not sized by this version: " + ", ".join(unused) + "."
     if spec.notes:
         text += f" Environment: {spec.notes}"
     return text
@@ -241,7 +277,7 @@ def _verdict(passed) -> str:
 
 
 def _html(result: DesignResult, candidate: Candidate, name: str, curves, datasheet,
-          hybrid=None) -> str:
+          hybrid=None, wear=None) -> str:
     spec = result.spec
     actuator = result.settings.actuators[candidate.case["actuator"]]
     spec_level = ms.actuator_milestones(spec, actuator)
@@ -254,7 +290,7 @@ def _html(result: DesignResult, candidate: Candidate, name: str, curves, datashe
     performance = "\n".join(
         f"<tr><td>{step}</td><td>{html.escape(q)}</td><td class='num'>{_cell(v)}</td>"
         f"<td>{_cell(t)}</td><td>{html.escape(u)}</td><td>{_verdict(p)}</td></tr>"
-        for q, v, t, u, p, step in performance_rows(result, candidate, curves, hybrid))
+        for q, v, t, u, p, step in performance_rows(result, candidate, curves, hybrid, wear))
     case = candidate.case
     flow = "\n".join(f"<li><b>{step}</b> {html.escape(text)} <i>({html.escape(src)})</i></li>"
                      for step, text, src in FLOW)
