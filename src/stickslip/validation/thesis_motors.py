@@ -1,6 +1,7 @@
-"""The thesis' motors: speeds, modes, thresholds, forces and noise the thesis measured or
-simulated (Fig.5.6–5.7, Fig.6.6–6.7, Fig.6.13, Fig.2.10; the tribometer's Fig.3.8, Table 3.1 and
-Table 5.4 are in ``validation/tribometer.py``).
+"""The thesis' motors: speeds, modes and thresholds the thesis measured or simulated
+(Fig.5.6–5.7, Fig.6.6–6.7, Fig.2.10; the tribometer's Fig.3.8, Table 3.1 and Table 5.4 are in
+``validation/tribometer.py``, Fig.6.13's speeds, forces and levels on SPA-noise in
+``validation/presets_chapter6.py``).
 
 References are the thesis' numbers. Where today's presets miss them the check keeps the thesis'
 value and tolerance and states the measured cause as ``departure``.
@@ -17,44 +18,8 @@ from ..config import load_preset
 from ..signals import make_signal
 from ..simulate import simulate
 from . import Measured, check
-from .presets_chapter6 import FORCE_DEPARTURE, LEVEL_DEPARTURE
 
-# Fig.6.13 runs "a same SPA" at 800 Hz (Fig.6.9), 150 V: the chapter-6 motor on its housing, the
-# preset SPA-noise.
-FIG_6_13_FREQUENCY = 800.0  # [Hz]
-FIG_6_13_VOLTAGE = 150.0  # [V]
-FIG_6_13_X2_LEVEL = 80.0  # [dBA] the x² level, used as the calibration (Fig.6.13)
 PERIODS = 20
-
-
-def _fig_6_13_motor(signal: str):
-    motor = load_preset("SPA-noise")
-    return motor.with_drive(make_signal(signal, frequency=FIG_6_13_FREQUENCY,
-                                        amplitude=FIG_6_13_VOLTAGE))
-
-
-@functools.lru_cache(maxsize=None)
-def _fig_6_13_run(signal: str) -> dict:
-    """Speed, blocked force and uncalibrated dBA of one Fig.6.13 signal."""
-    from ..experiments.compare import blocked_force
-    from ..experiments.loadcurve import MOVING_SHARE, stroke
-    from ..noise import relative_estimate
-
-    motor = _fig_6_13_motor(signal)
-    estimate = relative_estimate(motor)
-    speed = estimate.mean_speed
-    # A drive that does not move the slider forward at no load (the load curve's own criterion)
-    # pushes no load forward: 0 N. A force too small for the default spring is measured on a
-    # softer one (compare.blocked_force).
-    moves = speed * motor.drive.period > MOVING_SHARE * stroke(motor)
-    force = blocked_force(motor, speed) if moves else 0.0
-    return {"motor": motor.name, "speed": speed, "force": force, "dba": estimate.dba}
-
-
-def _fig_6_13_detail(signal: str) -> str:
-    run = _fig_6_13_run(signal)
-    return (f"{run['motor']} at {FIG_6_13_FREQUENCY:g} Hz, {FIG_6_13_VOLTAGE:g} V: speed "
-            f"{run['speed'] * 1e3:.3g} mm/s, blocked force {run['force']:.3g} N")
 
 
 # -- Fig.5.6 and Fig.5.7: SPA35XS ---------------------------------------------------------------
@@ -156,54 +121,6 @@ def _():
     return Measured(threshold, plot=plot)
 
 
-# -- Fig.6.13: x², QST-2f and QST-3f at 800 Hz ----------------------------------------------------
-# The measured causes on SPA-noise are those of its own checks (presets_chapter6): it is fitted
-# to Fig.6.13's speeds, and misses the forces and the QST levels.
-# signal: (name, speed [m/s], blocked force [N], speed departure, force departure)
-FIG_6_13 = {
-    "x2": ("x²", 7.5e-3, 2.0, "", FORCE_DEPARTURE),
-    "qst2": ("QST-2f", 1.5e-3, 0.5, "", FORCE_DEPARTURE),
-    "qst3": ("QST-3f", 7.5e-3, 1.0, "", FORCE_DEPARTURE),
-}
-
-
-def _register_fig_6_13(signal, name, speed, force, speed_departure, force_departure):
-    def measured(key):
-        return lambda: Measured(_fig_6_13_run(signal)[key], detail=_fig_6_13_detail(signal))
-
-    check(f"fig6.13-{signal}-speed", quantity=f"{name} speed at 800 Hz",
-          source=f"thesis Fig.6.13 ({speed * 1e3:g} mm/s)", reference=speed, unit="mm/s",
-          rel_tol=0.30, departure=speed_departure,
-          )(measured("speed"))
-    check(f"fig6.13-{signal}-blocked-force", quantity=f"{name} blocked force at 800 Hz "
-          "(hanging mode)", source=f"thesis Fig.6.13 ({force:g} N)", reference=force, unit="N",
-          rel_tol=0.50, departure=force_departure,
-          )(measured("force"))
-
-
-for _signal, _row in FIG_6_13.items():
-    _register_fig_6_13(_signal, *_row)
-
-
-def _calibrated_level(signal: str) -> float:
-    """The signal's dBA with x² set to Fig.6.13's 80 dBA (same motor, same rigid housing)."""
-    return FIG_6_13_X2_LEVEL + _fig_6_13_run(signal)["dba"] - _fig_6_13_run("x2")["dba"]
-
-
-@check("fig6.13-qst2-level", quantity="QST-2f sound level, x² calibrated to 80 dBA",
-       source="thesis Fig.6.13 (61 dBA)", reference=61.0, unit="dBA", abs_tol=4.0,
-       departure=LEVEL_DEPARTURE)
-def _():
-    return _calibrated_level("qst2")
-
-
-@check("fig6.13-qst3-level", quantity="QST-3f sound level, x² calibrated to 80 dBA",
-       source="thesis Fig.6.13 (64 dBA)", reference=64.0, unit="dBA", abs_tol=4.0,
-       departure=LEVEL_DEPARTURE)
-def _():
-    return _calibrated_level("qst3")
-
-
 # -- hybrid model: the modal form of a chain is the chain (§5.1.2) -------------------------------
 @check("s5.1.2-hybrid-equals-lumped", quantity="SPA35XS on its own chain's modes (two-way, rigid "
        "casing): relative speed difference to the lumped chain",
@@ -256,4 +173,6 @@ def _():
 def _():
     from ..noise import relative_estimate
 
-    return relative_estimate(_fig_6_13_motor("x2-delay")).acoustic_fundamental
+    motor = load_preset("SPA-noise")  # Fig.6.9-6.11's motor, 800 Hz, 150 V
+    return relative_estimate(motor.with_drive(make_signal(
+        "x2-delay", frequency=800.0, amplitude=150.0))).acoustic_fundamental
