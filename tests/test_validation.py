@@ -215,9 +215,9 @@ def test_out_that_is_a_file_and_a_pattern_that_matches_nothing(tmp_path, capsys)
 def test_only_matches_ids_and_topics_by_glob_or_part():
     checks = all_checks()
     assert {c.topic for c in select(checks, "acoustics")} == {"acoustics"}
-    chosen = [c.id for c in select(checks, "fig6.13-x2-*")]
-    assert {"fig6.13-x2-speed", "fig6.13-x2-blocked-force"} <= set(chosen)
-    assert all(i.startswith("fig6.13-x2-") for i in chosen)
+    chosen = [c.id for c in select(checks, "fig6.13-spa-noise-*-x2")]
+    assert {"fig6.13-spa-noise-speed-x2", "fig6.13-spa-noise-force-x2"} <= set(chosen)
+    assert all(i.startswith("fig6.13-spa-noise-") and i.endswith("-x2") for i in chosen)
     assert all("notch" in c.id for c in select(checks, "notch"))
 
 
