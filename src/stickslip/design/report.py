@@ -19,6 +19,7 @@ import math
 from pathlib import Path
 
 from ..cli.common import to_jsonable, writable_path
+from .. import pages
 from ..errors import OutputExistsError, StickslipError
 from ..signals import _toml_value
 from . import milestones as ms
@@ -297,21 +298,9 @@ def _html(result: DesignResult, candidate: Candidate, name: str, curves, datashe
     figures = [(f"{name}-displacements.png", "displacements of the OM and MM (step II)")]
     if isinstance(curves, dict):
         figures.append((f"{name}-loadcurve.png", "load and power curves (step III)"))
-    figure_html = "\n".join(f"<figure><img src='{f}' alt='{html.escape(c)}'><figcaption>"
-                            f"{html.escape(c)}</figcaption></figure>" for f, c in figures)
     sheet = (f"<p>Full datasheet: <a href='{name}-datasheet/index.html'>{name}-datasheet</a>"
              f"</p>" if datasheet else "")
-    return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>{html.escape(spec.name)} {name}</title>
-<style>
-body {{ font-family: sans-serif; max-width: 1150px; margin: 2em auto; color: #222; }}
-table {{ border-collapse: collapse; margin-bottom: 2em; }}
-td, th {{ border-bottom: 1px solid #ddd; padding: 0.3em 0.7em; text-align: left; }}
-td.num {{ text-align: right; font-variant-numeric: tabular-nums; }}
-figure {{ display: inline-block; width: 48%; margin: 0.5%; vertical-align: top; }}
-figure img {{ width: 100%; }}
-</style></head><body>
-<h1>{html.escape(spec.name)}: {name}</h1>
+    return pages.page(f"{spec.name} {name}", f"""<h1>{html.escape(spec.name)}: {name}</h1>
 <p>{html.escape(actuator.name)} ({html.escape(actuator.ceramic_text)} ceramic), OM
 {case['oscillating_mass'] * 1e3:.4g} g, MM {case['moving_mass'] * 1e3:.4g} g, F_N
 {case['normal_force']:.4g} N, {html.escape(case['signal'])} at {case['frequency']:.4g} Hz with
@@ -328,7 +317,5 @@ figure img {{ width: 100%; }}
 <th>result</th></tr>
 {performance}</table>
 <h2>Figures</h2>
-{figure_html}
-{sheet}
-</body></html>
-"""
+{pages.figures(figures)}
+{sheet}""")

@@ -16,6 +16,7 @@ import numpy as np
 from ..electrical import admittance_curve, bvd_from_motor, plot_admittance
 from ..motor import Motor
 from ..outputs import write_text
+from ..pages import figures, page
 from ..simulate import simulate
 from .frf import frf, plot_frf
 from .loadcurve import load_curves, plot_load_curves
@@ -116,23 +117,8 @@ def _html(motor: Motor, rows) -> str:
     provenance = "\n".join(
         f"<tr><td>{html.escape(key)}</td><td>{html.escape(str(source))}</td></tr>"
         for key, source in sorted(motor.provenance.items()))
-    figures = "\n".join(
-        f"<figure><img src='{name}' alt='{html.escape(caption)}'>"
-        f"<figcaption>{html.escape(caption)}</figcaption></figure>"
-        for name, caption in FIGURES.items())
     delay = f" + {drive.dead_time * 1e3:.3g} ms dead time" if drive.dead_time else ""
-    return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8">
-<title>{html.escape(motor.name)} datasheet</title>
-<style>
-body {{ font-family: sans-serif; max-width: 1100px; margin: 2em auto; color: #222; }}
-table {{ border-collapse: collapse; margin-bottom: 2em; }}
-td, th {{ border-bottom: 1px solid #ddd; padding: 0.3em 0.8em; text-align: left; }}
-td.num {{ text-align: right; font-variant-numeric: tabular-nums; }}
-figure {{ display: inline-block; width: 48%; margin: 0.5%; vertical-align: top; }}
-figure img {{ width: 100%; }}
-</style></head><body>
-<h1>{html.escape(motor.name)}</h1>
+    return page(f"{motor.name} datasheet", f"""<h1>{html.escape(motor.name)}</h1>
 <p>Actuator {html.escape(motor.actuator.name)}; nominal drive {html.escape(drive.name)} at
 {drive.frequency:.4g} Hz, {drive.amplitude:.4g} V{delay}; normal force
 {motor.contact.normal_force:.3g} N, {html.escape(motor.contact.friction.name)} friction.
@@ -142,10 +128,8 @@ Computed by stickslip with the lumped/friction model.</p>
 {table}
 </table>
 <h2>Figures</h2>
-{figures}
+{figures(FIGURES.items())}
 <h2>Where the parameters come from</h2>
 <table><tr><th>parameter</th><th>source</th></tr>
 {provenance}
-</table>
-</body></html>
-"""
+</table>""")
