@@ -6,7 +6,7 @@
   (:func:`stickslip.experiments.loadcurve.load_curve`), magnitudes;
 * ``resonance``: the n-th peak of the stuck FRF (:func:`stickslip.experiments.frf.frf`);
 * ``antiresonance``, ``resonance_admittance``: extrema of the BVD admittance
-  (:func:`stickslip.electrical.bvd_from_motor`);
+  (:func:`stickslip.electrical.bvd_from_motor`), or with ``lossless`` Eq.1.10's f_r, f_a;
 * ``free_oscillation``: the loudest stuck mode (:func:`stickslip.compile.free_oscillation`);
 * ``threshold_voltage``: a voltage sweep at the target's frequency and
   :func:`stickslip.experiments.speedmap.threshold_voltages`;
@@ -118,7 +118,9 @@ def _value(motor: Motor, target: Target) -> np.ndarray:
     if kind in ("antiresonance", "resonance_admittance"):
         from ..electrical import bvd_from_motor
 
-        f_r, f_a = bvd_from_motor(motor).admittance_extrema()
+        bvd = bvd_from_motor(motor)
+        f_r, f_a = ((bvd.resonance_frequency, bvd.antiresonance_frequency) if target.lossless
+                    else bvd.admittance_extrema())  # Eq.1.10, or the measured peak and dip
         return np.array([f_a if kind == "antiresonance" else f_r])
     if kind == "free_oscillation":
         return np.array([free_oscillation(motor, linear_part(motor))])

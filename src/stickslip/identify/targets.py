@@ -40,7 +40,8 @@ KINDS = {
 CURVE_COLUMNS = {"time": "s", "oscillating_displacement": "m", "moving_displacement": "m"}
 SPEED_MAP_COLUMNS = {"frequency": "Hz", "voltage": "V", "speed": "m/s", "direction": ""}
 _COMMON_KEYS = {"kind", "value", "uncertainty", "weight", "source"}
-_KIND_KEYS = {"resonance": {"mode"}, "curve": {"csv"}, "speed_map": {"csv"}}
+_KIND_KEYS = {"resonance": {"mode"}, "curve": {"csv"}, "speed_map": {"csv"},
+              "antiresonance": {"lossless"}, "resonance_admittance": {"lossless"}}
 _TOP_KEYS = {"source", "motor", "target", "free", "description"}
 _FREE_KEYS = {"path", "lower", "upper", "log", "start"}
 LOG_SPAN = 10.0  # upper/lower above this: log scale by default
@@ -62,6 +63,7 @@ class Target:
     dead_time: float | None = None
     direction: int | None = None
     mode: int = 1
+    lossless: bool = False  # admittance kinds: Eq.1.10 without Rm, not the extrema of |Y|
     table: dict = field(default_factory=dict, compare=False)
     label: str = ""
 
@@ -246,6 +248,9 @@ def parse_target(table: dict, number: int, folder: Path, default_source: str = "
     mode = table.get("mode", 1)
     if isinstance(mode, bool) or not isinstance(mode, int) or mode < 1:
         raise ConfigError(f"{name}: mode must be an integer >= 1, got {mode!r}")
+    lossless = table.get("lossless", False)
+    if not isinstance(lossless, bool):
+        raise ConfigError(f"{name}: lossless must be true or false, got {lossless!r}")
     direction = table.get("direction")
     if direction is not None and (isinstance(direction, bool) or direction not in (1, -1)):
         raise ConfigError(f"{name}: direction must be +1 or -1, got {direction!r}")
@@ -257,7 +262,7 @@ def parse_target(table: dict, number: int, folder: Path, default_source: str = "
         frequency=_optional(table, "frequency", "Hz", name, positive_value=True),
         voltage=_optional(table, "voltage", "V", name, positive_value=True),
         dead_time=_optional(table, "dead_time", "s", name),
-        direction=direction, mode=mode, table=columns, label=_label(kind, table, number),
+        direction=direction, mode=mode, lossless=lossless, table=columns, label=_label(kind, table, number),
     )
 
 
