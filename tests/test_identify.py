@@ -314,6 +314,9 @@ BAD = [
     ('[[target]]\nkind = "speed"\nvalue = "1 mm/s"\n'
      '[[free]]\npath = "actuator.free_stroke"\nlower = "50 um"\nupper = "100 um"\n',
      "outside the bounds"),
+    ('[[target]]\nkind = "antiresonance"\nlossless = "yes"\nvalue = "1 kHz"\n',
+     "lossless must be true or false"),
+    ('[[target]]\nkind = "speed"\nlossless = true\nvalue = "1 mm/s"\n', "does not apply"),
     ('', "no [[target]]"),
 ]
 
