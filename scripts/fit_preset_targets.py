@@ -8,8 +8,10 @@ sweep kernel, a few seconds). The other targets (blocked forces, free oscillatio
 evaluated at the optimum and printed with the speeds: target, model, error in uncertainties.
 ``--check`` skips the fit and prints that table for the preset as shipped; the shipped values
 join the first generation unless ``--from-scratch``.
-This is the reproduction path of the preset values until the identification tool reads the
-same file; it writes nothing.
+It writes nothing. SPA-tribometer and SPA35XS are identified with ``stickslip identify`` on
+their targets files (tests/test_reidentify.py); this script remains the reproduction path of
+SPA-noise's values, fitted on its speeds only (its Fig.6.13 blocked forces are a declared
+departure), where the tool fits every target.
 """
 
 from __future__ import annotations

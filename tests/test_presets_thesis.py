@@ -218,7 +218,7 @@ def test_targets_file_follows_the_contract_and_brackets_the_preset(preset):
         lower = quantity(free["lower"], FREE_UNITS[key], "lower")
         upper = quantity(free["upper"], FREE_UNITS[key], "upper")
         assert lower <= value <= upper, free["path"]
-        assert table[key]["source"].startswith("fitted"), free["path"]  # provenance kept
+        assert table[key]["source"].startswith(("identified:", "fitted")), free["path"]  # provenance
 
 
 @pytest.mark.parametrize("preset", ["SPA-noise", "SPA35XS"])
