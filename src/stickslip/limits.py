@@ -66,6 +66,10 @@ PHYSICAL_RANGES = {
     "capacitance": (1e-13, 1.0, "F"),
     "voltage": (1e-3, 1e5, "V"),
     "current": (1e-9, 1e4, "A"),
+    # Contact geometry (assumption: pins of µm (AFM-tip scale) to metres of radius, and moduli
+    # of soft polymers to diamond, Table 3.2's 14-114 GPa well inside).
+    "contact_dimension": (1e-6, 10.0, "m"),
+    "modulus": (1e5, 1e13, "Pa"),
 }
 
 

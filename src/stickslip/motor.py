@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .contact.materials import Material
 from .errors import ConfigError, unknown_name
 from .friction import FrictionLaw
 from .piezo import Actuator, Amplifier
@@ -64,6 +65,51 @@ class ContactSeparation:
 
 
 @dataclass(frozen=True)
+class ContactGeometry:
+    """The first bodies of the friction contact: a pin (body 1) on a flat pad (body 2).
+
+    ``shape`` is ``"cylinder"`` (line contact along ``length``, the SPA-tribometer's R30 x 10 mm
+    pin, §3.2.1.2) or ``"sphere"`` (point contact, no length; Appendix A); ``pin`` and ``pad``
+    are their elastic materials. ``stickslip contact hertz`` presses them by the preload.
+    """
+
+    shape: str
+    radius: float  # [m], of the pin's curved surface
+    pin: Material
+    pad: Material
+    length: float | None = None  # [m], the cylinder's length along its axis (the contact line)
+
+    def __post_init__(self):
+        from .contact.hertz import GEOMETRIES
+
+        if not isinstance(self.shape, str) or self.shape not in GEOMETRIES:
+            raise unknown_name("contact.geometry.shape", str(self.shape), GEOMETRIES)
+        positive(self.radius, "contact.geometry.radius")
+        in_physical_range(self.radius, "contact.geometry.radius", "contact_dimension")
+        if self.shape == "cylinder":
+            if self.length is None:
+                raise ConfigError("contact.geometry.length: required for a cylinder pin")
+            positive(self.length, "contact.geometry.length")
+            in_physical_range(self.length, "contact.geometry.length", "contact_dimension")
+        elif self.length is not None:
+            raise ConfigError("contact.geometry.length: a sphere pin has no length")
+        for key in ("pin", "pad"):
+            body = getattr(self, key)
+            if not isinstance(body, Material):
+                raise ConfigError(f"contact.geometry.{key}: expected a Material, got "
+                                  f"{type(body).__name__}")
+            in_physical_range(body.youngs_modulus, f"contact.geometry.{key} Young's modulus",
+                              "modulus")
+
+    def hertz(self, normal_force: float):
+        """The Hertz contact under ``normal_force`` [N] (:func:`stickslip.contact.hertz_contact`)."""
+        from .contact.hertz import hertz_contact
+
+        return hertz_contact(self.shape, self.radius, normal_force, self.pin, self.pad,
+                             self.length)
+
+
+@dataclass(frozen=True)
 class Contact:
     """The driving friction contact between oscillating and moving mass.
 
@@ -77,6 +123,7 @@ class Contact:
     friction: FrictionLaw
     separation: ContactSeparation | None = None
     reverse_normal_force: float | None = None  # [N], preload sliding in the negative sense
+    geometry: ContactGeometry | None = None  # pin and pad, for the Hertz contact
 
     def __post_init__(self):
         positive(self.normal_force, "contact.normal_force")
@@ -92,6 +139,9 @@ class Contact:
             if not math.isfinite(self.reverse_normal_force):
                 raise ConfigError("contact.reverse_normal_force: must be finite, got "
                                   f"{self.reverse_normal_force!r}")
+        if self.geometry is not None and not isinstance(self.geometry, ContactGeometry):
+            raise ConfigError(f"contact.geometry: expected a ContactGeometry or None, got "
+                              f"{type(self.geometry).__name__}")
 
     @property
     def reverse_normal_change(self) -> float:

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
-from ..contact.hertz import GEOMETRIES, bristle_stiffness_estimate, hertz_contact
-from ..contact.materials import Material, material_pair
+from ..contact.hertz import GEOMETRIES, bristle_stiffness_estimate
+from ..contact.materials import contact_bodies
 from ..errors import ConfigError
+from ..motor import ContactGeometry
+from ..limits import in_physical_range
 from ..units import positive
 from .common import print_json, shown
 from .options import add_motor_options, load_motor_from, motor_source, read_quantity
@@ -18,62 +20,79 @@ def register(subparsers) -> None:
         "hertz",
         help="Hertz contact width, pressures and stiffnesses",
         description="Hertz contact of a cylinder or sphere (body 1, pin) on a flat (body 2, pad), "
-        "pressed by the normal force of the motor's contact (--preset/--config) or --force.",
+        "pressed by the normal force of the motor's contact (--preset/--config) or --force; "
+        "the pin and pad are the motor's [contact.geometry], each option below replacing its value.",
     )
     add_motor_options(hertz)
-    hertz.add_argument("--geometry", choices=GEOMETRIES, required=True)
-    hertz.add_argument("--radius", required=True, help="pin radius, e.g. 30mm")
-    hertz.add_argument("--length", help="cylinder length along its axis, e.g. 10mm")
-    hertz.add_argument("--force", help="normal force, e.g. 5N (default: the motor's preload)")
-    hertz.add_argument(
-        "--pair", metavar="PIN/PAD", help="tabulated materials, e.g. composite/ti6al4v"
-    )
+    group = hertz.add_argument_group(
+        "pin and pad (default: the motor's [contact.geometry]; each option replaces its value)")
+    group.add_argument("--geometry", choices=GEOMETRIES, help="pin shape on the flat pad")
+    group.add_argument("--radius", help="pin radius, e.g. 30mm")
+    group.add_argument("--length", help="cylinder length along its axis, e.g. 10mm")
+    group.add_argument("--pair", metavar="PIN/PAD", help="tabulated materials, e.g. composite/ti6al4v")
     for body in ("1", "2"):
-        hertz.add_argument(
+        group.add_argument(
             f"--e{body}", metavar="E", help=f"Young's modulus of body {body}, e.g. 14GPa"
         )
-        hertz.add_argument(
+        group.add_argument(
             f"--nu{body}", metavar="NU", type=float, help=f"Poisson ratio of body {body}"
         )
+    hertz.add_argument("--force", help="normal force, e.g. 5N (default: the motor's preload)")
     hertz.add_argument("--json", action="store_true", help="print one JSON object")
     hertz.set_defaults(handler=run_hertz)
 
 
-def _bodies(args) -> tuple[Material, Material]:
-    explicit = [args.e1, args.nu1, args.e2, args.nu2]
-    if args.pair is not None:
-        if any(value is not None for value in explicit):
-            raise ConfigError("--pair: give either --pair or --e1 --nu1 --e2 --nu2, not both")
-        return material_pair(args.pair)
-    if any(value is None for value in explicit):
-        raise ConfigError("materials: give --pair PIN/PAD or all of --e1 --nu1 --e2 --nu2")
-    bodies = []
-    for body, modulus, ratio in (("1", args.e1, args.nu1), ("2", args.e2, args.nu2)):
-        bodies.append(
-            Material(
-                id=f"body {body}",
-                name=f"body {body}",
-                youngs_modulus=read_quantity(modulus, "modulus", f"--e{body}"),
-                poisson_ratio=ratio,
-                source="command line",
-            )
-        )
-    return bodies[0], bodies[1]
+def _length(text, option: str) -> float | None:
+    if text is None:
+        return None
+    value = positive(read_quantity(text, "length", option), option)
+    return in_physical_range(value, option, "contact_dimension")
+
+
+def contact_geometry(args, motor) -> ContactGeometry:
+    """The motor's pin and pad with the command line's options replacing their values."""
+    known: ContactGeometry | None = motor.contact.geometry
+    if known is None and args.geometry is None and args.radius is None:
+        raise ConfigError(
+            f"motor {motor.name} has no [contact.geometry]: give --geometry, --radius (and "
+            "--length for a cylinder) and --pair PIN/PAD or --e1 --nu1 --e2 --nu2")
+    shape = args.geometry or (known.shape if known else None)
+    if shape is None:
+        raise ConfigError(f"--geometry: required, motor {motor.name} has no [contact.geometry]")
+    radius = _length(args.radius, "--radius")
+    if radius is None:
+        if known is None:
+            raise ConfigError(f"--radius: required, motor {motor.name} has no [contact.geometry]")
+        radius = known.radius
+    length = _length(args.length, "--length")
+    if length is None and known is not None and shape == known.shape:
+        length = known.length  # a sphere given on a cylinder motor drops its length
+    if shape == "cylinder" and length is None:
+        raise ConfigError("--length: required for a cylinder-on-flat contact")
+    if shape == "sphere" and length is not None:
+        raise ConfigError("--length: a sphere-on-flat contact has no length")
+    pin, pad = contact_bodies(
+        args.pair,
+        moduli=(_modulus(args.e1, "--e1"), _modulus(args.e2, "--e2")),
+        ratios=(args.nu1, args.nu2),
+        base=None if known is None else (known.pin, known.pad),
+        names=("--pair", "--e1", "--nu1", "--e2", "--nu2"),
+        source="command line",
+    )
+    return ContactGeometry(shape, radius, pin, pad, length)
+
+
+def _modulus(text, option: str) -> float | None:
+    return None if text is None else read_quantity(text, "modulus", option)
 
 
 def run_hertz(args) -> int:
-    pin, pad = _bodies(args)
     motor = load_motor_from(args)
+    geometry = contact_geometry(args, motor)
+    pin, pad = geometry.pin, geometry.pad
     force = motor.contact.normal_force if args.force is None else positive(
         read_quantity(args.force, "force", "--force"), "--force")
-    contact = hertz_contact(
-        args.geometry,
-        radius=read_quantity(args.radius, "length", "--radius"),
-        normal_force=force,
-        body1=pin,
-        body2=pad,
-        length=None if args.length is None else read_quantity(args.length, "length", "--length"),
-    )
+    contact = geometry.hertz(force)
     payload = {
         "motor": motor.name,
         **motor_source(args, motor),

@@ -21,6 +21,16 @@ the moving mass.
 
 ``[contact.friction]`` with ``law = "coulomb"`` takes ``stribeck_velocity`` [m/s] and
 ``stribeck_exponent``: the sliding force decays from μs·F_N to μd·F_N as LuGre's g(v).
+
+The optional ``[contact.geometry]`` describes the first bodies, a pin (body 1) on a flat pad
+(body 2), for ``stickslip contact hertz``:
+
+* ``shape = "cylinder"`` (line contact; ``length`` [m], the cylinder's length along its axis,
+  is required) or ``"sphere"`` (point contact, no ``length``); ``radius`` [m] of the pin;
+* ``pair = "PIN/PAD"``: tabulated materials (``stickslip/data/materials.toml``, e.g.
+  ``"composite/ti6al4v"``), and/or ``e1``, ``nu1``, ``e2``, ``nu2``: Young's modulus [Pa] and
+  Poisson ratio of the pin (1) and pad (2); without ``pair`` all four, with it each replaces
+  that of its body.
 """
 
 from __future__ import annotations
@@ -31,10 +41,11 @@ import tomllib
 from importlib import resources
 from pathlib import Path
 
+from ..contact.materials import contact_bodies
 from ..errors import ConfigError, FileFormatError, unknown_name
 from ..inputs import read_text
 from ..friction import PARAMETER_UNITS, FrictionLaw
-from ..motor import Contact, ContactSeparation, Load, Motor, Slider
+from ..motor import Contact, ContactGeometry, ContactSeparation, Load, Motor, Slider
 from ..piezo import Actuator, Amplifier
 from ..structure.lumped import LumpedStructure
 from ..structure.modal_structure import ModalStructure, load_modal_structure
@@ -176,9 +187,10 @@ def motor_from_dict(data: dict, origin: str = "config", folder=None) -> Motor:
     c = _Reader(data["contact"], "contact", provenance)
     normal_force = c.get("normal_force", "N")
     reverse = c.get("reverse_normal_force", "N", required=False)
-    c.finish(allowed_subtables=("friction", "separation"))
+    c.finish(allowed_subtables=("friction", "separation", "geometry"))
     contact = Contact(normal_force, _friction(data["contact"].get("friction"), provenance),
-                      _separation(data["contact"].get("separation"), provenance), reverse)
+                      _separation(data["contact"].get("separation"), provenance), reverse,
+                      _geometry(data["contact"].get("geometry"), provenance, origin))
 
     s = _Reader(data["slider"], "slider", provenance)
     slider = Slider(
@@ -262,6 +274,32 @@ def _separation(table, provenance: dict) -> ContactSeparation | None:
     )
     r.finish()
     return separation
+
+
+def _geometry(table, provenance: dict, origin: str) -> ContactGeometry | None:
+    """``[contact.geometry]``: the pin and pad of the Hertz contact (module docstring)."""
+    if table is None:
+        return None
+    r = _Reader(table, "contact.geometry", provenance)
+    pair = r.raw("pair")
+    if pair is not None and not isinstance(pair, str):
+        raise ConfigError(f"contact.geometry.pair: expected \"PIN/PAD\", got {pair!r:.60}")
+    names = ("contact.geometry.pair", *(f"contact.geometry.{key}"
+                                        for key in ("e1", "nu1", "e2", "nu2")))
+    pin, pad = contact_bodies(
+        pair,
+        moduli=(r.get("e1", "Pa", required=False), r.get("e2", "Pa", required=False)),
+        ratios=(r.get("nu1", "", required=False), r.get("nu2", "", required=False)),
+        names=names, source=origin)
+    geometry = ContactGeometry(
+        shape=r.text("shape"),
+        radius=r.get("radius", "m"),
+        length=r.get("length", "m", required=False),
+        pin=pin,
+        pad=pad,
+    )
+    r.finish()
+    return geometry
 
 
 def _load(table: dict, provenance: dict, folder: Path) -> Load:

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from importlib import resources
 
 from ..errors import ConfigError, FileFormatError, unknown_name
+from ..limits import in_physical_range
 from ..units import positive, quantity
 
 
@@ -162,3 +163,42 @@ def wear_rate(worn: str, counterface: str) -> WearRate:
             )
     known = [f"{entry['material']}/{entry['counterface']}" for entry in _table()["wear"]]
     raise unknown_name("wear pair", f"{worn_id}/{counterface_id}", known)
+
+
+def contact_bodies(
+    pair: str | None = None,
+    moduli: tuple[float | None, float | None] = (None, None),
+    ratios: tuple[float | None, float | None] = (None, None),
+    base: tuple[Material, Material] | None = None,
+    names: tuple[str, ...] = ("pair", "e1", "nu1", "e2", "nu2"),
+    source: str = "given",
+) -> tuple[Material, Material]:
+    """The pin (body 1) and pad (body 2): ``base`` (e.g. the motor's), replaced by the tabulated
+    ``pair`` ("PIN/PAD"), then each given modulus/Poisson ratio replaces that of its body only.
+
+    ``names`` are the input names for messages (``pair``, ``e1``, ``nu1``, ``e2``, ``nu2``, as
+    the command line's options or the motor file's keys); ``source`` records where values came from.
+    """
+    bodies = list(material_pair(pair) if pair is not None else base or (None, None))
+    for index in (0, 1):
+        modulus, ratio = moduli[index], ratios[index]
+        if modulus is None and ratio is None:
+            if bodies[index] is None:
+                raise ConfigError(
+                    f"materials: give {names[0]} PIN/PAD or all of {' '.join(names[1:])}")
+            continue
+        known = bodies[index]
+        if known is None and (modulus is None or ratio is None):
+            raise ConfigError(f"materials: give {names[0]} PIN/PAD or all of {' '.join(names[1:])}")
+        e_name, nu_name = names[1 + 2 * index], names[2 + 2 * index]
+        modulus = (known.youngs_modulus if modulus is None
+                   else in_physical_range(positive(modulus, e_name), e_name, "modulus"))
+        ratio = known.poisson_ratio if ratio is None else check_poisson_ratio(ratio, nu_name)
+        bodies[index] = Material(
+            id=f"body {index + 1}",
+            name=f"body {index + 1}" if known is None else f"{known.name} (modified)",
+            youngs_modulus=modulus,
+            poisson_ratio=ratio,
+            source=source,
+        )
+    return bodies[0], bodies[1]
