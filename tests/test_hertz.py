@@ -254,7 +254,7 @@ def test_cli_hertz_explicit_constants_and_table(capsys):
                 "--nu2",
                 "0.3",
             ],
-            "poisson_ratio",
+            "--nu1: must be > -1 and < 0.5",
         ),
         (["--geometry", "sphere", "--e1", "14GPa"], "--e1 --nu1 --e2 --nu2"),
     ],
@@ -266,3 +266,137 @@ def test_cli_hertz_bad_input_is_one_line_exit_2(capsys, extra, message):
     err = capsys.readouterr().err
     assert rc == 2
     assert message in err and err.count("\n") == 1
+
+
+# -- the motor's contact geometry ([contact.geometry]) ------------------------------------------
+def _hertz_json(capsys, *argv):
+    import json
+
+    from stickslip.cli import main
+
+    rc = main(["contact", "hertz", *argv, "--json"])
+    captured = capsys.readouterr()
+    assert rc == 0, captured.err
+    return json.loads(captured.out)
+
+
+def test_the_tribometer_preset_alone_reproduces_table_3_2(capsys):
+    payload = _hertz_json(capsys, "--preset", "SPA-tribometer")
+    assert (payload["geometry"], payload["radius"], payload["length"]) == ("cylinder", 0.03, 0.01)
+    assert payload["normal_force"] == pytest.approx(5.0)  # Fig.3.8, Table 3.2
+    assert payload["contact_width"] == pytest.approx(72.3e-6, rel=0.01)  # Table 3.2: 70 µm
+    assert payload["mean_pressure"] == pytest.approx(6.9e6, rel=0.03)  # Table 3.2: 6.9 MPa
+    assert payload["max_pressure"] == pytest.approx(8.8e6, rel=0.03)  # Table 3.2: 8.8 MPa
+    explicit = _hertz_json(capsys, "--preset", "SPA-tribometer", "--geometry", "cylinder",
+                           "--radius", "30mm", "--length", "10mm", "--pair", "composite/ti6al4v")
+    assert explicit == payload
+
+
+def test_the_tribometer_geometry_values_cite_the_thesis():
+    from stickslip.config import load_preset
+
+    motor = load_preset("SPA-tribometer")
+    geometry = motor.contact.geometry
+    assert (geometry.pin.id, geometry.pad.id) == ("composite", "ti6al4v")  # §3.2.1.2
+    for key in ("shape", "radius", "length", "pair"):
+        assert "§3.2.1.2" in motor.provenance[f"contact.geometry.{key}"] or \
+            "Table 3.2" in motor.provenance[f"contact.geometry.{key}"]
+    assert "assumption" in motor.provenance["contact.geometry.length"]
+    assert load_preset("SPA35XS").contact.geometry is None  # shaft clamp: not given
+
+
+def test_overriding_one_option_changes_only_that(capsys):
+    base = _hertz_json(capsys, "--preset", "SPA-tribometer")
+    longer = _hertz_json(capsys, "--preset", "SPA-tribometer", "--length", "20mm")
+    assert (longer["radius"], longer["length"]) == (base["radius"], 0.02)
+    assert longer["effective_modulus"] == base["effective_modulus"]
+    # b ~ sqrt(F R / (L E*)), mean pressure F/(2bL): both closed forms of the line contact.
+    assert longer["contact_width"] == pytest.approx(base["contact_width"] / math.sqrt(2))
+    assert longer["mean_pressure"] == pytest.approx(base["mean_pressure"] / math.sqrt(2))
+    stiffer = _hertz_json(capsys, "--preset", "SPA-tribometer", "--e1", "28GPa")
+    assert stiffer["pad"] == base["pad"] and stiffer["length"] == base["length"]
+    pin = Material("pin", "pin", 28e9, COMPOSITE.poisson_ratio, "test")
+    assert stiffer["effective_modulus"] == pytest.approx(effective_modulus(pin, TI))
+    ratio = _hertz_json(capsys, "--preset", "SPA-tribometer", "--nu2", "0.3")
+    pad = Material("pad", "pad", TI.youngs_modulus, 0.3, "test")
+    assert ratio["effective_modulus"] == pytest.approx(effective_modulus(COMPOSITE, pad))
+    sphere = _hertz_json(capsys, "--preset", "SPA-tribometer", "--geometry", "sphere",
+                         "--radius", "300mm")
+    assert sphere["length"] is None and sphere["pin"] == base["pin"]
+    assert sphere["max_pressure"] == pytest.approx(
+        sphere_on_flat(0.3, 5.0, COMPOSITE, TI).max_pressure)
+
+
+def test_a_motor_file_with_explicit_moduli_matches_the_pair(tmp_path, capsys):
+    from stickslip.config import preset_text
+
+    text = preset_text("SPA-tribometer").replace(
+        'pair = { value = "composite/ti6al4v"',
+        'e1 = "14 GPa"\nnu1 = 0.39\ne2 = "114 GPa"\nnu2 = 0.33\nxpair = { value = ""')
+    text = text.replace("xpair = ", "# ")
+    path = tmp_path / "motor.toml"
+    path.write_text(text)
+    explicit = _hertz_json(capsys, "--config", str(path))
+    tabulated = _hertz_json(capsys, "--preset", "SPA-tribometer")
+    for key in ("contact_width", "max_pressure", "effective_modulus", "tangential_stiffness"):
+        assert explicit[key] == pytest.approx(tabulated[key])
+
+
+def test_a_motor_without_geometry_and_no_options_is_one_line(capsys):
+    from stickslip.cli import main
+
+    for argv in ([], ["--preset", "SPA35XS"], ["--preset", "SPA35XS", "--geometry", "sphere"]):
+        rc = main(["contact", "hertz", *argv])
+        err = capsys.readouterr().err
+        assert rc == 2 and err.count("\n") == 1, err
+        assert "SPA35XS" in err and ("--radius" in err or "[contact.geometry]" in err)
+
+
+GEOMETRY_KEYS = ("shape", "radius", "length", "pair", "e1", "nu1", "e2", "nu2", "extra")
+
+
+def test_a_bad_geometry_in_a_motor_file_is_one_line(tmp_path_factory):
+    """Mutated [contact.geometry] values: loaded, or a one-line error naming the table."""
+    import tomllib
+
+    from hypothesis import HealthCheck, given, settings, strategies as st
+
+    from stickslip.config import load_motor, preset_text
+    from stickslip.errors import StickslipError
+
+    text = preset_text("SPA-tribometer")
+    values = st.one_of(
+        st.sampled_from(['"nan"', "nan", "inf", "-1", "0", "1e300", '"-30 mm"', '"30 kg"',
+                         '"cube"', '"sphere"', '"composite"', '"a/b"', '"/"', "true", "[1, 2]",
+                         "{}", '""', '"0.6"', '"1e20 GPa"', '{ value = "1 mm" }', '"30 mm"']),
+        st.floats().map(repr), st.text(max_size=8).map(lambda s: '"' + s.replace("\\", "")
+                                                        .replace('"', "") + '"'))
+
+    @settings(max_examples=150, deadline=None,
+              suppress_health_check=[HealthCheck.function_scoped_fixture])
+    @given(key=st.sampled_from(GEOMETRY_KEYS), value=values, drop=st.booleans())
+    def check(key, value, drop):
+        lines = text.splitlines()
+        start = lines.index("[contact.geometry]")
+        body = [line for line in lines[start + 1:start + 7]
+                if not (drop and line.startswith(f"{key} ="))]
+        mutated = [line for line in body if not line.startswith(f"{key} =")] + [f"{key} = {value}"]
+        lines[start + 1:start + 7] = mutated
+        path = tmp_path_factory.mktemp("geometry") / "motor.toml"
+        path.write_text("\n".join(lines))
+        try:
+            tomllib.loads(path.read_text())
+        except tomllib.TOMLDecodeError:
+            return
+        try:
+            motor = load_motor(config=path)
+        except StickslipError as error:
+            message = str(error)
+            assert "\n" not in message and message
+            assert "geometry" in message or "material" in message or "PIN/PAD" in message, message
+            return
+        geometry = motor.contact.geometry
+        assert geometry.shape in ("cylinder", "sphere")
+        assert 1e-6 <= geometry.radius <= 10 and math.isfinite(geometry.hertz(5.0).max_pressure)
+
+    check()

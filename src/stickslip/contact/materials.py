@@ -115,12 +115,16 @@ def material(name: str) -> Material:
     return materials()[key]
 
 
-def material_pair(text: str) -> tuple[Material, Material]:
-    """``"PIN/PAD"`` (e.g. ``"composite/ti6al4v"``) as two materials, pin first."""
+def material_pair(text: str, name: str = "pair") -> tuple[Material, Material]:
+    """``"PIN/PAD"`` (e.g. ``"composite/ti6al4v"``) as two materials, pin first; ``name`` is the
+    input named by the messages."""
     parts = str(text).split("/")
     if len(parts) != 2 or not all(part.strip() for part in parts):
-        raise ConfigError(f"pair: expected PIN/PAD (e.g. composite/ti6al4v), got {text!r}")
-    return material(parts[0]), material(parts[1])
+        raise ConfigError(f"{name}: expected PIN/PAD (e.g. composite/ti6al4v), got {text!r}")
+    try:
+        return material(parts[0]), material(parts[1])
+    except ConfigError as error:
+        raise type(error)(f"{name}: {error}") from None
 
 
 def friction_measurements(
@@ -179,7 +183,7 @@ def contact_bodies(
     ``names`` are the input names for messages (``pair``, ``e1``, ``nu1``, ``e2``, ``nu2``, as
     the command line's options or the motor file's keys); ``source`` records where values came from.
     """
-    bodies = list(material_pair(pair) if pair is not None else base or (None, None))
+    bodies = list(material_pair(pair, names[0]) if pair is not None else base or (None, None))
     for index in (0, 1):
         modulus, ratio = moduli[index], ratios[index]
         if modulus is None and ratio is None:
