@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
-from ..contact import cylinder_on_flat, effective_modulus, material_pair, sphere_on_flat
+from ..contact import effective_modulus, material_pair, sphere_on_flat
 from . import check
 
 NORMAL_FORCE = 5.0  # [N] Table 3.2
 
 
 def _tribometer_contact():
-    """Table 3.2: R30 × 10 mm composite cylinder pin, 5 N, on a coated Ti-6Al-4V pad."""
-    composite, titanium = material_pair("composite/ti6al4v")
-    return cylinder_on_flat(radius=30e-3, length=10e-3, normal_force=NORMAL_FORCE,
-                            body1=composite, body2=titanium)
+    """Table 3.2 from the SPA-tribometer preset: its [contact.geometry] (R30 × 10 mm composite
+    cylinder pin on a coated Ti-6Al-4V pad) pressed by its 5 N preload."""
+    from ..config import load_preset
+
+    contact = load_preset("SPA-tribometer").contact
+    return contact.geometry.hertz(contact.normal_force)
 
 
 @check("table3.2-mean-pressure", quantity="tribometer pin mean contact pressure",
