@@ -212,3 +212,15 @@ def test_report_wears_the_pin_with_the_designs_simulated_sliding(tribometer):
     assert row[1] == pytest.approx(worn.depth * 1e6) and row[4] == (worn.depth <= 100e-6)
     force = next(r for r in rows if "simulated blocked force" in r[0])
     assert force[1] == best.result["blocked_force"] and force[4] is True
+
+
+def test_a_search_on_local_processes_evaluates_what_the_serial_one_does():
+    """The parallel path (one sweep-engine pool kept for the whole search) gives the same
+    candidates and results as the serial one."""
+    spec = load_spec(SPECS / "tribometer.toml")
+    settings = dict(budget=16, population=16, seed=3, progress=False)
+    serial = search(spec, viable(spec), workers=1, **settings)
+    parallel = search(spec, viable(spec), workers=2, **settings)
+    assert ([c.case for c in parallel.candidates] == [c.case for c in serial.candidates])
+    for a, b in zip(serial.candidates, parallel.candidates):
+        assert a.result == pytest.approx(b.result, nan_ok=True)

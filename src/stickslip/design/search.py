@@ -43,7 +43,7 @@ from ..config import motor_from_dict, preset_text
 from ..errors import ConfigError, StickslipError
 from ..experiments.batch import steady_speeds
 from ..experiments.compare import blocked_force
-from ..experiments.sweep import LocalProcesses, Serial, _single_threaded, run_cases
+from ..experiments.sweep import ProcessPool, Serial, run_cases
 from ..motor import Motor
 from ..signals import make_signal
 from . import milestones as ms
@@ -342,35 +342,6 @@ class DesignResult:
                 f"{min(c.result['dba'] for c in strong):.3g} dBA against {spec.dba:.3g}")
 
 
-class PersistentProcesses(LocalProcesses):
-    """The sweep engine's local processes, kept for the whole search: a generation is a few
-    seconds of work, and spawning a pool per generation (imports, numba cache) costs more."""
-
-    def __init__(self, workers: int | None = None):
-        super().__init__(workers)
-        self.pool = None
-
-    def __enter__(self):
-        import concurrent.futures
-        import multiprocessing
-
-        self.pool = concurrent.futures.ProcessPoolExecutor(
-            self.workers, mp_context=multiprocessing.get_context("spawn"),
-            initializer=_single_threaded)
-        return self
-
-    def __exit__(self, *exc):
-        self.pool.shutdown(cancel_futures=True)
-        self.pool = None
-
-    def map(self, function, chunks):
-        import concurrent.futures
-
-        futures = {self.pool.submit(function, chunk): i for i, chunk in enumerate(chunks)}
-        for future in concurrent.futures.as_completed(futures):
-            yield futures[future], future.result()
-
-
 def _key(candidate: Candidate) -> str:
     return repr(sorted(candidate.case.items()))
 
@@ -452,7 +423,7 @@ def search(spec: Spec, catalogue: dict[str, CatalogueActuator], *, budget: int =
     evaluate = functools.partial(evaluate_cases, settings)
     parallel = workers != 1 and population > 8  # chunks of 8: one chunk needs no pool
     with contextlib.ExitStack() as stack:
-        backend = (stack.enter_context(PersistentProcesses(workers)) if parallel
+        backend = (stack.enter_context(ProcessPool(workers)) if parallel
                    else Serial())
         sweep = dict(store=store, spec=settings.fingerprint(), backend=backend,
                      progress=progress)
