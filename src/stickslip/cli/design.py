@@ -84,7 +84,6 @@ def run(args) -> int:
 def _search(args, spec, actuators) -> int:
     from ..design.report import write_outputs
     from ..design.search import search
-    from ..experiments.optimise import _discard_other_store
 
     folder = Path(args.out)
     if folder.exists() and not folder.is_dir():
@@ -96,16 +95,10 @@ def _search(args, spec, actuators) -> int:
 
         housing = load_housing(spec.housing)
     store = folder / STORE
-    if args.overwrite:
-        from ..design.search import Settings, _calibration_offset
-
-        offset = (None if spec.calibration is None
-                  else _calibration_offset(spec, tuple(actuators.values()), housing))
-        _discard_other_store(store, Settings(spec, tuple(actuators.values()), housing,
-                                             offset).fingerprint())
     result = search(spec, actuators, budget=args.budget, population=args.population,
                     seed=args.seed, store=store, workers=workers(args),
-                    progress=show_progress(args), housing=housing)
+                    progress=show_progress(args), housing=housing,
+                    restart_other=args.overwrite)
     if not result.front:
         raise SpecificationError(f"specification {spec.name}: no feasible design among the "
                                  f"{len(result.candidates)} evaluated: "

@@ -392,9 +392,10 @@ def decode(x, names, spec: Spec, catalogue) -> dict:
 
 def search(spec: Spec, catalogue: dict[str, CatalogueActuator], *, budget: int = DEFAULT_BUDGET,
            population: int | None = None, seed: int = 1, store=None, workers: int | None = None,
-           progress: bool = True, housing=None) -> DesignResult:
+           progress: bool = True, housing=None, restart_other: bool = False) -> DesignResult:
     """NSGA-II over the candidates of ``catalogue`` (the module docstring); the spec must have
-    passed :func:`.milestones.check_consistency`."""
+    passed :func:`.milestones.check_consistency`. ``store``: resumable record of evaluated
+    candidates; one of another search is an error, or restarted with ``restart_other``."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.problem import Problem
 
@@ -426,7 +427,7 @@ def search(spec: Spec, catalogue: dict[str, CatalogueActuator], *, budget: int =
         backend = (stack.enter_context(ProcessPool(workers)) if parallel
                    else Serial())
         sweep = dict(store=store, spec=settings.fingerprint(), backend=backend,
-                     progress=progress)
+                     progress=progress, restart_other=restart_other)
         candidates = _generations(algorithm, problem, names, spec, actuators, evaluate, sweep,
                                   DesignResult(spec, settings, objectives, (), seed, budget))
     return DesignResult(spec, settings, objectives, tuple(candidates), seed, budget)

@@ -49,7 +49,7 @@ from ..signals import Signal, make_signal, save_signal
 from ..simulate import simulate
 from .compare import blocked_force, creep_step, current_excess, voltage_excess
 from .speedmap import motor_fingerprint
-from .sweep import holds_spec, run_cases
+from .sweep import run_cases
 
 OBJECTIVES = ("speed", "force", "dba")
 REFERENCES = ("qst2", "qst3", "x2")
@@ -241,13 +241,6 @@ def decision_case(x: np.ndarray, harmonics: int) -> dict:
     return {"coefficients": [1.0] + [float(v) for v in x[:extra]],
             "phases": [0.0] + [float(v) for v in x[extra:2 * extra]],
             "dead_fraction": float(x[-1])}
-
-
-def _discard_other_store(store, spec: dict) -> None:
-    """Remove a store that records other settings (a user asked to overwrite)."""
-    path = Path(store)
-    if path.exists() and not holds_spec(path, spec):
-        path.unlink()
 
 
 def optimise_signals(motor: Motor, *, objectives=("speed", "dba"),
