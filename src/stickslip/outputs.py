@@ -13,10 +13,13 @@
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import shutil
 import uuid
 from pathlib import Path
+
+import numpy as np
 
 from .errors import FileFormatError, OutputBusyError, OutputExistsError
 
@@ -139,3 +142,31 @@ def save_figure(figure, target, **options) -> Path:
     with atomic_path(target) as temporary:
         figure.savefig(temporary, format=fmt, **options)
     return target
+
+
+def writable_path(path, overwrite: bool) -> Path:
+    """Return ``path`` as a Path; refuse an existing file unless ``overwrite`` (never lose user data)."""
+    target = Path(path)
+    if target.exists() and not overwrite:
+        raise OutputExistsError(f"{target} exists; pass --overwrite to replace it")
+    if not target.parent.exists():
+        raise OutputExistsError(f"folder {target.parent} does not exist")
+    return target
+
+
+def to_jsonable(value):
+    """Numpy scalars/arrays and nested containers to plain JSON types (NaN -> null)."""
+    if isinstance(value, dict):
+        return {str(k): to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return [to_jsonable(v) for v in value.tolist()]
+    if isinstance(value, (np.floating, float)):
+        number = float(value)
+        return number if math.isfinite(number) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value

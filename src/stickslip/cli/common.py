@@ -7,19 +7,8 @@ import math
 import sys
 from pathlib import Path
 
-import numpy as np
-
-from ..errors import OutputExistsError
-
-
-def writable_path(path, overwrite: bool) -> Path:
-    """Return ``path`` as a Path; refuse an existing file unless ``overwrite`` (never lose user data)."""
-    target = Path(path)
-    if target.exists() and not overwrite:
-        raise OutputExistsError(f"{target} exists; pass --overwrite to replace it")
-    if not target.parent.exists():
-        raise OutputExistsError(f"folder {target.parent} does not exist")
-    return target
+# The output helpers live with the writers; the commands use them from here too.
+from ..outputs import to_jsonable, writable_path  # noqa: F401
 
 
 def write_dataset(dataset, path: Path, title: str = "stickslip output", *, what: str = "",
@@ -30,24 +19,6 @@ def write_dataset(dataset, path: Path, title: str = "stickslip output", *, what:
     from ..cf import write_dataset as write_cf
 
     write_cf(dataset, path, title, what=what, metrics=metrics)
-
-
-def to_jsonable(value):
-    """Numpy scalars/arrays and nested containers to plain JSON types (NaN -> null)."""
-    if isinstance(value, dict):
-        return {str(k): to_jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [to_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return [to_jsonable(v) for v in value.tolist()]
-    if isinstance(value, (np.floating, float)):
-        number = float(value)
-        return number if math.isfinite(number) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.bool_):
-        return bool(value)
-    return value
 
 
 def print_json(payload) -> None:

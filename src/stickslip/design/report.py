@@ -18,7 +18,7 @@ import json
 import math
 from pathlib import Path
 
-from ..cli.common import to_jsonable, writable_path
+from ..outputs import to_jsonable, writable_path
 from .. import pages
 from ..errors import OutputExistsError, StickslipError
 from ..signals import _toml_value

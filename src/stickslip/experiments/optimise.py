@@ -42,7 +42,7 @@ import numpy as np
 
 from .. import noise
 from ..outputs import atomic_path, write_text
-from ..cli.common import to_jsonable, writable_path
+from ..outputs import to_jsonable, writable_path
 from ..errors import ConfigError, OutputExistsError, StickslipError, unknown_name
 from ..motor import Motor
 from ..signals import Signal, make_signal, save_signal

@@ -230,7 +230,7 @@ def write_report(fit, folder, overwrite: bool = False, motor_text: str | None = 
                  motor_file=None) -> dict:
     """Write every output of ``fit`` into ``folder`` (created if missing); an existing output
     file is refused unless ``overwrite``."""
-    from ..cli.common import to_jsonable
+    from ..outputs import to_jsonable
 
     folder = check_folder(folder, fit.problem.targets, overwrite)
     curves = [i for i, t in enumerate(fit.problem.targets) if t.kind == "curve"]
