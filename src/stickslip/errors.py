@@ -51,3 +51,7 @@ def unknown_name(kind: str, name: str, known) -> UnknownNameError:
 
 class SpecificationError(ConfigError):
     """A design specification no catalogue actuator can meet (names the limiting milestone)."""
+
+
+class SchedulerError(ConfigError):
+    """A Dask scheduler address that is malformed or where no scheduler answers in time."""

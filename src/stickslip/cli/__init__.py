@@ -15,6 +15,7 @@ import re
 import sys
 
 from ..errors import StickslipError
+from .options import sweep_backend
 
 # Modules of this package that are helpers, not sub-commands.
 _NOT_COMMANDS = {"common", "options"}
@@ -62,7 +63,8 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.handler(args) or 0)
+        with sweep_backend(args):  # --scheduler: the command's sweeps run on a Dask cluster
+            return int(args.handler(args) or 0)
     except StickslipError as error:
         print(f"stickslip: error: {error}", file=sys.stderr)
         return 2

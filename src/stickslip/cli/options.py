@@ -291,11 +291,19 @@ def add_progress_option(parser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+SCHEDULER_ENV = "STICKSLIP_SCHEDULER"  # a Dask scheduler every sweep command runs on
+
+
 def add_workers_option(parser, default: int | None = None, why: str = "") -> None:
-    """``--workers N``; ``default`` None is one process per core."""
+    """``--workers N`` (``default`` None is one process per core) and ``--scheduler ADDRESS``
+    (a Dask cluster; default $STICKSLIP_SCHEDULER): every sweep of the command runs there."""
     shown = "one per core" if default is None else f"{default}{why}"
     parser.add_argument("--workers", type=int, metavar="N", default=default,
                         help=f"processes (default: {shown})")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help=f"run the sweep on a Dask cluster: tcp://HOST:8786 (tls://...), or "
+                             f"'local' for a local cluster of --workers processes (default "
+                             f"${SCHEDULER_ENV}; needs the dask extra; docs/distributed.md)")
 
 
 def workers(args) -> int | None:
@@ -303,6 +311,42 @@ def workers(args) -> int | None:
     if args.workers is not None and args.workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
     return args.workers
+
+
+def scheduler(args) -> str | None:
+    """``--scheduler`` (else $STICKSLIP_SCHEDULER) checked, for commands that take it; None:
+    the local processes of ``--workers``."""
+    import os
+
+    if not hasattr(args, "scheduler"):
+        return None
+    address = args.scheduler
+    option = "--scheduler"
+    if address is None and os.environ.get(SCHEDULER_ENV, "").strip():
+        address, option = os.environ[SCHEDULER_ENV], f"${SCHEDULER_ENV}"
+    if address is None:
+        return None
+    from ..experiments.distributed import check_address, require_dask
+
+    address = check_address(address, option)
+    require_dask(option)
+    return address
+
+
+@contextlib.contextmanager
+def sweep_backend(args):
+    """Every sweep of the command inside runs on the Dask cluster of :func:`scheduler` (the
+    sweep engine's ``use_backend``; connected on the first sweep, closed at the end); nothing
+    changes without one."""
+    address = scheduler(args)
+    if address is None:
+        yield None
+        return
+    from ..experiments.distributed import Dask
+    from ..experiments.sweep import use_backend
+
+    with Dask(address, workers=workers(args)) as backend, use_backend(backend):
+        yield backend
 
 
 def show_progress(args) -> bool:

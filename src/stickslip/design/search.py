@@ -43,7 +43,7 @@ from ..config import motor_from_dict, preset_text
 from ..errors import ConfigError, StickslipError
 from ..experiments.batch import steady_speeds
 from ..experiments.compare import blocked_force
-from ..experiments.sweep import ProcessPool, Serial, run_cases
+from ..experiments.sweep import pool as sweep_pool, run_cases
 from ..motor import Motor
 from ..signals import make_signal
 from . import milestones as ms
@@ -424,8 +424,7 @@ def search(spec: Spec, catalogue: dict[str, CatalogueActuator], *, budget: int =
     evaluate = functools.partial(evaluate_cases, settings)
     parallel = workers != 1 and population > 8  # chunks of 8: one chunk needs no pool
     with contextlib.ExitStack() as stack:
-        backend = (stack.enter_context(ProcessPool(workers)) if parallel
-                   else Serial())
+        backend = stack.enter_context(sweep_pool(workers, parallel))  # or the active one
         sweep = dict(store=store, spec=settings.fingerprint(), backend=backend,
                      progress=progress, restart_other=restart_other)
         candidates = _generations(algorithm, problem, names, spec, actuators, evaluate, sweep,

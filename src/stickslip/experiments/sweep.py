@@ -5,13 +5,19 @@ chunks and hands each chunk to ``evaluate`` (a picklable function: list of cases
 dicts), on local processes by default. Every finished chunk is appended to ``store``, a JSON-lines
 file whose first line records the sweep's ``spec``; an interrupted sweep keeps every finished
 case, and a rerun with the same spec computes only the missing ones. A backend is anything with
-``map(function, chunks)`` yielding ``(chunk_index, results)`` as chunks finish, so a Dask
-backend (``client.submit`` + ``as_completed``) plugs in without touching the experiments.
+``map(function, chunks)`` yielding ``(chunk_index, results)`` as chunks finish (and, optionally,
+``chunking(cases, requested)``: the chunk size it wants); the Dask backend
+(:mod:`stickslip.experiments.distributed`) is one. ``use_backend(backend)`` makes a backend the
+one every sweep inside it runs on (map, optimise, identify, design: the CLI's ``--scheduler``),
+without the experiments passing it along. A store records each case once: a chunk computed twice
+(a lost worker's task that Dask retried) adds no second record.
 """
 
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
+import contextvars
 import hashlib
 import json
 import multiprocessing
@@ -89,6 +95,39 @@ def _map_on(pool, function, chunks):
         raise
 
 
+_ACTIVE: contextvars.ContextVar = contextvars.ContextVar("stickslip_sweep_backend", default=None)
+
+
+@contextlib.contextmanager
+def use_backend(backend):
+    """Run every sweep inside this block on ``backend`` (those given no backend of their own)."""
+    token = _ACTIVE.set(backend)
+    try:
+        yield backend
+    finally:
+        _ACTIVE.reset(token)
+
+
+def active_backend():
+    """The backend of the enclosing :func:`use_backend`, or None."""
+    return _ACTIVE.get()
+
+
+@contextlib.contextmanager
+def pool(workers: int | None, parallel: bool = True):
+    """The backend for a caller running many sweeps (an optimiser's generations): the active
+    backend (:func:`use_backend`) if any, else a :class:`ProcessPool` of ``workers`` kept for the
+    whole block, or :class:`Serial` for one worker or when not ``parallel``."""
+    active = _ACTIVE.get()
+    if active is not None:
+        yield active
+    elif workers == 1 or not parallel:
+        yield Serial()
+    else:
+        with ProcessPool(workers) as processes:
+            yield processes
+
+
 def holds_spec(path, spec: dict) -> bool:
     """Whether the store at ``path`` records the sweep ``spec`` (False for another sweep or an
     unreadable file)."""
@@ -136,10 +175,13 @@ class Store:
                 continue  # a line cut by an interruption: that case is recomputed
 
     def append(self, cases: list[dict], results: list[dict]) -> None:
-        """Record finished cases and their results, flushed to disk at once."""
+        """Record finished cases and their results, flushed to disk at once; a case already
+        recorded (a chunk computed twice) is not written again."""
         with self.path.open("a") as handle:
             for case, result in zip(cases, results):
                 key = case_key(case)
+                if key in self.done:
+                    continue
                 self.done[key] = result
                 handle.write(json.dumps({"key": key, "case": case, "result": result}) + "\n")
             handle.flush()
@@ -149,9 +191,10 @@ class Store:
 def run_cases(evaluate, cases: list[dict], *, store=None, spec: dict | None = None,
               backend=None, workers: int | None = None, chunk_size: int = 8,
               progress: bool = True, description: str = "",
-              restart_other: bool = False) -> list[dict]:
+              restart_other: bool = False, sink=None) -> list[dict]:
     """Results of ``evaluate`` for every case, in the order of ``cases``; ``store`` is a path or an
-    open :class:`Store`.
+    open :class:`Store`. ``sink(cases, results)``, if given, receives the cases the store already
+    holds and then every chunk as it finishes (a zarr grid written while the sweep runs).
 
     A store given by path is locked while the sweep runs (a second process on it is refused); a
     store of another sweep is an error, or restarted with ``restart_other``.
@@ -159,19 +202,27 @@ def run_cases(evaluate, cases: list[dict], *, store=None, spec: dict | None = No
     if store is None or isinstance(store, Store):
         # A Store already open (a caller running many sweeps on one record) is used as it is.
         return _run_cases(evaluate, cases, store, backend, workers, chunk_size, progress,
-                          description)
+                          description, sink)
     with output_lock(store):
         return _run_cases(evaluate, cases, Store(store, spec or {}, restart_other), backend,
-                          workers, chunk_size, progress, description)
+                          workers, chunk_size, progress, description, sink)
 
 
-def _run_cases(evaluate, cases, record, backend, workers, chunk_size, progress, description):
+def _run_cases(evaluate, cases, record, backend, workers, chunk_size, progress, description,
+               sink=None):
     from tqdm import tqdm
 
     known = record.done if record else {}
-    todo = [case for case in cases if case_key(case) not in known]
+    todo = list({case_key(case): case for case in cases if case_key(case) not in known}.values())
+    backend = _ACTIVE.get() if backend is None else backend
+    if backend is not None and hasattr(backend, "chunking"):
+        chunk_size = backend.chunking(len(todo), chunk_size)
     chunks = [todo[i:i + chunk_size] for i in range(0, len(todo), chunk_size)]
     results = dict(known)
+    if sink is not None:
+        finished = [case for case in cases if case_key(case) in known]
+        if finished:
+            sink(finished, [known[case_key(case)] for case in finished])
     if backend is None:
         backend = Serial() if (workers == 1 or len(chunks) <= 1) else LocalProcesses(workers)
     with tqdm(total=len(cases), initial=len(cases) - len(todo), desc=description or "cases",
@@ -180,6 +231,8 @@ def _run_cases(evaluate, cases, record, backend, workers, chunk_size, progress, 
             chunk = chunks[index]
             if record:
                 record.append(chunk, chunk_results)
+            if sink is not None:
+                sink(chunk, chunk_results)
             results.update({case_key(c): r for c, r in zip(chunk, chunk_results)})
             bar.update(len(chunk))
     return [results[case_key(case)] for case in cases]

@@ -121,7 +121,7 @@ def identify(motor: Motor, targets, free=None, *, workers: int | None = 1, store
     per parameter, at most ``generations``) or ``multistart`` (``samples`` Sobol points,
     default 8 per parameter); ``starts``: least-squares runs from the best distinct points.
     """
-    from ..experiments.sweep import ProcessPool
+    from ..experiments.sweep import pool as sweep_pool
     from .sensitivity import TRAJECTORIES, morris
 
     began = time.perf_counter()
@@ -135,8 +135,9 @@ def identify(motor: Motor, targets, free=None, *, workers: int | None = 1, store
         raise ConfigError(f"workers: must be >= 1, got {workers}")
     samples = SAMPLES_PER_PARAMETER * len(free) if samples is None else samples
     pool = None
-    if backend is None and workers != 1:
-        pool = backend = ProcessPool(workers).__enter__()
+    if backend is None:  # the active backend (a Dask cluster), local processes, or serial
+        pool = sweep_pool(workers)
+        backend = pool.__enter__()
     try:
         evaluate = Evaluator(problem, store=store, backend=backend, workers=workers,
                              progress=progress)
