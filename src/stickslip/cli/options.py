@@ -346,6 +346,8 @@ def sweep_backend(args):
     from ..experiments.sweep import use_backend
 
     with Dask(address, workers=workers(args)) as backend, use_backend(backend):
+        if address != "local":
+            backend.client  # a scheduler that does not answer is refused before anything runs
         yield backend
 
 
