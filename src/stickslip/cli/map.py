@@ -40,6 +40,11 @@ def partial_store(out: Path) -> Path:
     return out.with_name(out.name + ".partial.jsonl")
 
 
+def partial_grid(out: Path) -> Path:
+    """The zarr grid a ``.zarr`` map fills while it runs (``map.zarr.partial.zarr``)."""
+    return out.with_name(out.name + ".partial.zarr")
+
+
 def run(args) -> int:
     from ..experiments.speedmap import plot_speed_curves, plot_speed_map, speed_map
 
@@ -56,13 +61,22 @@ def run(args) -> int:
     # The lock on the final file covers its partial store: a second map on the same --out is
     # refused while this one runs. --overwrite replaces the final file only: a partial store of
     # the same map is resumed, one of other arguments restarted (sweep.Store).
+    # A .zarr map is written point by point into its partial grid while it runs (readable
+    # meanwhile; zarrgrid), then replaced by the finished map with its derived variables.
     processes = workers(args)
     with output_lock(out):
+        grid = None
+        if out.suffix == ".zarr":
+            from ..experiments.zarrgrid import speed_map_grid
+
+            grid = speed_map_grid(partial_grid(out), motor, frequencies, voltages, directions)
         dataset = speed_map(motor, frequencies, voltages, directions=directions, store=store,
                             workers=processes, progress=show_progress(args),
-                            restart_other=args.overwrite)
+                            restart_other=args.overwrite, sink=grid)
         write_dataset(dataset, out, f"stickslip speed map of {motor.name}", what="map")
         store.unlink()
+        if grid is not None:
+            grid.remove()
     if targets["plot"] is not None:
         plot_speed_map(dataset, targets["plot"])
     if curves is not None:

@@ -51,11 +51,12 @@ def motor_fingerprint(motor: Motor) -> str:
 
 def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time=None,
               store=None, workers=None, progress: bool = True,
-              restart_other: bool = False) -> xr.Dataset:
+              restart_other: bool = False, sink=None) -> xr.Dataset:
     """Mean steady speed over (direction, frequency, voltage) and what follows from it.
 
     ``store``: resumable record of finished points; one of another map is an error, or
-    restarted with ``restart_other``."""
+    restarted with ``restart_other``. ``sink``: receives the points as they finish
+    (:func:`stickslip.experiments.zarrgrid.speed_map_grid`, a zarr store written meanwhile)."""
     frequencies = np.asarray(frequencies, dtype=float)
     voltages = np.asarray(voltages, dtype=float)
     directions = [int(d) for d in directions]
@@ -69,7 +70,7 @@ def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time
             "directions": directions, "dead_time": dead_time}
     results = run_cases(functools.partial(_evaluate, motor, dead_time), cases, store=store,
                         spec=spec, workers=workers, progress=progress, description="speed map",
-                        restart_other=restart_other)
+                        restart_other=restart_other, sink=sink)
     shape = (len(directions), frequencies.size, voltages.size)
     speed = np.array([r["mean_speed"] for r in results], dtype=float).reshape(shape)
     step = np.array([r["step_size"] for r in results], dtype=float).reshape(shape)
