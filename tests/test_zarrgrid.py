@@ -12,26 +12,10 @@ from stickslip.errors import OutputExistsError
 from stickslip.experiments import sweep
 from stickslip.experiments.speedmap import speed_map
 from stickslip.experiments.zarrgrid import CHUNK_POINTS, _chunks, speed_map_grid
+from test_speedmap import Interrupt, InterruptAfter  # a serial backend stopped after N chunks
 
 FREQUENCIES = [300.0, 700.0, 1100.0]
 VOLTAGES = [50.0, 100.0, 150.0]
-
-
-class Interrupt(Exception):
-    pass
-
-
-class InterruptAfter:
-    """Serial backend that stops after ``chunks`` chunks (a killed run)."""
-
-    def __init__(self, chunks):
-        self.chunks = chunks
-
-    def map(self, function, chunks):
-        for index, chunk in enumerate(chunks):
-            if index == self.chunks:
-                raise Interrupt
-            yield index, function(chunk)
 
 
 def test_the_grid_holds_the_finished_points_while_the_sweep_runs(tmp_path):
