@@ -3,6 +3,7 @@ a client killed mid-sweep, and the bad inputs of --scheduler."""
 
 import json
 import os
+from importlib import resources
 import signal
 import socket
 import subprocess
@@ -164,10 +165,31 @@ def test_rerun_after_a_killed_client_resumes(cluster, serial_map, tmp_path):
     np.testing.assert_array_equal(resumed["mean_speed"].values, serial["mean_speed"].values)
 
 
-def test_the_command_line_runs_every_sweep_command_on_the_cluster(cluster, tmp_path, capsys,
-                                                                   monkeypatch):
+SPEC = str(resources.files("stickslip") / "data" / "specs" / "tribometer.toml")
+SWEEP_COMMANDS = {  # cheap settings; the file each writes that the serial run must equal
+    "map": (["map", "--preset", "SPA35XS", "--frequencies", "300Hz:600Hz:2", "--voltages",
+             "100V:150V:2", "--out", "{out}.nc"], None),
+    "signals optimise": (["signals", "optimise", "--budget", "4", "--population", "4",
+                          "--periods", "2", "--out", "{out}"], "pareto.json"),
+    "identify": (["identify", "{tmp}/targets.toml", "--method", "multistart", "--out", "{out}"],
+                 "parameters.csv"),
+    "design": (["design", SPEC, "--budget", "4", "--population", "4", "--out", "{out}"],
+               "pareto.csv"),
+}
+
+
+@pytest.mark.parametrize("name", SWEEP_COMMANDS)
+def test_every_sweep_command_runs_on_the_cluster_of_the_environment(cluster, tmp_path, capsys,
+                                                                     monkeypatch, name):
+    """$STICKSLIP_SCHEDULER (as --scheduler) sends the command's sweeps to the cluster, and the
+    results are the serial run's."""
     from stickslip.cli import main
 
+    (tmp_path / "targets.toml").write_text(
+        'source = "test"\nmotor = "SPA35XS"\n[[target]]\nkind = "antiresonance"\n'
+        'value = "3 kHz"\nuncertainty = "10 Hz"\nsource = "Table 3.1"\n[[free]]\n'
+        'path = "actuator.capacitance"\nlower = "0.01 uF"\nupper = "3 uF"\n')
+    argv, compared = SWEEP_COMMANDS[name]
     seen = []
     original = dask_backend.Dask.map
 
@@ -176,12 +198,21 @@ def test_the_command_line_runs_every_sweep_command_on_the_cluster(cluster, tmp_p
         yield from original(self, function, chunks)
 
     monkeypatch.setattr(dask_backend.Dask, "map", counting)
+
+    def run(out, *extra):
+        words = [a.replace("{tmp}", str(tmp_path)).replace("{out}", str(tmp_path / out))
+                 for a in argv]
+        code = main(words + ["--quiet", *extra])
+        assert code == 0, capsys.readouterr().err
+        return tmp_path / out
+
+    serial = run("serial", "--workers", "1")
+    assert not seen
     monkeypatch.setenv("STICKSLIP_SCHEDULER", cluster.scheduler_address)
-    code = main(["map", "--preset", "SPA35XS", "--frequencies", "300Hz:600Hz:2", "--voltages",
-                 "100V:150V:2", "--out", str(tmp_path / "m.nc"), "--quiet", "--json"])
-    assert code == 0 and sum(seen) == 8
-    summary = json.loads(capsys.readouterr().out)
-    assert summary["points"] == 8
+    spread = run("dask")
+    assert sum(seen) > 0  # the sweeps ran on the cluster
+    if compared is not None:
+        assert (spread / compared).read_text() == (serial / compared).read_text()
 
 
 # -- bad input ---------------------------------------------------------------------------------
