@@ -66,7 +66,7 @@ class Spy:
 
 def test_workers_are_warm_and_single_threaded(cluster):
     with distributed.Client(cluster, set_as_default=False) as client:
-        backend = dask_backend.Dask("", client=client)
+        backend = dask_backend.Dask(client=client)
         assert backend.workers == 2
 
         def state():
@@ -95,7 +95,7 @@ def _numba_threads(chunk):
 
 def test_chunks_amortise_scheduling_within_bounds(cluster):
     with distributed.Client(cluster, set_as_default=False) as client:
-        backend = dask_backend.Dask("", client=client)
+        backend = dask_backend.Dask(client=client)
         assert backend.chunking(10, 8) == 8  # never below what the experiment asks
         assert backend.chunking(1000, 8) == 1000 // (dask_backend.TASKS_PER_WORKER * 2)
         assert backend.chunking(10**6, 8) == dask_backend.MAX_CHUNK
@@ -110,7 +110,7 @@ def test_killed_worker_loses_and_duplicates_no_point(cluster, serial_map, tmp_pa
     motor = load_preset("SPA35XS")
     store = tmp_path / "map.jsonl"
     with distributed.Client(cluster, set_as_default=False) as client:
-        backend = dask_backend.Dask("", client=client)
+        backend = dask_backend.Dask(client=client)
         killed = []
 
         def kill_a_busy_worker():
@@ -152,7 +152,7 @@ def test_rerun_after_a_killed_client_resumes(cluster, serial_map, tmp_path):
     motor = load_preset("SPA35XS")
     frequencies, voltages = np.linspace(200, 1400, 4), np.linspace(40, 150, 5)
     with distributed.Client(cluster.scheduler_address, set_as_default=False) as client:
-        spy = Spy(dask_backend.Dask("", client=client))
+        spy = Spy(dask_backend.Dask(client=client))
         with sweep.use_backend(spy):
             from stickslip.cli.map import partial_store  # the store the killed command used
 
@@ -297,3 +297,23 @@ def test_pool_hands_out_the_active_backend():
     with sweep.pool(1) as backend:
         assert isinstance(backend, sweep.Serial)
     assert sweep.active_backend() is None
+
+
+def test_workers_that_cannot_run_stickslip_are_one_line(cluster, monkeypatch):
+    from distributed import WorkerPlugin
+
+    class Missing(WorkerPlugin):
+        name = "stickslip-test-missing-package"
+
+        def setup(self, worker):
+            raise ImportError("No module named 'stickslip'")
+
+    monkeypatch.setattr(dask_backend, "_plugin_class", lambda: Missing)
+    with distributed.Client(cluster, set_as_default=False) as client:
+        try:
+            with pytest.raises(SchedulerError, match="install this stickslip version on every "
+                                                     "worker") as error:
+                dask_backend.Dask(client=client).client
+            assert "\n" not in str(error.value) and "No module named" in str(error.value)
+        finally:
+            client.unregister_worker_plugin(Missing.name)

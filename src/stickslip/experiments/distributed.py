@@ -110,13 +110,16 @@ class Dask:
     """Sweep-engine backend on a Dask cluster (module docstring); connects on first use.
 
     ``address``: a scheduler (``tcp://HOST:8786``) or ``"local"`` (a LocalCluster of
-    ``workers`` processes, default one per core). Use it as a context manager, or call
-    :meth:`close`: the client (and a local cluster) is closed there.
+    ``workers`` processes, default one per core); or ``client``: a ``distributed.Client`` of
+    yours (left open). Use it as a context manager, or call :meth:`close`: the client it opened
+    (and a local cluster) is closed there.
     """
 
-    def __init__(self, address: str, workers: int | None = None,
+    def __init__(self, address: str | None = None, workers: int | None = None,
                  timeout: float | None = None, client=None):
-        self.address = check_address(address) if client is None else str(client.scheduler)
+        if client is None and address is None:
+            raise ConfigError("Dask: give a scheduler address, 'local', or a client")
+        self.address = check_address(address) if client is None else client.scheduler.address
         self.requested_workers = workers
         self.timeout = CONNECT_TIMEOUT if timeout is None else float(timeout)
         self._client = client
@@ -136,7 +139,13 @@ class Dask:
         if self._client is None:
             self._client = self._connect()
         if not self.warm:
-            self._client.register_plugin(_plugin_class()())
+            try:
+                self._client.register_plugin(_plugin_class()())
+            except Exception as error:  # noqa: BLE001 - raised on a worker, any type
+                reason = (str(error).splitlines() or [type(error).__name__])[0][:160]
+                raise SchedulerError(f"--scheduler {self.address}: the workers cannot run "
+                                     f"stickslip ({type(error).__name__}: {reason}); install "
+                                     f"this stickslip version on every worker") from None
             self.warm = True
         return self._client
 
