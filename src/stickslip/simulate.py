@@ -135,6 +135,12 @@ def raise_for_status(status: int, failed_step: int, compiled: CompiledMotor) -> 
             f"check the friction parameters (σ1, Stribeck velocity) or give a smaller step")
 
 
+def structure_outputs(part, x, piezo, friction) -> np.ndarray:
+    """The structure's outputs (contact-point displacement and velocity, force into the
+    housing) at the states ``x`` (rows) with the piezo and friction forces there."""
+    return x @ part.C_out.T + np.outer(piezo, part.D_piezo) + np.outer(friction, part.D_contact)
+
+
 def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> xr.Dataset:
     """The kernel's arrays as an xarray Dataset over time, with units and the run's attributes."""
     part, motor = compiled.part, compiled.motor
@@ -143,8 +149,7 @@ def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> x
     voltage = compiled.voltage[index]
     piezo = compiled.piezo_force[index]
     friction = force[:, 0]
-    structure_out = x @ part.C_out.T + np.outer(piezo, part.D_piezo) + np.outer(friction,
-                                                                                part.D_contact)
+    structure_out = structure_outputs(part, x, piezo, friction)
     current = motor.actuator.capacitance * np.gradient(compiled.voltage, compiled.grid.time)[index]
     names = dict(zip(part.state_names, x.T))
     variables = {

@@ -1,0 +1,246 @@
+"""The motor as a co-simulation slave: advance to any communication point on the kernel's steps.
+
+:class:`CoSimulation` is what the FMU runs (it knows nothing of FMI, so it is tested and timed
+on its own). Its kernel steps are those of ``stickslip simulate``: each drive period is compiled
+once (``compile_motor`` over two periods, the first from the state the period starts in, the
+second the periodic one) and every :meth:`CoSimulation.advance` runs a slice of that grid with
+``run_compiled``, continuing from the :class:`~stickslip.compile.RunState` where the last slice
+ended (as :mod:`stickslip.protocols` continues its steps: no restart transient).
+
+* The importer's communication step never changes the kernel's step. A communication point
+  that falls inside a kernel step is reached by running that step to its end; the outputs are
+  interpolated linearly in time inside it (the kernel's own view of a step: first-order hold
+  of the inputs). The kernel is then at most one step (a few µs) ahead of the importer.
+* ``command`` (+1 the motor's own drive, -1 the drive reversed, 0 the applied voltage held) is
+  read at the start of every drive period: a change acts at the next period boundary, so a
+  pattern is never cut (latency at most one period).
+* ``external_force`` [N] on the slider is held from the kernel step at which it was set (added
+  to the motor's own constant, weight or external load).
+
+Running the same command sequence through ``run_protocol`` (drive/reverse periods, a one-period
+hold for each held period) gives the same kernel steps and the same trajectory to rounding.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..compile import CompiledMotor, RunState, TimeGrid, compile_motor
+from ..errors import ConfigError
+from ..motor import Load, Motor
+from ..signals import TabulatedSignal
+from ..simulate import run_compiled, structure_outputs
+
+COMMANDS = {1: "forward", -1: "backward", 0: "hold"}
+# Outputs of the slave: name -> (unit, description).
+OUTPUTS = {
+    "slider_position": ("m", "moving mass (slider) position"),
+    "slider_velocity": ("m/s", "moving mass (slider) velocity"),
+    "oscillating_mass_position": ("m", "oscillating mass (contact point) position"),
+    "oscillating_mass_velocity": ("m/s", "oscillating mass (contact point) velocity"),
+    "friction_force": ("N", "friction force of the drive contact"),
+    "housing_force": ("N", "force transmitted into the housing"),
+    "voltage": ("V", "voltage at the piezo terminals"),
+    "current": ("A", "current into the piezo capacitance, C dV/dt over the kernel step"),
+}
+# A communication point within this fraction of the shortest kernel step of a grid point is on it.
+_ON_POINT = 1e-6
+
+
+def with_force_input(motor: Motor) -> Motor:
+    """``motor`` with its slider load as a time-varying external force, the kernel's input
+    column the FMU's ``external_force`` is added to (a constant force or a weight becomes that
+    constant history; a spring load is part of the linear dynamics and cannot be combined)."""
+    load = motor.slider.load
+    if load.kind == "external":
+        return motor
+    if load.kind == "spring":
+        raise ConfigError(
+            "slider.load: a spring load cannot be combined with the FMU's external_force input; "
+            "remove it from the motor and close the spring through external_force in the "
+            "importing model")
+    constant = motor.slider.constant_force()  # the constant force or the weight, 0 for none
+    history = Load("external", history=lambda t: np.full(np.shape(t), constant))
+    return motor.replace(slider=dataclasses.replace(motor.slider, load=history))
+
+
+@dataclasses.dataclass
+class _Period:
+    """One drive period on the grid of a compiled master: steps ``first``..``first + steps``."""
+
+    master: CompiledMotor
+    first: int
+    steps: int
+    offset: float  # absolute time of the master's time 0 for this period
+
+
+class CoSimulation:
+    """The motor from rest, advanced by :meth:`advance` to increasing communication points.
+
+    ``step`` [s] fixes the kernel step (None: the automatic step of ``stickslip simulate``).
+    After :meth:`advance` the outputs (:data:`OUTPUTS`) are in :attr:`outputs`.
+    """
+
+    def __init__(self, motor: Motor, step: float | None = None):
+        self.motor = motor
+        self.step = step
+        self._driven = {1: with_force_input(motor)}
+        # the motor's own external load: a history to evaluate, or a constant (fast path)
+        self._own_history = motor.slider.load.kind == "external"
+        self._own_constant = motor.slider.constant_force()
+        self._driven[-1] = self._driven[1].with_drive(self._driven[1].drive.reversed())
+        self.command = 1
+        self.external_force = 0.0
+        self.time = 0.0  # where the kernel is [s], >= the last communication point
+        self.state: RunState | None = None  # None: at rest
+        self._period: _Period | None = None
+        self._done = 0  # steps of the current period done
+        self._mode: int | None = None  # the command the master was compiled for
+        self._master: CompiledMotor | None = None
+        first = self._begin(1)  # the first period, compiled now: a bad motor fails at once
+        rest = first.master.part.initial_state[None, :]
+        master = first.master
+        at_rest = CompiledMotor(master.motor, master.part,
+                                TimeGrid(master.grid.time[:1], master.grid.step_set[:0],
+                                         master.grid.h_values, 1),
+                                master.command[:1], master.voltage[:1], master.piezo_force[:1],
+                                master.matrices)
+        (self._outputs_after,) = self._outputs_at(at_rest, rest, np.zeros(1))
+        self._outputs_before = self._outputs_after
+        self._time_before = 0.0  # the grid point before the kernel's current one
+        self._last_target = 0.0
+        self._last = self._outputs_after
+
+    # -- commands ---------------------------------------------------------------------------
+    def set_command(self, command) -> None:
+        """+1 the motor's drive, -1 the drive reversed, 0 hold the applied voltage; from the
+        next drive period on."""
+        if isinstance(command, bool) or command not in COMMANDS:
+            raise ConfigError(f"drive_command: must be 1 (forward), -1 (backward) or 0 (hold), "
+                              f"got {command!r}")
+        self.command = int(command)
+
+    def set_external_force(self, force) -> None:
+        """The external force on the slider [N], from the kernel's current step on."""
+        value = float(force)
+        if not np.isfinite(value):
+            raise ConfigError(f"external_force: must be finite, got {force!r}")
+        self.external_force = value
+
+    # -- stepping ---------------------------------------------------------------------------
+    def advance(self, target: float) -> dict:
+        """Run the kernel to the first grid point at or after ``target`` [s] (from the start)
+        and return the outputs at ``target``."""
+        if not np.isfinite(target) or target < self._last_target - self._tolerance():
+            raise ConfigError(f"communication point {target!r} s is before the last one "
+                              f"({self._last_target:.9g} s)")
+        self._last_target = float(target)
+        while self.time < target - self._tolerance():
+            if self._done == self._period.steps:
+                self._begin(self.command)
+            self._run_to(target)
+        return self._interpolate(target)
+
+    @property
+    def outputs(self) -> dict:
+        """The outputs at the last communication point (after :meth:`advance`)."""
+        return self._last
+
+    def _tolerance(self) -> float:
+        return self._on_point
+
+    def _begin(self, command: int) -> _Period:
+        """Start the next drive period under ``command``: the master's periodic second period
+        when the command is unchanged, else a master compiled from the current state."""
+        if self._mode == command:
+            master, per = self._master, self._master.grid.steps_per_period
+            self._period = _Period(master, per, per, self.time - float(master.grid.time[per]))
+        else:
+            # Two periods: the first from where this one starts (the amplifier slewing from
+            # the last voltage), the second periodic, as simulate and run_protocol compile them.
+            master = compile_motor(self._driven_motor(command), 2, self.step, self.state)
+            # the chunks' linear part: the master's, with the state each chunk starts from
+            master.part = dataclasses.replace(master.part)
+            self._master, self._mode = master, command
+            self._on_point = _ON_POINT * float(master.grid.h_values.min())
+            self._period = _Period(master, 0, master.grid.steps_per_period, self.time)
+        self._done = 0
+        return self._period
+
+    def _driven_motor(self, command: int) -> Motor:
+        if command in self._driven:
+            return self._driven[command]
+        level = 0.0 if self.state is None else self.state.voltage
+        period = self.motor.drive.period
+        held = TabulatedSignal(times=(0.0, period), voltages=(level, level))
+        return self._driven[1].with_drive(held)
+
+    def _run_to(self, target: float) -> None:
+        period = self._period
+        master, grid = period.master, period.master.grid
+        start = period.first + self._done
+        end = period.first + period.steps
+        times = grid.time[start:end + 1] + period.offset
+        # the first grid point at or after the target (within the tolerance)
+        stop = start + int(np.searchsorted(times, target - self._tolerance(), side="left"))
+        stop = min(max(stop, start + 1), end)
+        part = master.part
+        if self.state is not None:
+            part.initial_state = self.state.state
+        chunk_times = grid.time[start:stop + 1]
+        if self._own_history:
+            external = (self.motor.slider.load.external_force(chunk_times + period.offset)
+                        + self.external_force)
+        else:
+            external = np.full(chunk_times.size, self._own_constant + self.external_force)
+        chunk = CompiledMotor(
+            master.motor, part,
+            TimeGrid(chunk_times, grid.step_set[start:stop], grid.h_values,
+                     grid.steps_per_period),
+            master.command[start:stop + 1], master.voltage[start:stop + 1],
+            master.piezo_force[start:stop + 1], master.matrices, external, self.state)
+        x, force, _, (forces, stuck, x_end) = run_compiled(chunk, final_state=True)
+        self.time = float(times[stop - start])
+        self.state = RunState(self.time, x_end, (forces, stuck), float(chunk.voltage[-1]),
+                              tuple(part.state_names))
+        self._done = stop - period.first
+        self._time_before = float(times[stop - start - 1])
+        self._outputs_before, self._outputs_after = self._outputs_at(chunk, x[-2:],
+                                                                     force[-2:, 0])
+
+    def _outputs_at(self, compiled: CompiledMotor, x, friction) -> list[dict]:
+        """The outputs at the last ``len(x)`` grid points of ``compiled``, states ``x`` (rows)
+        and friction forces ``friction`` there."""
+        part, count = compiled.part, x.shape[0]
+        voltage, times = compiled.voltage, compiled.grid.time
+        structure = structure_outputs(part, x, compiled.piezo_force[-count:], friction)
+        slider = part.state_names.index("moving_displacement")
+        rows = []
+        for row in range(count):
+            k = max(voltage.size - count + row, 1)  # the step ending there (the first at rest)
+            slope = ((voltage[k] - voltage[k - 1]) / (times[k] - times[k - 1])
+                     if voltage.size > 1 else 0.0)
+            rows.append({
+                "slider_position": float(x[row, slider]),
+                "slider_velocity": float(x[row, slider + 1]),
+                "oscillating_mass_position": float(structure[row, 0]),
+                "oscillating_mass_velocity": float(structure[row, 1]),
+                "friction_force": float(friction[row]),
+                "housing_force": float(structure[row, 2]),
+                "voltage": float(voltage[voltage.size - count + row]),
+                "current": float(self.motor.actuator.capacitance * slope),
+            })
+        return rows
+
+    def _interpolate(self, target: float) -> dict:
+        """Outputs at ``target``, linear between the last two grid points (exact on them)."""
+        t0, t1 = self._time_before, self.time
+        weight = 1.0 if t1 <= t0 else min(max((target - t0) / (t1 - t0), 0.0), 1.0)
+        if abs(target - t1) <= self._tolerance():
+            weight = 1.0
+        before, after = self._outputs_before, self._outputs_after
+        self._last = {key: before[key] + weight * (after[key] - before[key]) for key in after}
+        self._last["current"] = after["current"]  # C dV/dt of the step the target is in
+        return self._last
