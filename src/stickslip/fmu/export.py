@@ -30,12 +30,15 @@ def export_fmu(motor: Motor, out, overwrite: bool = False) -> Path:
     atomically; an existing file only with ``overwrite``). The motor is checked first: it
     compiles, and its load takes the FMU's external force (see
     :func:`stickslip.fmu.runner.with_force_input`)."""
-    from pythonfmu import FmuBuilder
+    try:
+        from pythonfmu import FmuBuilder
+    except ImportError:
+        raise ConfigError("the FMU export needs pythonfmu: pip install 'stickslip[fmu]'") from None
 
     expect(motor, Motor, "motor")
     target = Path(out)
     if target.suffix.lower() != ".fmu":
-        raise FileFormatError(f"--out: writes .fmu, got {target.name!r}")
+        raise FileFormatError(f"{target}: an FMU file ends in .fmu")
     CoSimulation(motor)  # the FMU's first period: a motor it cannot run fails here, not later
     try:
         content = pickle.dumps(motor)
