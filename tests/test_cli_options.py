@@ -51,17 +51,19 @@ REQUIRED = {
     ("power",): [],
     ("wear",): ["--force", "5N", "--distance", "2km", "--wear-rate", "1e-15m^3/N/m"],
     ("modes", "export"): ["--geometry", "cantilever", "--out", "{tmp}/modes.vtu"],
+    ("fmu", "export"): ["--out", "{tmp}/motor.fmu"],
 }
 MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", "admittance",
                                          "datasheet", "noise", "signals", "contact", "identify",
-                                         "run", "scan", "capacity", "power")]
+                                         "run", "scan", "capacity", "power", "fmu")]
 DRIVE = [("simulate",), ("loadcurve",), ("noise",), ("signals", "compare"), ("power",)]
 SIGNAL = DRIVE + [("map",)]
 PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals", "optimise"),
                                          ("contact", "hertz"), ("validate",), ("identify",), ("design",),
                                          ("modes", "import"), ("modes", "fem"),
                                          ("modes", "export"), ("run",), ("scan",),
-                                         ("capacity",), ("power",), ("wear",))]
+                                         ("capacity",), ("power",), ("wear",),
+                                         ("fmu", "export"))]
 JSON = [c for c in REQUIRED
         if c not in (("datasheet",), ("tribology", "circuit"), ("validate",),
                      ("modes", "export"))]

@@ -79,11 +79,12 @@ class _Period:
 class CoSimulation:
     """The motor from rest, advanced by :meth:`advance` to increasing communication points.
 
-    ``step`` [s] fixes the kernel step (None: the automatic step of ``stickslip simulate``).
-    After :meth:`advance` the outputs (:data:`OUTPUTS`) are in :attr:`outputs`.
+    ``step`` [s] fixes the kernel step (None: the automatic step of ``stickslip simulate``);
+    ``command`` is the drive command of the first period (:meth:`set_command`). After
+    :meth:`advance` the outputs (:data:`OUTPUTS`) are in :attr:`outputs`.
     """
 
-    def __init__(self, motor: Motor, step: float | None = None):
+    def __init__(self, motor: Motor, step: float | None = None, command: int = 1):
         self.motor = motor
         self.step = step
         self._driven = {1: with_force_input(motor)}
@@ -92,6 +93,7 @@ class CoSimulation:
         self._own_constant = motor.slider.constant_force()
         self._driven[-1] = self._driven[1].with_drive(self._driven[1].drive.reversed())
         self.command = 1
+        self.set_command(command)
         self.external_force = 0.0
         self.time = 0.0  # where the kernel is [s], >= the last communication point
         self.state: RunState | None = None  # None: at rest
@@ -99,7 +101,7 @@ class CoSimulation:
         self._done = 0  # steps of the current period done
         self._mode: int | None = None  # the command the master was compiled for
         self._master: CompiledMotor | None = None
-        first = self._begin(1)  # the first period, compiled now: a bad motor fails at once
+        first = self._begin(self.command)  # compiled now: a motor it cannot run fails at once
         rest = first.master.part.initial_state[None, :]
         master = first.master
         at_rest = CompiledMotor(master.motor, master.part,

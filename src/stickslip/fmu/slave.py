@@ -189,7 +189,8 @@ class StickslipMotor(Fmi2Slave):
         try:
             paths.with_values(self.motor, {**self.values, path: float(value)})
         except (StickslipError, TypeError, ValueError) as error:
-            self._refuse(ConfigError(f"{path} = {value!r}: {error}"))
+            message = str(error)
+            self._refuse(ConfigError(message if path in message else f"{path}: {message}"))
         self.values[path] = float(value)
 
     def _set_command(self, value) -> None:
@@ -217,8 +218,7 @@ class StickslipMotor(Fmi2Slave):
     def exit_initialization_mode(self):
         try:
             motor = paths.with_values(self.motor, self.values)
-            self.simulation = CoSimulation(motor)
-            self.simulation.set_command(self.drive_command)
+            self.simulation = CoSimulation(motor, command=self.drive_command)
             self.simulation.set_external_force(self.external_force)
             self._outputs = self.simulation.advance(0.0)
         except StickslipError as error:
