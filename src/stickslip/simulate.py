@@ -138,7 +138,8 @@ def raise_for_status(status: int, failed_step: int, compiled: CompiledMotor) -> 
 def structure_outputs(part, x, piezo, friction) -> np.ndarray:
     """The structure's outputs (contact-point displacement and velocity, force into the
     housing) at the states ``x`` (rows) with the piezo and friction forces there."""
-    return x @ part.C_out.T + np.outer(piezo, part.D_piezo) + np.outer(friction, part.D_contact)
+    piezo, friction = np.asarray(piezo)[:, None], np.asarray(friction)[:, None]
+    return x @ part.C_out.T + piezo * part.D_piezo + friction * part.D_contact
 
 
 def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> xr.Dataset:

@@ -109,11 +109,11 @@ class CoSimulation:
                                          master.grid.h_values, 1),
                                 master.command[:1], master.voltage[:1], master.piezo_force[:1],
                                 master.matrices)
-        (self._outputs_after,) = self._outputs_at(at_rest, rest, np.zeros(1))
-        self._outputs_before = self._outputs_after
+        self._slider = master.part.state_names.index("moving_displacement")
+        self._chunk = (at_rest, rest, np.zeros(1))  # the last kernel run: last rows of x, F
         self._time_before = 0.0  # the grid point before the kernel's current one
         self._last_target = 0.0
-        self._last = self._outputs_after
+        self._last = self._interpolate(0.0)
 
     # -- commands ---------------------------------------------------------------------------
     def set_command(self, command) -> None:
@@ -184,9 +184,9 @@ class CoSimulation:
         master, grid = period.master, period.master.grid
         start = period.first + self._done
         end = period.first + period.steps
-        times = grid.time[start:end + 1] + period.offset
         # the first grid point at or after the target (within the tolerance)
-        stop = start + int(np.searchsorted(times, target - self._tolerance(), side="left"))
+        stop = int(np.searchsorted(grid.time, target - period.offset - self._tolerance(),
+                                   side="left"))
         stop = min(max(stop, start + 1), end)
         part = master.part
         if self.state is not None:
@@ -204,45 +204,40 @@ class CoSimulation:
             master.command[start:stop + 1], master.voltage[start:stop + 1],
             master.piezo_force[start:stop + 1], master.matrices, external, self.state)
         x, force, _, (forces, stuck, x_end) = run_compiled(chunk, final_state=True)
-        self.time = float(times[stop - start])
+        self.time = float(grid.time[stop] + period.offset)
         self.state = RunState(self.time, x_end, (forces, stuck), float(chunk.voltage[-1]),
                               tuple(part.state_names))
         self._done = stop - period.first
-        self._time_before = float(times[stop - start - 1])
-        self._outputs_before, self._outputs_after = self._outputs_at(chunk, x[-2:],
-                                                                     force[-2:, 0])
+        self._time_before = float(grid.time[stop - 1] + period.offset)
+        self._chunk = (chunk, x[-2:], force[-2:, 0])
 
-    def _outputs_at(self, compiled: CompiledMotor, x, friction) -> list[dict]:
-        """The outputs at the last ``len(x)`` grid points of ``compiled``, states ``x`` (rows)
-        and friction forces ``friction`` there."""
-        part, count = compiled.part, x.shape[0]
+    def _output_rows(self) -> np.ndarray:
+        """The outputs (:data:`OUTPUTS`, in order) at the last grid points of the last kernel
+        run: one row each."""
+        compiled, x, friction = self._chunk
+        count = x.shape[0]
         voltage, times = compiled.voltage, compiled.grid.time
-        structure = structure_outputs(part, x, compiled.piezo_force[-count:], friction)
-        slider = part.state_names.index("moving_displacement")
-        rows = []
-        for row in range(count):
-            k = max(voltage.size - count + row, 1)  # the step ending there (the first at rest)
-            slope = ((voltage[k] - voltage[k - 1]) / (times[k] - times[k - 1])
-                     if voltage.size > 1 else 0.0)
-            rows.append({
-                "slider_position": float(x[row, slider]),
-                "slider_velocity": float(x[row, slider + 1]),
-                "oscillating_mass_position": float(structure[row, 0]),
-                "oscillating_mass_velocity": float(structure[row, 1]),
-                "friction_force": float(friction[row]),
-                "housing_force": float(structure[row, 2]),
-                "voltage": float(voltage[voltage.size - count + row]),
-                "current": float(self.motor.actuator.capacitance * slope),
-            })
+        structure = structure_outputs(compiled.part, x, compiled.piezo_force[-count:], friction)
+        rows = np.empty((count, len(OUTPUTS)))
+        rows[:, 0:2] = x[:, self._slider:self._slider + 2]
+        rows[:, 2:4] = structure[:, 0:2]
+        rows[:, 4] = friction
+        rows[:, 5] = structure[:, 2]
+        rows[:, 6] = voltage[-count:]
+        # the current of the step ending at the last point, C dV/dt (0 at rest)
+        rows[:, 7] = (self.motor.actuator.capacitance * (voltage[-1] - voltage[-2])
+                      / (times[-1] - times[-2]) if voltage.size > 1 else 0.0)
         return rows
 
     def _interpolate(self, target: float) -> dict:
-        """Outputs at ``target``, linear between the last two grid points (exact on them)."""
+        """Outputs at ``target``, linear between the last two grid points (exact on them);
+        the current is the one of the kernel step ``target`` falls in."""
+        rows = self._output_rows()
         t0, t1 = self._time_before, self.time
-        weight = 1.0 if t1 <= t0 else min(max((target - t0) / (t1 - t0), 0.0), 1.0)
-        if abs(target - t1) <= self._tolerance():
-            weight = 1.0
-        before, after = self._outputs_before, self._outputs_after
-        self._last = {key: before[key] + weight * (after[key] - before[key]) for key in after}
-        self._last["current"] = after["current"]  # C dV/dt of the step the target is in
+        if rows.shape[0] == 1 or t1 <= t0 or abs(target - t1) <= self._tolerance():
+            values = rows[-1]
+        else:
+            weight = min(max((target - t0) / (t1 - t0), 0.0), 1.0)
+            values = rows[0] + weight * (rows[1] - rows[0])
+        self._last = dict(zip(OUTPUTS, values.tolist()))
         return self._last
