@@ -1,10 +1,11 @@
 """FMU cost per simulated second against the direct simulation (issue 16: within 3x).
 
 SPA35XS (Table 5.1, Fig.5.6's drive) for 20 drive periods (20 ms): ``stickslip simulate`` (the
-baseline), the FMU's co-simulation stepper alone (``CoSimulation.advance``, no FMI), and the
-exported FMU stepped by FMPy's low-level ``doStep`` at communication steps of 1/5, 1/20 (the
-FMU's default experiment) and 1/100 of a period, each reading the slider position after the
-step as an importer does. Medians of 5 runs, interleaved with the baseline, after a warm-up
+baseline), the FMU's co-simulation stepper alone (``CoSimulation.advance``, no FMI; with its
+inputs held, and with ``run_ahead=False``, the cost when the external force changes at every
+communication point), and the exported FMU stepped by FMPy's low-level ``doStep`` at
+communication steps of 1/5, 1/20 (the FMU's default experiment) and 1/100 of a period, each
+reading the slider position after the step as an importer does. Medians of 5 runs, interleaved with the baseline, after a warm-up
 (numba, the FMU's Python). Run: python benchmarks/bench_fmu.py
 """
 
@@ -31,8 +32,8 @@ def direct(motor) -> None:
     simulate(motor, PERIODS)
 
 
-def stepper(motor, dt: float) -> None:
-    co = CoSimulation(motor)
+def stepper(motor, dt: float, run_ahead: bool = True) -> None:
+    co = CoSimulation(motor, run_ahead=run_ahead)
     for k in range(1, int(round(PERIODS * motor.drive.period / dt)) + 1):
         co.advance(k * dt)
 
@@ -74,21 +75,24 @@ def main() -> None:
         rows = []
         for divisions in DIVISIONS:
             dt = period / divisions
-            base, alone, through = [], [], []
+            base, alone, each, through = [], [], [], []
             for _ in range(REPEATS):
                 base.append(timed(direct, motor))
                 alone.append(timed(stepper, motor, dt))
+                each.append(timed(stepper, motor, dt, False))
                 through.append(timed(fmu_steps, unzipped, description, dt, stop))
-            rows.append((divisions, dt, *map(statistics.median, (base, alone, through))))
+            rows.append((divisions, dt, *map(statistics.median, (base, alone, each, through))))
     steps = simulate(motor, 1).dataset.sizes["time"] - 1
     print(f"SPA35XS, {PERIODS} periods ({stop * 1e3:g} ms simulated, {steps} kernel steps per "
           f"period), median of {REPEATS}; cost per simulated second")
-    print(f"  {'comm. step':>12} {'direct':>10} {'stepper':>10} {'FMU (FMPy)':>11} "
-          f"{'stepper/direct':>15} {'FMU/direct':>11}")
-    for divisions, dt, base, alone, through in rows:
-        print(f"  {dt * 1e6:9.1f} µs {base / stop:8.3f} s {alone / stop:8.3f} s "
-              f"{through / stop:9.3f} s {alone / base:14.2f}x {through / base:10.2f}x")
-    ratios = np.array([row[4] / row[2] for row in rows])
+    print(f"  {'comm. step':>12} {'direct':>9} {'stepper':>9} {'per point':>10} "
+          f"{'FMU (FMPy)':>11} {'stepper/direct':>15} {'per point/direct':>17} "
+          f"{'FMU/direct':>11}")
+    for divisions, dt, base, alone, each, through in rows:
+        print(f"  {dt * 1e6:9.1f} µs {base / stop:7.3f} s {alone / stop:7.3f} s "
+              f"{each / stop:8.3f} s {through / stop:9.3f} s {alone / base:14.2f}x "
+              f"{each / base:16.2f}x {through / base:10.2f}x")
+    ratios = np.array([row[5] / row[2] for row in rows])
     print(f"  within 3x of the direct simulation at communication steps of "
           f"{', '.join(f'1/{d}' for d, r in zip(DIVISIONS, ratios) if r <= 3) or 'none'} "
           "period")

@@ -92,6 +92,32 @@ def test_the_external_force_is_the_slider_load(motor):
     assert relative_error(free["slider_position"], expected) < 1e-9
 
 
+@settings(max_examples=8, deadline=None)
+@given(st.lists(st.sampled_from([0.0, 0.0, 0.0, -0.08, 0.03]), min_size=60, max_size=60),
+       st.sampled_from([13.0, 20.0, 3.7]))
+def test_running_ahead_while_the_force_holds_changes_nothing(forces, divisions):
+    """A force that changes at some communication points: the kernel's run past the current
+    point is redone from its start; the trajectory is the one of a kernel call per point."""
+    motor = _shared().motor
+    period = motor.drive.period
+    times = np.arange(1, 61) * (period / divisions)
+    ahead = drive_through(CoSimulation(motor), times, forces=forces)
+    step_by_step = drive_through(CoSimulation(motor, run_ahead=False), times, forces=forces)
+    for name in ahead:
+        assert np.array_equal(ahead[name], step_by_step[name]), name
+
+
+def test_a_force_against_the_motion_slows_the_slider(motor):
+    period = motor.drive.period
+    times = np.arange(1, 6 * 10 + 1) * (period / 10)
+    free = drive_through(CoSimulation(motor), times)
+    braked = drive_through(CoSimulation(motor), times,
+                           forces=np.where(times > 2 * period, -0.1, 0.0))
+    assert np.array_equal(free["slider_position"][times <= 2 * period],
+                          braked["slider_position"][times <= 2 * period])
+    assert braked["slider_position"][-1] < free["slider_position"][-1] - 1e-6
+
+
 def test_current_is_c_dv_dt_of_the_kernel_step(motor):
     co = CoSimulation(motor)
     period = motor.drive.period

@@ -16,6 +16,9 @@ ended (as :mod:`stickslip.protocols` continues its steps: no restart transient).
   pattern is never cut (latency at most one period).
 * ``external_force`` [N] on the slider is held from the kernel step at which it was set (added
   to the motor's own constant, weight or external load).
+* While the inputs hold, one kernel call runs to the end of the drive period and the next
+  communication points read from it (``run_ahead``); a changed force re-runs the same steps
+  from that call's start, so the trajectory does not depend on it.
 
 Running the same command sequence through ``run_protocol`` (drive/reverse periods, a one-period
 hold for each held period) gives the same kernel steps and the same trajectory to rounding.
@@ -76,17 +79,39 @@ class _Period:
     offset: float  # absolute time of the master's time 0 for this period
 
 
+@dataclasses.dataclass
+class _Run:
+    """One kernel run over master steps ``start``..``stop``: the states (rows of ``x``) and
+    friction forces at its points, the state at its end, the external force it held."""
+
+    chunk: CompiledMotor
+    start: int
+    stop: int
+    x: np.ndarray
+    friction: np.ndarray
+    final: RunState | None
+    force: float
+
+
 class CoSimulation:
     """The motor from rest, advanced by :meth:`advance` to increasing communication points.
 
     ``step`` [s] fixes the kernel step (None: the automatic step of ``stickslip simulate``);
     ``command`` is the drive command of the first period (:meth:`set_command`). After
     :meth:`advance` the outputs (:data:`OUTPUTS`) are in :attr:`outputs`.
+
+    ``run_ahead``: while the external force holds from one communication point to the next,
+    the kernel runs on to the end of the drive period in one call and the next points read
+    their outputs from that run; a force that changes re-runs the kernel from that run's start
+    to where the importer is (the same steps, the same trajectory) and goes on from there.
+    False runs the kernel only to each point (a kernel call per point).
     """
 
-    def __init__(self, motor: Motor, step: float | None = None, command: int = 1):
+    def __init__(self, motor: Motor, step: float | None = None, command: int = 1,
+                 run_ahead: bool = True):
         self.motor = motor
         self.step = step
+        self.run_ahead = bool(run_ahead)
         self._driven = {1: with_force_input(motor)}
         # the motor's own external load: a history to evaluate, or a constant (fast path)
         self._own_history = motor.slider.load.kind == "external"
@@ -110,7 +135,11 @@ class CoSimulation:
                                 master.command[:1], master.voltage[:1], master.piezo_force[:1],
                                 master.matrices)
         self._slider = master.part.state_names.index("moving_displacement")
-        self._chunk = (at_rest, rest, np.zeros(1))  # the last kernel run: last rows of x, F
+        # the kernel run the outputs come from, and the index of the current point in it
+        self._rows = (_Run(at_rest, 0, 0, rest, np.zeros(1), None, 0.0), 0)
+        self._ahead: _Run | None = None  # a run past the current point, inputs held
+        self._steady = False  # the external force is the one of the last communication point
+        self._force_before = self.external_force
         self._time_before = 0.0  # the grid point before the kernel's current one
         self._last_target = 0.0
         self._last = self._interpolate(0.0)
@@ -139,6 +168,8 @@ class CoSimulation:
             raise ConfigError(f"communication point {target!r} s is before the last one "
                               f"({self._last_target:.9g} s)")
         self._last_target = float(target)
+        self._steady = self.run_ahead and self.external_force == self._force_before
+        self._force_before = self.external_force
         while self.time < target - self._tolerance():
             if self._done == self._period.steps:
                 self._begin(self.command)
@@ -180,53 +211,75 @@ class CoSimulation:
         return self._driven[1].with_drive(held)
 
     def _run_to(self, target: float) -> None:
+        """Move to the first grid point at or after ``target`` within the current period."""
         period = self._period
-        master, grid = period.master, period.master.grid
+        grid = period.master.grid
         start = period.first + self._done
         end = period.first + period.steps
-        # the first grid point at or after the target (within the tolerance)
         stop = int(np.searchsorted(grid.time, target - period.offset - self._tolerance(),
                                    side="left"))
         stop = min(max(stop, start + 1), end)
+        ahead = self._ahead
+        if ahead is not None and ahead.force != self.external_force:
+            # the force changed: the state where the importer is, from the run it left
+            self.state = self._kernel(ahead.start, start, ahead.force).final
+            ahead = self._ahead = None
+        if ahead is None:
+            # inputs held since the last point: run on to the period's end (the kernel is
+            # called once per period), else only to this point
+            ahead = self._kernel(start, end if self._steady else stop, self.external_force)
+        self._done = stop - period.first
+        self.time = float(grid.time[stop] + period.offset)
+        self._time_before = float(grid.time[stop - 1] + period.offset)
+        self._rows = (ahead, stop - ahead.start)
+        if stop == ahead.stop:  # its end reached: the state there is the kernel's final state
+            self.state, self._ahead = ahead.final, None
+        else:
+            self._ahead = ahead
+
+    def _kernel(self, start: int, stop: int, force: float) -> "_Run":
+        """Run the kernel over the current period's master steps ``start``..``stop`` from
+        :attr:`state` (the state at ``start``) with the external ``force`` [N]."""
+        period = self._period
+        master, grid = period.master, period.master.grid
         part = master.part
         if self.state is not None:
             part.initial_state = self.state.state
         chunk_times = grid.time[start:stop + 1]
         if self._own_history:
             external = (self.motor.slider.load.external_force(chunk_times + period.offset)
-                        + self.external_force)
+                        + force)
         else:
-            external = np.full(chunk_times.size, self._own_constant + self.external_force)
+            external = np.full(chunk_times.size, self._own_constant + force)
         chunk = CompiledMotor(
             master.motor, part,
             TimeGrid(chunk_times, grid.step_set[start:stop], grid.h_values,
                      grid.steps_per_period),
             master.command[start:stop + 1], master.voltage[start:stop + 1],
             master.piezo_force[start:stop + 1], master.matrices, external, self.state)
-        x, force, _, (forces, stuck, x_end) = run_compiled(chunk, final_state=True)
-        self.time = float(grid.time[stop] + period.offset)
-        self.state = RunState(self.time, x_end, (forces, stuck), float(chunk.voltage[-1]),
-                              tuple(part.state_names))
-        self._done = stop - period.first
-        self._time_before = float(grid.time[stop - 1] + period.offset)
-        self._chunk = (chunk, x[-2:], force[-2:, 0])
+        x, friction, _, (forces, stuck, x_end) = run_compiled(chunk, final_state=True)
+        final = RunState(float(grid.time[stop] + period.offset), x_end, (forces, stuck),
+                         float(chunk.voltage[-1]), tuple(part.state_names))
+        return _Run(chunk, start, stop, x, friction[:, 0], final, force)
 
     def _output_rows(self) -> np.ndarray:
-        """The outputs (:data:`OUTPUTS`, in order) at the last grid points of the last kernel
-        run: one row each."""
-        compiled, x, friction = self._chunk
-        count = x.shape[0]
-        voltage, times = compiled.voltage, compiled.grid.time
-        structure = structure_outputs(compiled.part, x, compiled.piezo_force[-count:], friction)
-        rows = np.empty((count, len(OUTPUTS)))
+        """The outputs (:data:`OUTPUTS`, in order) at the kernel's grid point and the one
+        before it (only the first at rest): one row each."""
+        run, index = self._rows
+        points = slice(max(index - 1, 0), index + 1)
+        x, friction = run.x[points], run.friction[points]
+        voltage, times = run.chunk.voltage, run.chunk.grid.time
+        structure = structure_outputs(run.chunk.part, x, run.chunk.piezo_force[points],
+                                      friction)
+        rows = np.empty((x.shape[0], len(OUTPUTS)))
         rows[:, 0:2] = x[:, self._slider:self._slider + 2]
         rows[:, 2:4] = structure[:, 0:2]
         rows[:, 4] = friction
         rows[:, 5] = structure[:, 2]
-        rows[:, 6] = voltage[-count:]
-        # the current of the step ending at the last point, C dV/dt (0 at rest)
-        rows[:, 7] = (self.motor.actuator.capacitance * (voltage[-1] - voltage[-2])
-                      / (times[-1] - times[-2]) if voltage.size > 1 else 0.0)
+        rows[:, 6] = voltage[points]
+        # the current of the step ending at the point, C dV/dt (0 at rest)
+        rows[:, 7] = (self.motor.actuator.capacitance * (voltage[index] - voltage[index - 1])
+                      / (times[index] - times[index - 1]) if index > 0 else 0.0)
         return rows
 
     def _interpolate(self, target: float) -> dict:
