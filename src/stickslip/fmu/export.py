@@ -7,6 +7,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from .. import __version__
 from ..errors import ConfigError, FileFormatError
 from ..motor import Motor
 from ..outputs import atomic_path
@@ -53,9 +54,13 @@ def export_fmu(motor: Motor, out, overwrite: bool = False) -> Path:
         data = folder / "data"
         data.mkdir()
         (data / MOTOR_FILE).write_bytes(content)
+        # what the importer's Python needs (`pythonfmu deploy -f motor.fmu` installs it)
+        (data / "requirements.txt").write_text(
+            f"stickslip=={__version__}\npythonfmu>=0.7,<0.8\n", encoding="utf-8")
         with atomic_path(target, overwrite) as temporary:
             try:
-                FmuBuilder.build_FMU(script, dest=temporary, project_files=[data / MOTOR_FILE],
+                FmuBuilder.build_FMU(script, dest=temporary,
+                                     project_files=[data / MOTOR_FILE, data / "requirements.txt"],
                                      needsExecutionTool="true")
             finally:  # the builder leaves the script's folder on sys.path
                 while str(folder) in sys.path:
