@@ -71,6 +71,8 @@ def _guarded(method):
                 hold_reference(value)
             raise
 
+    call.__doc__ = method.__doc__ or (f"The FMI 2.0 call ``{method.__name__}`` (pythonfmu's); an "
+                                      "exception becomes the call's error status.")
     return call
 
 
@@ -162,6 +164,8 @@ class StickslipMotor(Fmi2Slave):
 
     # -- the model description ------------------------------------------------------------------
     def to_xml(self, model_options=dict()) -> Element:
+        """pythonfmu's model description with the units (UnitDefinitions) and the outputs as
+        initial unknowns (FMI 2.0 §2.2.8), which FMPy's validation asks for."""
         root = super().to_xml(model_options)
         used = sorted({v.unit for v in self.vars.values() if isinstance(v, UnitReal) and v.unit})
         definitions = Element("UnitDefinitions")
@@ -213,9 +217,12 @@ class StickslipMotor(Fmi2Slave):
 
     # -- FMI life cycle -------------------------------------------------------------------------
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        """The importer's start time: the motor's time 0."""
         self.start_time = float(start_time or 0.0)
 
     def exit_initialization_mode(self):
+        """Build the motor with the parameters set and start it from rest (its first drive
+        period compiled now: a motor that cannot run is refused here, with its message)."""
         try:
             motor = paths.with_values(self.motor, self.values)
             self.simulation = CoSimulation(motor, command=self.drive_command)
@@ -225,6 +232,9 @@ class StickslipMotor(Fmi2Slave):
             self._refuse(error)
 
     def do_step(self, current_time: float, step_size: float) -> bool:
+        """Advance to ``current_time + step_size`` on the kernel's steps; a failed run (a
+        non-finite state, a friction solve that does not converge) logs its message and
+        returns False (fmi2Discard)."""
         try:
             self._outputs = self.simulation.advance(current_time + step_size - self.start_time)
         except StickslipError as error:
