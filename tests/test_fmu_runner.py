@@ -159,11 +159,14 @@ def test_commands_other_than_1_minus1_0_are_refused(command):
         co.set_command(command)
 
 
-@settings(max_examples=40, deadline=None)
-@given(st.floats(allow_nan=True, allow_infinity=True))
-def test_an_external_force_must_be_finite(force):
+@settings(max_examples=60, deadline=None)
+@given(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=4),
+                 st.none(), st.integers(-10**6, 10**6)))
+def test_an_external_force_must_be_a_finite_plausible_number(force):
     co = _shared()
-    if math.isfinite(force):
+    plausible = (not isinstance(force, (str, type(None))) and math.isfinite(force)
+                 and abs(force) <= 1e5)
+    if plausible:
         co.set_external_force(force)
         assert co.external_force == force
     else:

@@ -32,9 +32,11 @@ import numpy as np
 
 from ..compile import CompiledMotor, RunState, TimeGrid, compile_motor
 from ..errors import ConfigError
+from ..limits import PHYSICAL_RANGES
 from ..motor import Load, Motor
 from ..signals import TabulatedSignal
 from ..simulate import run_compiled, structure_outputs
+from ..units import real
 
 COMMANDS = {1: "forward", -1: "backward", 0: "hold"}
 # Outputs of the slave: name -> (unit, description).
@@ -154,10 +156,13 @@ class CoSimulation:
         self.command = int(command)
 
     def set_external_force(self, force) -> None:
-        """The external force on the slider [N], from the kernel's current step on."""
-        value = float(force)
-        if not np.isfinite(value):
-            raise ConfigError(f"external_force: must be finite, got {force!r}")
+        """The external force on the slider [N], from the kernel's current step on; finite and
+        within the range a motor file's load force takes."""
+        value = real(force, "external_force")
+        limit = PHYSICAL_RANGES["force"][1]
+        if not abs(value) <= limit:
+            raise ConfigError(f"external_force: must be finite and within ±{limit:g} N, "
+                              f"got {value!r}")
         self.external_force = value
 
     # -- stepping ---------------------------------------------------------------------------
