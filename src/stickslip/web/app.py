@@ -112,10 +112,16 @@ def create_app(data: dict | None = None, workers: int = 2):
         """(session, data, motor) of a request carrying the form: ``fields`` and ``drive``;
         a bad value raises its error with the field it names."""
         session = bench.session(content.get("session"))
-        edited = forms.apply_fields(session.data, content.get("fields") or {})
-        if "drive" in content:
-            edited = forms.with_drive(edited, content["drive"])
-        paths = [f["path"] for f in forms.fields_of(edited)]
+        drive = content.get("drive")
+        paths = [f["path"] for f in forms.fields_of(session.data)] + (
+            [f"drive.{key}" for key in drive] if isinstance(drive, dict) else [])
+        try:
+            edited = forms.apply_fields(session.data, content.get("fields") or {})
+            if drive is not None:
+                edited = forms.with_drive(edited, drive)
+        except StickslipError as error:  # a value that is not even text, or empty
+            raise _field_error({"message": str(error),
+                                "field": forms.field_of(str(error), paths)}) from None
         motor, error = forms.checked(edited, paths)
         if error is not None:
             raise _field_error(error)
