@@ -20,7 +20,10 @@ from ..errors import ConfigError, ResourceLimitError
 MAX_PERIODS = 400  # drive periods of one run from the page
 DEFAULT_PERIODS = 20  # stickslip simulate's default
 MAX_CURVE_POINTS = 4000  # samples of a displacement curve sent to the page
-MAX_MAP_POINTS = 10  # frequencies, and voltages, of the page's speed map
+MAX_MAP_POINTS = 10
+# Drive periods of the page's load curve (one direction): SPA35XS stalls in ~2000 periods
+# (~20 s on one core), ~6000 at a 7 N preload (~3 min); longer runs go to stickslip loadcurve.
+MAX_LOADCURVE_PERIODS = 3000  # frequencies, and voltages, of the page's speed map
 FRF_GRID = "10Hz:20kHz:600log"  # the page's FRF (stickslip frf's range, fewer points)
 FIGURE_LOCK = threading.Lock()  # pyplot is not thread-safe: one figure at a time
 
@@ -70,19 +73,33 @@ def simulate_motor(motor, periods: int, progress=None):
     return simulate(motor, periods=periods, progress=progress)
 
 
+def load_curve_run(motor, direction: int = 1) -> tuple[float, int]:
+    """(spring stiffness [N/m], periods) of the page's load curve: the library's default soft
+    spring and run length (sized by its pilot run, :func:`expected_blocked_force`), refused
+    before the long run when it would exceed MAX_LOADCURVE_PERIODS."""
+    from ..experiments.loadcurve import (default_spring_stiffness, expected_blocked_force,
+                                         periods_to_stall, unloaded_run)
+
+    unloaded = unloaded_run(motor, direction)
+    stiffness = default_spring_stiffness(unloaded)
+    periods = periods_to_stall(unloaded, expected_blocked_force(unloaded, stiffness), stiffness)
+    if periods > MAX_LOADCURVE_PERIODS:
+        raise ResourceLimitError(
+            f"load curve: {periods} drive periods to stall against the soft spring, over the "
+            f"workbench's {MAX_LOADCURVE_PERIODS}; run `stickslip loadcurve` for this motor")
+    return stiffness, periods
+
+
 def load_curve_summary(motor) -> dict:
-    """Forward and backward load curves (hanging-mode spring test, Fig.6.12/Fig.2.15)."""
+    """The load curve of the drive as set (hanging-mode spring test, Fig.6.12/Fig.2.15)."""
     from ..experiments.loadcurve import load_curve
 
-    curves = {}
-    for direction, key in ((1, "forward"), (-1, "backward")):
-        curve = load_curve(motor, direction)
-        curves[key] = {"force": curve.force.tolist(), "speed": curve.speed.tolist(),
-                       "power": curve.power.tolist(),
-                       "no_load_speed": curve.no_load_speed,
-                       "blocked_force": curve.blocked_force,
-                       "max_power": curve.max_power}
-    return curves
+    stiffness, periods = load_curve_run(motor)
+    curve = load_curve(motor, 1, spring_stiffness=stiffness, periods=periods)
+    return {"force": curve.force, "speed": curve.speed, "power": curve.power,
+            "no_load_speed": curve.no_load_speed, "blocked_force": curve.blocked_force,
+            "max_power": curve.max_power, "spring_stiffness": curve.spring_stiffness,
+            "periods": curve.periods}
 
 
 def frf_summary(motor) -> dict:

@@ -302,15 +302,16 @@ async function experiment(kind) {
   if (!result) return;
   const note = $("more-summary");
   if (kind === "loadcurve") {
-    const traces = ["forward", "backward"].map((key) => ({
-      x: result[key].force, y: result[key].speed.map((v) => v * 1e3), mode: "lines+markers",
-      name: key }));
-    Plotly.react("more-plot", traces, { ...LAYOUT, title: { text: "load curve (Fig.2.15)" },
-      xaxis: { title: "force [N]" }, yaxis: { title: "speed [mm/s]" } }, CONFIG);
-    note.textContent = "blocked force " + formatted(result.forward.blocked_force, 1) + " / " +
-      formatted(result.backward.blocked_force, 1) + " N, no-load speed " +
-      formatted(result.forward.no_load_speed, 1e3) + " / " +
-      formatted(result.backward.no_load_speed, 1e3) + " mm/s (forward / backward)";
+    Plotly.react("more-plot", [{ x: result.force, y: result.speed.map((v) => v * 1e3),
+      mode: "lines+markers", name: "speed" }, { x: result.force,
+      y: result.power.map((p) => p * 1e3), mode: "lines", name: "power [mW]", yaxis: "y2" }],
+      { ...LAYOUT, title: { text: "load curve, hanging mode (Fig.2.15, Fig.6.12)" },
+        xaxis: { title: "force [N]" }, yaxis: { title: "speed [mm/s]" },
+        yaxis2: { title: "power [mW]", overlaying: "y", side: "right" } }, CONFIG);
+    note.textContent = "blocked force " + formatted(result.blocked_force, 1) +
+      " N, no-load speed " + formatted(result.no_load_speed, 1e3) + " mm/s, max power " +
+      formatted(result.max_power, 1e3) + " mW; spring " + formatted(result.spring_stiffness, 1) +
+      " N/m, " + result.periods + " periods";
   } else if (kind === "frf") {
     Plotly.react("more-plot", [{ x: result.frequency, y: result.magnitude, mode: "lines",
       name: "|v/V|" }], { ...LAYOUT, title: { text: "FRF, contact stuck (Fig.5.7)" },
