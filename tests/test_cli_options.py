@@ -50,6 +50,7 @@ REQUIRED = {
     ("capacity",): ["--loads", "0:0.1N:2", "--periods", "2"],
     ("power",): [],
     ("wear",): ["--force", "5N", "--distance", "2km", "--wear-rate", "1e-15m^3/N/m"],
+    ("serve",): ["--port", "0"],
     ("modes", "export"): ["--geometry", "cantilever", "--out", "{tmp}/modes.vtu"],
 }
 MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", "admittance",
@@ -61,10 +62,10 @@ PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals
                                          ("contact", "hertz"), ("validate",), ("identify",), ("design",),
                                          ("modes", "import"), ("modes", "fem"),
                                          ("modes", "export"), ("run",), ("scan",),
-                                         ("capacity",), ("power",), ("wear",))]
+                                         ("capacity",), ("power",), ("wear",), ("serve",))]
 JSON = [c for c in REQUIRED
         if c not in (("datasheet",), ("tribology", "circuit"), ("validate",),
-                     ("modes", "export"))]
+                     ("modes", "export"), ("serve",))]
 # Cheap enough to run to the end in the suite (< ~1 s each once compiled).
 CHEAP = [("simulate",), ("frf",), ("admittance",), ("noise",),
          ("signals", "compare"), ("map",), ("tribology", "circuit")]

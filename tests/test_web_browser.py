@@ -110,6 +110,20 @@ def test_load_edit_run_and_the_speed_falls_with_the_preload(browser, server, tmp
     page.click("#compare")
     assert page.evaluate("document.getElementById('compare-plot').data.length") == 4
     screenshot(page, "workbench-compare.png", tmp_path, "#compare-panel")
+    page.click("#frf")  # the stuck modes of Fig.5.7 (2302, 6005 Hz on this model)
+    page.wait_for_function("document.getElementById('more-summary').textContent"
+                           ".includes('resonances')")
+    resonances = [float(f) for f in re.findall(r"\d+", page.text_content("#more-summary"))]
+    assert any(abs(f - 2302) < 60 for f in resonances), resonances
+    screenshot(page, "workbench-frf.png", tmp_path, "#more-panel")
+    page.fill("#map-frequencies", "1kHz:2kHz:2")
+    page.fill("#map-voltages", "40V:150V:3")
+    page.click("#map")
+    page.wait_for_function("document.getElementById('map-plot').data !== undefined")
+    assert page.evaluate("document.getElementById('map-progress').value") == 1
+    speeds = page.evaluate("document.getElementById('map-plot').data.map((t) => t.y)")
+    assert all(row[0] < row[1] < row[2] for row in speeds)  # faster with the voltage
+    screenshot(page, "workbench-map.png", tmp_path, "#more-panel")
     with page.expect_download() as download:
         page.click("#download-motor-toml")
     assert "normal_force" in Path(download.value.path()).read_text(encoding="utf-8")

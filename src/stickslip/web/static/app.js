@@ -183,7 +183,8 @@ async function check() {
 }
 
 // -- plots ----------------------------------------------------------------------------------
-const LAYOUT = { margin: { l: 60, r: 15, t: 30, b: 45 }, legend: { orientation: "h" } };
+const LAYOUT = { margin: { l: 60, r: 15, t: 30, b: 45 },
+                 legend: { orientation: "h", x: 0, y: 1.0, yanchor: "bottom", xanchor: "left" } };
 const CONFIG = { responsive: true, displaylogo: false,
                  toImageButtonOptions: { format: "png", filename: "stickslip" } };
 
@@ -191,11 +192,11 @@ function plotSignal(signal) {
   const ms = signal.time.map((t) => t * 1e3);
   Plotly.react("signal-plot", [{ x: ms, y: signal.voltage, mode: "lines", name: signal.name }],
     { ...LAYOUT, title: { text: signal.name + ": two periods", font: { size: 12 } },
-      xaxis: { title: "time [ms]" }, yaxis: { title: "voltage [V]" } }, CONFIG);
+      xaxis: { title: { text: "time [ms]" } }, yaxis: { title: { text: "voltage [V]" } } }, CONFIG);
   Plotly.react("spectrum-plot", [{ x: signal.harmonic_frequency, y: signal.harmonic_amplitude,
     type: "bar", name: "|c_n|" }],
     { ...LAYOUT, title: { text: "spectrum (Eq.6.8–6.9)", font: { size: 12 } },
-      xaxis: { title: "frequency [Hz]" }, yaxis: { title: "amplitude [V]" } }, CONFIG);
+      xaxis: { title: { text: "frequency [Hz]" } }, yaxis: { title: { text: "amplitude [V]" } } }, CONFIG);
 }
 
 function displacementTraces(run, suffix = "") {
@@ -211,12 +212,13 @@ function displacementTraces(run, suffix = "") {
 function plotRun(run) {
   Plotly.react("displacement-plot", displacementTraces(run),
     { ...LAYOUT, title: { text: run.label, font: { size: 13 } },
-      xaxis: { title: "time [ms]" }, yaxis: { title: "displacement [µm]" } }, CONFIG);
+      xaxis: { title: { text: "time [ms]" } }, yaxis: { title: { text: "displacement [µm]" } } }, CONFIG);
 }
 
 function formatted(value, scale) {
   if (value === null || value === undefined) return "—";
   if (typeof value === "boolean") return value ? "yes" : "no";
+  if (Number.isInteger(value) && scale === 1) return String(value);
   return (value * scale).toPrecision(4);
 }
 
@@ -306,8 +308,8 @@ async function experiment(kind) {
       mode: "lines+markers", name: "speed" }, { x: result.force,
       y: result.power.map((p) => p * 1e3), mode: "lines", name: "power [mW]", yaxis: "y2" }],
       { ...LAYOUT, title: { text: "load curve, hanging mode (Fig.2.15, Fig.6.12)" },
-        xaxis: { title: "force [N]" }, yaxis: { title: "speed [mm/s]" },
-        yaxis2: { title: "power [mW]", overlaying: "y", side: "right" } }, CONFIG);
+        xaxis: { title: { text: "force [N]" } }, yaxis: { title: { text: "speed [mm/s]" } },
+        yaxis2: { title: { text: "power [mW]" }, overlaying: "y", side: "right" } }, CONFIG);
     note.textContent = "blocked force " + formatted(result.blocked_force, 1) +
       " N, no-load speed " + formatted(result.no_load_speed, 1e3) + " mm/s, max power " +
       formatted(result.max_power, 1e3) + " mW; spring " + formatted(result.spring_stiffness, 1) +
@@ -315,14 +317,14 @@ async function experiment(kind) {
   } else if (kind === "frf") {
     Plotly.react("more-plot", [{ x: result.frequency, y: result.magnitude, mode: "lines",
       name: "|v/V|" }], { ...LAYOUT, title: { text: "FRF, contact stuck (Fig.5.7)" },
-      xaxis: { title: "frequency [Hz]", type: "log" },
-      yaxis: { title: "velocity per volt [m/s/V]", type: "log" } }, CONFIG);
+      xaxis: { title: { text: "frequency [Hz]" }, type: "log" },
+      yaxis: { title: { text: "velocity per volt [m/s/V]" }, type: "log" } }, CONFIG);
     note.textContent = "resonances: " + result.resonances.map((f) => f.toFixed(0)).join(", ") + " Hz";
   } else {
     Plotly.react("more-plot", [{ x: result.frequency, y: result.pressure, type: "bar",
       name: "pressure" }], { ...LAYOUT, title: { text: "sound spectrum" },
-      xaxis: { title: "frequency [Hz]", type: "log" },
-      yaxis: { title: "pressure (" + result.unit + " scale)", type: "log" } }, CONFIG);
+      xaxis: { title: { text: "frequency [Hz]" }, type: "log" },
+      yaxis: { title: { text: "pressure (" + result.unit + " scale)" }, type: "log" } }, CONFIG);
     note.textContent = "level " + formatted(result.dba, 1) + " " + result.unit +
       ", acoustic fundamental " + formatted(result.acoustic_fundamental, 1) + " Hz";
   }
@@ -337,7 +339,7 @@ async function speedMap() {
     x: result.voltage, y: result.mean_speed[i].map((v) => v === null ? null : v * 1e3),
     mode: "lines+markers", name: f.toPrecision(4) + " Hz" }));
   Plotly.react("map-plot", traces, { ...LAYOUT, title: { text: "steady speed (forward)" },
-    xaxis: { title: "voltage [V]" }, yaxis: { title: "speed [mm/s]" } }, CONFIG);
+    xaxis: { title: { text: "voltage [V]" } }, yaxis: { title: { text: "speed [mm/s]" } } }, CONFIG);
 }
 
 function updateCompare() {
@@ -364,8 +366,8 @@ function compare() {
   const traces = [...displacementTraces(a, " (A)"), ...displacementTraces(b, " (B)")];
   traces[2].line = { dash: "dot" };
   traces[3].line = { dash: "dot" };
-  Plotly.react("compare-plot", traces, { ...LAYOUT, xaxis: { title: "time [ms]" },
-    yaxis: { title: "displacement [µm]" } }, CONFIG);
+  Plotly.react("compare-plot", traces, { ...LAYOUT, xaxis: { title: { text: "time [ms]" } },
+    yaxis: { title: { text: "displacement [µm]" } } }, CONFIG);
   const table = $("compare-table");
   table.innerHTML = "<tr><th></th><th>A</th><th>B</th><th></th></tr>";
   for (const [key, label, unit, scale] of SUMMARY) {
