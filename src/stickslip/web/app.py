@@ -36,6 +36,7 @@ def plotly_js() -> bytes:
 
 
 def preset_data(name: str) -> dict:
+    """The parsed motor file of preset ``name`` (what a session edits)."""
     from ..config import preset_text
 
     return tomllib.loads(preset_text(name))

@@ -68,6 +68,7 @@ def run_summary(motor, result, periods: int) -> dict:
 
 
 def simulate_motor(motor, periods: int, progress=None):
+    """:func:`stickslip.simulate.simulate` from rest, ``progress(done, total)`` as it runs."""
     from ..simulate import simulate
 
     return simulate(motor, periods=periods, progress=progress)

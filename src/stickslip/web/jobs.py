@@ -45,6 +45,7 @@ class Job:
         self.progress = min(1.0, max(0.0, done / total)) if total else 0.0
 
     def to_dict(self) -> dict:
+        """What the page polls: id, kind, status, progress, message, result."""
         return {"id": self.id, "kind": self.kind, "status": self.status,
                 "progress": self.progress, "message": self.message, "result": self.result}
 
@@ -72,12 +73,14 @@ class Session:
         self.lock = threading.Lock()
 
     def add_run(self, run: Run) -> None:
+        """Keep ``run`` (the oldest is dropped beyond MAX_RUNS)."""
         with self.lock:
             self.runs[run.id] = run
             while len(self.runs) > MAX_RUNS:
                 self.runs.popitem(last=False)
 
     def run(self, run_id: str) -> Run:
+        """The kept run ``run_id``; UnknownItemError when not (or no longer) held."""
         with self.lock:
             if run_id not in self.runs:
                 raise UnknownItemError(f"run {run_id!r}: not held (only the last {MAX_RUNS} "
@@ -85,6 +88,7 @@ class Session:
             return self.runs[run_id]
 
     def pending(self) -> int:
+        """Jobs of this session queued or running."""
         return sum(job.status in ("queued", "running") for job in self.jobs.values())
 
 
@@ -102,6 +106,8 @@ class Workbench:
         self.lock = threading.Lock()
 
     def new_session(self) -> Session:
+        """A session on a copy of the starting motor file (the least recently seen dropped
+        beyond MAX_SESSIONS)."""
         import copy
 
         session = Session(secrets.token_urlsafe(12), copy.deepcopy(self.data))
@@ -112,6 +118,7 @@ class Workbench:
         return session
 
     def session(self, session_id) -> Session:
+        """The session ``session_id``; UnknownItemError when expired or never opened."""
         with self.lock:
             session = self.sessions.get(str(session_id))
             if session is None:
@@ -121,6 +128,7 @@ class Workbench:
         return session
 
     def pending(self) -> int:
+        """Jobs queued or running over all sessions."""
         with self.lock:
             sessions = list(self.sessions.values())
         return sum(session.pending() for session in sessions)
@@ -159,6 +167,7 @@ class Workbench:
             job.status = "error"
 
     def job(self, session: Session, job_id: str) -> Job:
+        """The job ``job_id`` of ``session`` (another tab's is unknown here)."""
         with session.lock:
             job = session.jobs.get(str(job_id))
         if job is None:
@@ -166,4 +175,5 @@ class Workbench:
         return job
 
     def close(self) -> None:
+        """Stop the pool: queued jobs are cancelled, running ones finish on their own."""
         self.pool.shutdown(wait=False, cancel_futures=True)

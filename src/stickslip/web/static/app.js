@@ -305,9 +305,9 @@ async function experiment(kind) {
   const note = $("more-summary");
   if (kind === "loadcurve") {
     Plotly.react("more-plot", [{ x: result.force, y: result.speed.map((v) => v * 1e3),
-      mode: "lines+markers", name: "speed" }, { x: result.force,
+      mode: "lines", name: "speed" }, { x: result.force,
       y: result.power.map((p) => p * 1e3), mode: "lines", name: "power [mW]", yaxis: "y2" }],
-      { ...LAYOUT, title: { text: "load curve, hanging mode (Fig.2.15, Fig.6.12)" },
+      { ...LAYOUT, margin: { ...LAYOUT.margin, r: 60 }, title: { text: "load curve, hanging mode (Fig.2.15, Fig.6.12)" },
         xaxis: { title: { text: "force [N]" } }, yaxis: { title: { text: "speed [mm/s]" } },
         yaxis2: { title: { text: "power [mW]" }, overlaying: "y", side: "right" } }, CONFIG);
     note.textContent = "blocked force " + formatted(result.blocked_force, 1) +
