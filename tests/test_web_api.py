@@ -157,6 +157,9 @@ def test_downloads_are_the_run_motor_file_dataset_and_figure(client, tmp_path):
     text = client.get("/api/download/motor.toml", params=params)
     assert text.status_code == 200 and "attachment" in text.headers["content-disposition"]
     (tmp_path / "motor.toml").write_bytes(text.content)
+    written = tomllib.loads(text.text)
+    assert written["contact"]["normal_force"] == {"value": "6 N", "source": forms.EDITED_SOURCE}
+    assert written["drive"]["frequency"]["source"] == "Fig.5.6"  # unchanged: its source kept
     motor = load_motor(config=tmp_path / "motor.toml")
     assert motor.contact.normal_force == 6.0
     assert motor == load_preset("SPA35XS").replace(

@@ -146,14 +146,20 @@ def with_drive(data: dict, drive: dict) -> dict:
     if not isinstance(drive, dict):
         raise ConfigError("drive: expected an object of key -> value")
     table = {}
+    own = data.get("drive", {}) if isinstance(data.get("drive"), dict) else {}
     for key, text in drive.items():
         if not isinstance(key, str) or not re.fullmatch(r"[a-z_]{1,40}", key):
             raise ConfigError(f"drive: {key!r:.40} is not a drive key")
         if text is None or (isinstance(text, str) and not text.strip()):
             continue  # left empty: the signal's own default
+        if key in own and text == value_text(_unwrap(own[key])[0]):
+            table[key] = own[key]  # unchanged: kept with its source
+            continue
         kind = "list" if key in ("coefficients", "phases") else (
             "text" if key == "signal" else "number")
-        table[key] = parse_value(text, kind, f"drive.{key}")
+        value = parse_value(text, kind, f"drive.{key}")
+        table[key] = {"value": value, "source": EDITED_SOURCE} if isinstance(
+            own.get(key), dict) else value
     return {**copy.deepcopy(data), "drive": table}
 
 
