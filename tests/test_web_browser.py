@@ -16,6 +16,8 @@ from pathlib import Path
 
 import pytest
 
+from stickslip.config import preset_text
+
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 if CHROMIUM is None:
     pytest.skip("Debian's chromium is not installed (`apt-get install chromium`, as .ci/run "
@@ -150,6 +152,23 @@ def test_a_bad_value_shows_its_error_next_to_the_field(browser, server, tmp_path
     page.wait_for_function("document.getElementById('e-drive_amplitude').textContent"
                            ".includes('voltage range')")
     assert page.text_content("#e-contact_normal_force") == ""
+    page.fill("#f-drive_amplitude", "100 V")
+    page.select_option("#f-drive_signal", "harmonic")  # its coefficients are to be given
+    page.wait_for_function("document.getElementById('e-drive_coefficients').textContent"
+                           ".includes('coefficients')")
+    page.fill("#f-drive_coefficients", "1, 0.3")
+    page.fill("#f-drive_phases", "0, 3.1")
+    page.fill("#f-drive_dead_time", "0 ms")  # the lines at multiples of 2 kHz, the pattern's
+    page.wait_for_function("document.getElementById('spectrum-plot').data[0].x[0] === 2000")
+    lines = page.evaluate("document.getElementById('spectrum-plot').data[0].y")
+    assert lines[1] / lines[0] == pytest.approx(0.3, rel=1e-6) and max(lines[2:]) < 1e-9
+    page.set_input_files("#upload", files=[{"name": "junk.toml", "mimeType": "text/plain",
+                                            "buffer": b"\x00\x01"}])
+    page.wait_for_function("document.getElementById('form-error').textContent"
+                           ".includes('junk.toml: binary content')")
+    page.set_input_files("#upload", files=[{"name": "noise.toml", "mimeType": "text/plain",
+                                            "buffer": preset_text("SPA-noise").encode()}])
+    page.wait_for_function("document.getElementById('f-name').value === 'SPA-noise'")
     assert page.evaluate("window.workbench.runs.length") == 0
     assert "Traceback" not in page.content()
     page.close()
