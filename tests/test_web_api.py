@@ -1,6 +1,7 @@
 """The workbench's JSON API (no browser): a thin layer that gives what the library gives."""
 
 import dataclasses
+import re
 import time
 import tomllib
 
@@ -216,6 +217,17 @@ def test_inputs_are_bounded_with_a_message(client, extra, path, words):
     assert response.status_code == 400 and words in response.json()["error"]
 
 
+@pytest.mark.parametrize("body, words", [
+    (b"{", "not JSON"), (b"[1]", "a JSON object"), (b"[" * 100_000, "nested too deeply"),
+    (b'{"session": "' + b"x" * 1_000_001 + b'"}', "over the limit of 1000000 bytes"),
+])
+def test_hostile_requests_are_one_line_and_the_server_goes_on(client, body, words):
+    response = client.post("/api/check", content=body,
+                           headers={"Content-Type": "application/json"})
+    assert response.status_code == 400 and words in response.json()["error"]
+    assert client.post("/api/session", json={}).status_code == 200
+
+
 def test_uploads_are_bounded_and_read_as_motor_files(client):
     session = new_session(client)["session"]
     too_big = client.post("/api/upload", params={"session": session, "name": "big.toml"},
@@ -265,3 +277,28 @@ def test_serve_refuses_another_host_without_the_flag_and_a_busy_port(capsys):
         taken.close()
     assert main(["serve", "--preset", "SPA99"]) == 2
     assert "unknown preset 'SPA99'" in capsys.readouterr().err
+
+
+def test_serve_on_another_address_with_the_flag_warns_and_prints_its_url():
+    import os
+    import select
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    source = str(Path(__file__).resolve().parents[1] / "src")
+    environment = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [source, *filter(None, [os.environ.get("PYTHONPATH")])])}
+    # 127.0.0.2 is this machine's loopback too: another address, still local to the test
+    process = subprocess.Popen([sys.executable, "-m", "stickslip", "serve", "--host",
+                                "127.0.0.2", "--allow-remote", "--port", "0"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               env=environment)
+    try:
+        ready, _, _ = select.select([process.stdout], [], [], 120)
+        line = process.stdout.readline() if ready else ""
+    finally:
+        process.terminate()
+        _, err = process.communicate(timeout=30)
+    assert re.match(r"stickslip workbench at http://127\.0\.0\.2:\d+/ ", line), line
+    assert "stickslip: warning: listening on 127.0.0.2" in err and "no authentication" in err

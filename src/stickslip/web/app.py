@@ -105,6 +105,8 @@ def create_app(data: dict | None = None, workers: int = 2):
             content = json.loads(await body_of(request))
         except (json.JSONDecodeError, UnicodeDecodeError):
             raise ConfigError("request: not JSON") from None
+        except RecursionError:
+            raise ConfigError("request: nested too deeply") from None
         if not isinstance(content, dict):
             raise ConfigError("request: expected a JSON object")
         return content
