@@ -1,7 +1,9 @@
 """The workbench's web application (FastAPI): the page, its static files and a small JSON API.
 
 Every request that changes or computes something names its session (one per browser tab, from
-``POST /api/session``); computations are jobs (:mod:`.jobs`) the page polls. A user mistake is
+``POST /api/session``); computations are jobs (:mod:`.jobs`) the page polls. The event loop
+only reads requests: the motor checks, signal previews and downloads run in the framework's
+thread pool, so a tab drawing a figure does not hold up another's keystrokes. A user mistake is
 answered ``400 {"error": one line, "field": the form field it names or null}``, an unknown
 session/job/run ``404``, a bug ``500 {"error": one line}`` with the trace on the server's
 stderr only: never a trace on the page.
@@ -46,6 +48,7 @@ def create_app(data: dict | None = None, workers: int = 2):
     """The ASGI application; new sessions start from the parsed motor file ``data`` (default
     preset SPA35XS), ``workers`` threads compute."""
     from fastapi import FastAPI, Request
+    from fastapi.concurrency import run_in_threadpool
     from fastapi.exceptions import RequestValidationError
     from fastapi.responses import HTMLResponse, JSONResponse, Response
 
@@ -192,8 +195,9 @@ def create_app(data: dict | None = None, workers: int = 2):
 
     @app.post("/api/check")
     async def check(request: Request):
-        _, data, motor = motor_request(await json_of(request))
-        return reply({"ok": True, "signal": forms.signal_preview(motor.drive)})
+        _, data, motor = await run_in_threadpool(motor_request, await json_of(request))
+        return reply({"ok": True, "signal": await run_in_threadpool(forms.signal_preview,
+                                                                    motor.drive)})
 
     @app.post("/api/signal")
     async def signal(request: Request):
@@ -207,13 +211,13 @@ def create_app(data: dict | None = None, workers: int = 2):
         except StickslipError as error:
             raise _field_error({"message": str(error), "field": forms.field_of(
                 str(error), [f"drive.{key}" for key in edited["drive"]] + ["drive.signal"])})
-        return reply(forms.signal_preview(drive))
+        return reply(await run_in_threadpool(forms.signal_preview, drive))
 
     # -- jobs -----------------------------------------------------------------------------------
     @app.post("/api/run")
     async def run(request: Request):
         content = await json_of(request)
-        session, data, motor = motor_request(content)
+        session, data, motor = await run_in_threadpool(motor_request, content)
         periods = compute.checked_periods(content.get("periods", compute.DEFAULT_PERIODS))
         label = str(content.get("label") or motor.name)[:80]
 
@@ -234,13 +238,13 @@ def create_app(data: dict | None = None, workers: int = 2):
         kind = content.get("kind")
         if kind not in EXPERIMENTS:
             raise ConfigError(f"experiment {kind!r:.40}: known: {', '.join(EXPERIMENTS)}")
-        session, _, motor = motor_request(content)
+        session, _, motor = await run_in_threadpool(motor_request, content)
         return reply(bench.submit(session, kind, lambda job: EXPERIMENTS[kind](motor)).to_dict())
 
     @app.post("/api/map")
     async def speed_map(request: Request):
         content = await json_of(request)
-        session, _, motor = motor_request(content)
+        session, _, motor = await run_in_threadpool(motor_request, content)
         frequencies, voltages = compute.map_grids(content.get("frequencies"),
                                                   content.get("voltages"))
         return reply(bench.submit(session, "map", lambda job: compute.speed_map_summary(
@@ -252,7 +256,7 @@ def create_app(data: dict | None = None, workers: int = 2):
 
     # -- downloads ------------------------------------------------------------------------------
     @app.get("/api/download/{what}")
-    async def download(what: str, session: str = "", run: str = ""):
+    def download(what: str, session: str = "", run: str = ""):
         from ..identify.report import dump_motor_file
 
         kept = bench.session(session).run(run)
