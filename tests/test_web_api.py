@@ -194,6 +194,12 @@ def test_on_demand_experiments_and_a_small_speed_map(client):
     expected = speed_map(load_preset("SPA35XS"), [2e3], [40.0, 150.0], directions=(1,),
                          workers=1, progress=False)["mean_speed"].sel(direction=1).values
     np.testing.assert_allclose(job["result"]["mean_speed"], expected, rtol=1e-12)
+    from stickslip.noise import estimate_noise
+
+    job = wait(client, start["session"],
+               client.post("/api/experiment", json={**request, "kind": "noise"}).json())
+    assert job["result"]["dba"] == pytest.approx(estimate_noise(load_preset("SPA35XS")).dba,
+                                                 rel=1e-12)
     unknown = client.post("/api/experiment", json={**request, "kind": "wear"})
     assert unknown.status_code == 400 and "known: loadcurve, frf, noise" in unknown.json()["error"]
 
@@ -302,3 +308,37 @@ def test_serve_on_another_address_with_the_flag_warns_and_prints_its_url():
         _, err = process.communicate(timeout=30)
     assert re.match(r"stickslip workbench at http://127\.0\.0\.2:\d+/ ", line), line
     assert "stickslip: warning: listening on 127.0.0.2" in err and "no authentication" in err
+
+
+def test_jobs_waiting_are_bounded_per_tab_and_a_failing_job_is_its_one_line():
+    import threading
+
+    from stickslip.errors import ResourceLimitError, SimulationError
+    from stickslip.web.jobs import MAX_PENDING_PER_SESSION, Workbench
+
+    bench = Workbench(tomllib.loads(preset_text("SPA35XS")), workers=1)
+    try:
+        session, other = bench.new_session(), bench.new_session()
+        release = threading.Event()
+        jobs = [bench.submit(session, "run", lambda job: {"ok": release.wait(60)})
+                for _ in range(MAX_PENDING_PER_SESSION)]
+        with pytest.raises(ResourceLimitError, match="jobs waiting"):
+            bench.submit(session, "run", lambda job: {})
+        def unstable(job):
+            raise SimulationError("SPA35XS: the state became non-finite at t = 1 s")
+
+        def bug(job):
+            raise ZeroDivisionError("float division by zero")
+
+        failing = [bench.submit(other, "run", work) for work in (unstable, bug)]  # its own bound
+        release.set()
+        deadline = time.monotonic() + JOB_TIMEOUT
+        while any(j.status in ("queued", "running") for j in jobs + failing):
+            assert time.monotonic() < deadline
+            time.sleep(0.01)
+        assert all(j.status == "done" and j.result == {"ok": True} for j in jobs)
+        assert failing[0].status == "error" and failing[0].message.startswith("SPA35XS: the state")
+        assert failing[1].message == ("internal error (ZeroDivisionError: float division by "
+                                      "zero)")
+    finally:
+        bench.close()
