@@ -50,6 +50,7 @@ REQUIRED = {
     ("capacity",): ["--loads", "0:0.1N:2", "--periods", "2"],
     ("power",): [],
     ("wear",): ["--force", "5N", "--distance", "2km", "--wear-rate", "1e-15m^3/N/m"],
+    ("serve",): ["--port", "0"],
     ("modes", "export"): ["--geometry", "cantilever", "--out", "{tmp}/modes.vtu"],
     ("fmu", "export"): ["--out", "{tmp}/motor.fmu"],
 }
@@ -63,10 +64,10 @@ PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals
                                          ("modes", "import"), ("modes", "fem"),
                                          ("modes", "export"), ("run",), ("scan",),
                                          ("capacity",), ("power",), ("wear",),
-                                         ("fmu", "export"))]
+                                         ("fmu", "export"), ("serve",))]
 JSON = [c for c in REQUIRED
         if c not in (("datasheet",), ("tribology", "circuit"), ("validate",),
-                     ("modes", "export"))]
+                     ("modes", "export"), ("serve",))]
 # Cheap enough to run to the end in the suite (< ~1 s each once compiled).
 CHEAP = [("simulate",), ("frf",), ("admittance",), ("noise",),
          ("signals", "compare"), ("map",), ("tribology", "circuit")]
