@@ -18,7 +18,8 @@ from .electrical import max_frequency_at_full_voltage
 from .errors import AmplifierLimitError, ConfigError
 from .limits import STEPS, guard
 from .friction import FrictionLaw
-from .friction.laws import COULOMB, END_STOP, N_PARAMETERS, NORMAL_CONTACT, REVERSE_NORMAL
+from .friction.laws import (COULOMB, END_STOP, N_PARAMETERS, NORMAL_CONTACT, REVERSE_NORMAL,
+                            THRUST_COUPLING)
 from .motor import Motor
 from .piezo import slew_corners, slew_windows
 from .units import expect, positive
@@ -87,6 +88,7 @@ def linear_part(motor: Motor) -> LinearPart:
 
     friction = motor.contact.friction.packed()
     friction[REVERSE_NORMAL] = motor.contact.reverse_normal_change  # §2.2.3.3
+    friction[THRUST_COUPLING] = motor.contact.thrust_coupling  # §3.1.1.4, Fig.3.5
     drive = contact(motor.contact.friction.law_id, friction, motor.contact.normal_force)
     drive[0][:ns] = structure.B[:, 1]  # +F on the structure at the contact point
     drive[0][ns + 1] = -1.0 / m  # -F on the slider
@@ -141,7 +143,9 @@ def discretise(part: LinearPart, h: float):
     hold gives a non-smooth force.
     """
     n = part.A.shape[0]
-    driving = [part.B_piezo] if part.B_external is None else [part.B_piezo, part.B_external]
+    # One piezo column, or one per motor (B_piezo (n, motors): several motors on one body).
+    driving = [part.B_piezo] if part.B_piezo.ndim == 1 else list(part.B_piezo.T)
+    driving += [] if part.B_external is None else [part.B_external]
     q = len(driving)
     inputs = np.column_stack([*driving, part.B_contact, part.b_constant])
     m = inputs.shape[1]

@@ -110,6 +110,31 @@ class ContactGeometry:
 
 
 @dataclass(frozen=True)
+class ThrustOffset:
+    """The friction force line at ``offset`` [m] from the actuator's thrust axis (§3.1.1.4,
+    Fig.3.1-b, Fig.3.5): the moment F·offset of the friction force F is taken by the contact's
+    normal reaction at ``arm`` [m] (the lever from the hinge to the contact along the actuation
+    axis), F_N = F_N0 + κ·F with κ = offset/arm. The sign of F makes the two directions differ
+    ("chalk on a board"); offset 0 is the co-located M-SPA (§7.3)."""
+
+    offset: float  # [m], signed: > 0 presses the pin when the friction force is positive
+    arm: float  # [m]
+
+    def __post_init__(self):
+        positive(self.arm, "contact.thrust_offset.arm")
+        in_physical_range(self.arm, "contact.thrust_offset.arm", "contact_dimension")
+        offset = real(self.offset, "contact.thrust_offset.offset")
+        if not abs(offset) < self.arm:
+            raise ConfigError(f"contact.thrust_offset.offset: |{offset:g}| m must be below the "
+                              f"arm {self.arm:g} m (κ = offset/arm < 1)")
+
+    @property
+    def coupling(self) -> float:
+        """κ = offset/arm: the normal force's change per unit friction force [-]."""
+        return self.offset / self.arm
+
+
+@dataclass(frozen=True)
 class Contact:
     """The driving friction contact between oscillating and moving mass.
 
@@ -124,6 +149,7 @@ class Contact:
     separation: ContactSeparation | None = None
     reverse_normal_force: float | None = None  # [N], preload sliding in the negative sense
     geometry: ContactGeometry | None = None  # pin and pad, for the Hertz contact
+    thrust_offset: ThrustOffset | None = None  # friction force off the thrust axis (Fig.3.5)
 
     def __post_init__(self):
         positive(self.normal_force, "contact.normal_force")
@@ -142,6 +168,9 @@ class Contact:
         if self.geometry is not None and not isinstance(self.geometry, ContactGeometry):
             raise ConfigError(f"contact.geometry: expected a ContactGeometry or None, got "
                               f"{type(self.geometry).__name__}")
+        if self.thrust_offset is not None and not isinstance(self.thrust_offset, ThrustOffset):
+            raise ConfigError(f"contact.thrust_offset: expected a ThrustOffset or None, got "
+                              f"{type(self.thrust_offset).__name__}")
 
     @property
     def reverse_normal_change(self) -> float:
@@ -149,6 +178,11 @@ class Contact:
         if self.reverse_normal_force is None:
             return 0.0
         return self.reverse_normal_force / self.normal_force - 1.0
+
+    @property
+    def thrust_coupling(self) -> float:
+        """κ of the thrust-axis offset (0 without one)."""
+        return 0.0 if self.thrust_offset is None else self.thrust_offset.coupling
 
     @property
     def active_separation(self) -> ContactSeparation | None:
@@ -232,7 +266,8 @@ class Slider:
 
 @dataclass(frozen=True)
 class Motor:
-    """A complete motor: actuator, structure, contact, slider, drive signal and amplifier (SI)."""
+    """A complete motor: actuator, structure, contact, slider, drive signal and amplifier (SI);
+    ``mechanism`` (optional, :mod:`stickslip.mechanisms`) is what the slider stands for."""
 
     name: str
     actuator: Actuator
@@ -242,6 +277,9 @@ class Motor:
     drive: object
     amplifier: Amplifier = field(default_factory=Amplifier)
     provenance: dict = field(default_factory=dict, compare=False, repr=False)
+    # The driven mechanism (stickslip.mechanisms) whose equivalent slider is ``slider``: it
+    # names the coordinate results are reported in; None: the slider itself.
+    mechanism: object = None
 
     def __post_init__(self):
         for key, kind in (("actuator", Actuator), ("contact", Contact), ("slider", Slider),
@@ -256,6 +294,9 @@ class Motor:
 
         if not isinstance(self.drive, Signal):
             raise ConfigError(f"motor.drive: expected a Signal, got {type(self.drive).__name__}")
+        if self.mechanism is not None and not hasattr(self.mechanism, "driven_slider"):
+            raise ConfigError(f"motor.mechanism: expected a mechanism, got "
+                              f"{type(self.mechanism).__name__}")
         if not isinstance(self.name, str):
             raise ConfigError(f"motor.name: expected a string, got {self.name!r:.60}")
         # Drive signals span [0, ΔV] (a tabulated one its samples' range): within the actuator's.

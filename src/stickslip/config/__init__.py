@@ -13,7 +13,13 @@ Optional keys of the asymmetry sources (§2.2.3.3; each defaults to the symmetri
 * ``[actuator] contraction_force_ratio`` [-]: the force factor over the contraction half of the
   stroke (voltage below ΔV/2) over that of the extension half (tension/compression asymmetry);
 * ``[contact] reverse_normal_force`` [N]: the preload while the moving mass slides backwards on
-  the driver (a direction-dependent normal force).
+  the driver (a direction-dependent normal force);
+* ``[contact.thrust_offset]`` ``offset``, ``arm`` [m]: the friction force line off the APA thrust
+  axis, F_N = F_N0 + (offset/arm)·F (§3.1.1.4, Fig.3.5; :class:`stickslip.motor.ThrustOffset`).
+
+Instead of ``[slider]``, a ``[mechanism]`` table describes the driven mechanism
+(``kind = "slider" | "rotary" | "gear"``, see :mod:`stickslip.mechanisms.files` and
+``docs/mechanisms.md``); the motor's slider is then its equivalent at the contact.
 
 ``[slider.load] kind = "external"`` with ``file = "force.csv"`` (relative to the motor file; a
 header ``time[s],force[N]``, linear between rows, held beyond them) is a time-varying force on
@@ -45,14 +51,15 @@ from ..contact.materials import contact_bodies
 from ..errors import ConfigError, FileFormatError, unknown_name
 from ..inputs import read_text
 from ..friction import PARAMETER_UNITS, FrictionLaw
-from ..motor import Contact, ContactGeometry, ContactSeparation, Load, Motor, Slider
+from ..motor import (Contact, ContactGeometry, ContactSeparation, Load, Motor, Slider,
+                     ThrustOffset)
 from ..piezo import Actuator, Amplifier
 from ..structure.lumped import LumpedStructure
 from ..structure.modal_structure import ModalStructure, load_modal_structure
 from ..units import expect, quantity
 
 _SECTIONS = {"name", "description", "reference", "actuator", "structure", "contact", "slider",
-             "amplifier", "drive"}
+             "amplifier", "drive", "mechanism"}
 
 
 def preset_names() -> list[str]:
@@ -164,7 +171,10 @@ def motor_from_dict(data: dict, origin: str = "config", folder=None) -> Motor:
     extra = set(data) - _SECTIONS
     if extra:
         raise ConfigError(f"{origin}: unknown section {sorted(extra)[0]!r}")
-    for section in ("actuator", "structure", "contact", "slider", "drive"):
+    if "mechanism" in data and "slider" in data:
+        raise ConfigError(f"{origin}: give [slider] or [mechanism], not both")
+    driven = "mechanism" if "mechanism" in data else "slider"
+    for section in ("actuator", "structure", "contact", driven, "drive"):
         if section not in data:
             raise ConfigError(f"{origin}: section [{section}] is missing")
     provenance: dict = {}
@@ -187,24 +197,33 @@ def motor_from_dict(data: dict, origin: str = "config", folder=None) -> Motor:
     c = _Reader(data["contact"], "contact", provenance)
     normal_force = c.get("normal_force", "N")
     reverse = c.get("reverse_normal_force", "N", required=False)
-    c.finish(allowed_subtables=("friction", "separation", "geometry"))
+    c.finish(allowed_subtables=("friction", "separation", "geometry", "thrust_offset"))
     contact = Contact(normal_force, _friction(data["contact"].get("friction"), provenance),
                       _separation(data["contact"].get("separation"), provenance), reverse,
-                      _geometry(data["contact"].get("geometry"), provenance, origin))
+                      _geometry(data["contact"].get("geometry"), provenance, origin),
+                      _thrust_offset(data["contact"].get("thrust_offset"), provenance))
 
-    s = _Reader(data["slider"], "slider", provenance)
-    slider = Slider(
-        mass=s.get("mass", "kg"),
-        guidance_damping=s.get("guidance_damping", "N*s/m", default=0.0),
-        guidance_friction=s.get("guidance_friction", "N", default=0.0),
-        load=_load(data["slider"].get("load", {}), provenance, Path(folder or ".")),
-    )
-    s.finish(allowed_subtables=("load",))
+    mechanism = None
+    if driven == "mechanism":  # stickslip.mechanisms: the slider is its equivalent at the contact
+        from ..mechanisms.files import mechanism_from_table
+
+        mechanism = mechanism_from_table(data["mechanism"], provenance, Path(folder or "."))
+        slider = mechanism.driven_slider()
+    else:
+        s = _Reader(data["slider"], "slider", provenance)
+        slider = Slider(
+            mass=s.get("mass", "kg"),
+            guidance_damping=s.get("guidance_damping", "N*s/m", default=0.0),
+            guidance_friction=s.get("guidance_friction", "N", default=0.0),
+            load=_load(data["slider"].get("load", {}), provenance, Path(folder or ".")),
+        )
+        s.finish(allowed_subtables=("load",))
 
     amplifier = _amplifier(data.get("amplifier", {}), provenance)
     drive = drive_from_dict(data["drive"], provenance)
     name = data.get("name", Path(origin).stem if origin != "config" else "motor")
-    return Motor(str(name), actuator, structure, contact, slider, drive, amplifier, provenance)
+    return Motor(str(name), actuator, structure, contact, slider, drive, amplifier, provenance,
+                 mechanism)
 
 
 def _structure(table: dict, provenance: dict, folder: Path):
@@ -274,6 +293,16 @@ def _separation(table, provenance: dict) -> ContactSeparation | None:
     )
     r.finish()
     return separation
+
+
+def _thrust_offset(table, provenance: dict) -> ThrustOffset | None:
+    """``[contact.thrust_offset]``: ``offset`` and ``arm`` [m] (motor.ThrustOffset)."""
+    if table is None:
+        return None
+    r = _Reader(table, "contact.thrust_offset", provenance)
+    offset = ThrustOffset(offset=r.get("offset", "m"), arm=r.get("arm", "m"))
+    r.finish()
+    return offset
 
 
 def _geometry(table, provenance: dict, origin: str) -> ContactGeometry | None:

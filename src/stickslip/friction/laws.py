@@ -23,7 +23,7 @@ import math
 from numba import njit
 
 COULOMB, DAHL, LUGRE, ELASTOPLASTIC, NORMAL_CONTACT, END_STOP = 0, 1, 2, 3, 4, 5
-N_PARAMETERS = 9
+N_PARAMETERS = 10
 # Parameter slots. Coulomb: [μs, μd, σ2, stick_band, v_s, stribeck_exponent] (v_s = 0: no
 # Stribeck decay). Dahl: [σ0, μd]. LuGre: [σ0, σ1, σ2, μs, μd, v_s, stribeck_exponent].
 # Elastoplastic: LuGre's seven plus [breakaway_ratio]. Normal contact (not a friction law: the
@@ -34,6 +34,10 @@ N_PARAMETERS = 9
 # sliding in the negative sense (F_N·(1 + a) for v < 0; 0: symmetric), a direction-dependent
 # preload (thesis §2.2.3.3).
 REVERSE_NORMAL = 8
+# Every friction law: slot THRUST_COUPLING holds κ, the normal force's change per unit friction
+# force from the moment of a friction force off the actuator's thrust axis (F_N = F_N0 + κ·F,
+# sign-dependent; 0: co-located, §3.1.1.4, Fig.3.5); the kernel solves it with the contact.
+THRUST_COUPLING = 9
 _MAX_ITERATIONS = 60
 _STRIBECK_NEGLIGIBLE = 37.0  # |v/v_s| beyond which exp(-|v/v_s|^δ), δ >= 1, is below 1e-16
 

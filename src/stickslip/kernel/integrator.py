@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..friction import laws
-from ..friction.laws import contact_step
+from ..friction.laws import THRUST_COUPLING, contact_step
 from .cache import drop_stale_cache
 
 drop_stale_cache(__file__, laws.__file__)
@@ -42,6 +42,17 @@ def _dot(a, b):
 # Reassociation and fused multiply-adds vectorise the small matrix products; no flag assumes
 # finite values, so the non-finite check below still holds.
 KERNEL_FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
+
+
+@njit(cache=True, inline="always")
+def normal_scale(p, forces, j, source, nominal):
+    """Present normal force of contact ``j`` over its nominal one: the force of its normal
+    source (the normal contact of contact separation) or the nominal, plus the thrust-axis
+    offset's κ·F_j (slot THRUST_COUPLING: the moment of the friction force F_j off the thrust
+    axis presses or lifts the pin, §3.1.1.4, Fig.3.5). F_j is the solve's latest iterate: with
+    κ != 0 the Gauss-Seidel sweeps iterate it to the fixed point F = F(F_N0 + κ·F)."""
+    normal = nominal if source < 0 else forces[source]
+    return (normal + p[THRUST_COUPLING] * forces[j]) / nominal
 
 
 # Steps between two writes of the steps done (``done[0]``), which a progress bar reads from
@@ -77,6 +88,9 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
     new_z = np.zeros(nc)
     new_stuck = np.ones(nc, dtype=np.bool_)
     # Sensitivity of each contact's relative velocity/displacement to its own force, per set.
+    coupled = False  # a thrust-axis offset makes one contact's solve a fixed point too
+    for j in range(nc):
+        coupled = coupled or params[j, THRUST_COUPLING] != 0.0
     gains = np.zeros((h_values.size, nc))
     gains_x = np.zeros((h_values.size, nc))
     for s in range(h_values.size):
@@ -118,8 +132,7 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
                     x_pred += Cx[j, i] * shift
                 gain = gains[s, j]
                 gain_x = gains_x[s, j]
-                source = normal_source[j]
-                scale = 1.0 if source < 0 else new_force[source] / normal_force[j]
+                scale = normal_scale(params[j], new_force, j, normal_source[j], normal_force[j])
                 f1, z1, v1, st1, converged = contact_step(
                     law_ids[j], params[j], normal_force[j], scale, h, velocity[j], v_pred, gain,
                     x_pred, gain_x, z[j], force[j],
@@ -131,7 +144,7 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
                 new_force[j] = f1
                 new_z[j] = z1
                 new_stuck[j] = st1
-            if nc == 1 or change <= 1e-12 * (1.0 + np.max(np.abs(new_force))):
+            if (nc == 1 and not coupled) or change <= 1e-12 * (1.0 + np.max(np.abs(new_force))):
                 break
         for i in range(n):
             acc = xp[i]

@@ -1,0 +1,266 @@
+"""The driven side of a contact: what the M-SPA module moves (thesis §7.3, Fig.7.2-7.8).
+
+A mechanism with one drive contact and one degree of freedom is, seen from the contact, a
+translating slider: its kinetic energy, dissipation and loads reduced to the contact's
+tangential coordinate u (the mechanism's coordinate q = u·``scale``) give an equivalent mass,
+damping, dry friction and constant force. :meth:`driven_slider` returns that
+:class:`~stickslip.motor.Slider`, which the compiler (``compile.linear_part``) and the kernel use
+unchanged; the mechanism keeps its own coordinate for reporting (rad for a rotary body, the
+output side after a gear).
+
+* :class:`SliderMechanism` — today's translating slider, on a :class:`Guidance`;
+* :class:`RotaryBody` — inertia J (+ payload), contact radius r: mass J/r², bearing torque
+  T -> force T/r, viscous c_θ -> c_θ/r²;
+* :class:`Gear` — a reduction (or lever) of ratio N = contact displacement per output
+  displacement and efficiency η between the contact's carriage and the payload: output mass
+  m/N², output force F -> F/(N·η) against the motor, output force of a contact force η·N·F.
+
+Several motors on one rigid body (the 3-DoF platform, Fig.7.8) are one compiled system of their
+own: :mod:`stickslip.mechanisms.platform`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ..errors import ConfigError, unknown_name
+from ..limits import in_physical_range
+from ..motor import STANDARD_GRAVITY, Load, Slider
+from ..units import non_negative, positive, real
+
+GUIDANCE_KINDS = ("none", "rolling", "air", "dry")
+MECHANISM_KINDS = ("slider", "rotary", "gear")
+
+
+@dataclass(frozen=True)
+class Coordinate:
+    """A mechanism's own coordinate q = ``scale``·u (u: the contact's tangential displacement).
+
+    ``unit``/``display_unit``: SI unit and the unit plots and tables show it in (with
+    ``display_factor`` = display value per SI value); ``name``: the quantity.
+    """
+
+    name: str  # "displacement", "angle", "output displacement"
+    unit: str  # SI: "m" or "rad"
+    scale: float  # q per u
+    display_unit: str  # "mm", "mrad"
+    display_factor: float  # display per SI
+
+    def speed_label(self) -> str:
+        """Axis label of this coordinate's speed (mm/s or mrad/s)."""
+        what = "angular speed" if self.unit == "rad" else "speed"
+        return f"{what} [{self.display_unit}/s]"
+
+
+LINEAR = Coordinate("displacement", "m", 1.0, "mm", 1e3)
+
+
+@dataclass(frozen=True)
+class Guidance:
+    """The guidance of the driven body and its own friction law (the slider's guidance
+    friction generalised): ``coefficient`` of a dry (Coulomb) friction on the ``load`` the
+    guidance carries [N], plus a viscous ``damping`` [N·s/m].
+
+    ``kind`` names it: "rolling" (rolling bearing), "air" (air bearing as the tribometer's,
+    Fig.3.6), "dry" (a plain slide) or "none"; the kind does not choose the numbers, the file
+    does (each with its source).
+    """
+
+    kind: str = "none"
+    coefficient: float = 0.0  # [-] dry friction coefficient of the guidance
+    load: float = 0.0  # [N] normal load carried by the guidance
+    damping: float = 0.0  # [N s/m] viscous part (an air bearing's film)
+
+    def __post_init__(self):
+        if not isinstance(self.kind, str) or self.kind not in GUIDANCE_KINDS:
+            raise unknown_name("guidance kind", str(self.kind), GUIDANCE_KINDS)
+        non_negative(self.coefficient, "mechanism.guidance.coefficient")
+        non_negative(self.load, "mechanism.guidance.load")
+        non_negative(self.damping, "mechanism.guidance.damping")
+        if self.coefficient > 1.0:
+            raise ConfigError(f"mechanism.guidance.coefficient: {self.coefficient:g} is above 1; "
+                              "a guidance's friction coefficient is a small fraction")
+        in_physical_range(self.damping, "mechanism.guidance.damping", "damping")
+
+    @property
+    def friction_force(self) -> float:
+        """Dry friction force level of the guidance [N]."""
+        return self.coefficient * self.load
+
+
+@dataclass(frozen=True)
+class SliderMechanism:
+    """A translating slider (mass, load) on a :class:`Guidance`: today's ``[slider]``."""
+
+    mass: float  # [kg]
+    guidance: Guidance = field(default_factory=Guidance)
+    load: Load = field(default_factory=Load)
+    kind = "slider"
+
+    def __post_init__(self):
+        if not isinstance(self.guidance, Guidance):
+            raise ConfigError(f"mechanism.guidance: expected a Guidance, got "
+                              f"{type(self.guidance).__name__}")
+
+    @property
+    def coordinate(self) -> Coordinate:
+        return LINEAR
+
+    def driven_slider(self) -> Slider:
+        """The slider the compiler sees (Slider validates mass and load)."""
+        return Slider(self.mass, self.guidance.damping, self.guidance.friction_force, self.load)
+
+
+@dataclass(frozen=True)
+class RotaryBody:
+    """A rotary driven body: ``inertia`` J of the rotor [kg·m²], contact ``radius`` r [m],
+    ``payload_inertia`` [kg·m²] on it, bearing friction torque (Coulomb ``bearing_torque``
+    [N·m], viscous ``bearing_damping`` [N·m·s/rad]) and a constant ``load_torque`` [N·m]
+    (positive along the forward rotation).
+
+    Reduced to the contact (u = r·θ, kinetic energy ½J θ̇² = ½(J/r²)u̇²): mass (J + J_p)/r²,
+    guidance friction T_c/r, damping c_θ/r², load force T/r.
+    """
+
+    inertia: float
+    radius: float
+    payload_inertia: float = 0.0
+    bearing_torque: float = 0.0
+    bearing_damping: float = 0.0
+    load_torque: float = 0.0
+    bearing: str = "rolling"
+    kind = "rotary"
+
+    def __post_init__(self):
+        if self.inertia is None:
+            raise ConfigError("mechanism.inertia: a rotary body needs its moment of inertia")
+        positive(self.inertia, "mechanism.inertia")
+        positive(self.radius, "mechanism.radius")
+        in_physical_range(self.radius, "mechanism.radius", "contact_dimension")
+        non_negative(self.payload_inertia, "mechanism.payload_inertia")
+        non_negative(self.bearing_torque, "mechanism.bearing_torque")
+        non_negative(self.bearing_damping, "mechanism.bearing_damping")
+        if not math.isfinite(real(self.load_torque, "mechanism.load_torque")):
+            raise ConfigError(f"mechanism.load_torque: must be finite, got {self.load_torque!r}")
+        for key in ("inertia", "payload_inertia", "bearing_torque", "bearing_damping"):
+            if not math.isfinite(getattr(self, key)):
+                raise ConfigError(f"mechanism.{key}: must be finite, got {getattr(self, key)!r}")
+        if not isinstance(self.bearing, str) or self.bearing not in GUIDANCE_KINDS:
+            raise unknown_name("bearing kind", str(self.bearing), GUIDANCE_KINDS)
+
+    @property
+    def coordinate(self) -> Coordinate:
+        return Coordinate("angle", "rad", 1.0 / self.radius, "mrad", 1e3)
+
+    @property
+    def total_inertia(self) -> float:
+        return self.inertia + self.payload_inertia
+
+    def driven_slider(self) -> Slider:
+        r = self.radius
+        load = Load("constant", force=self.load_torque / r) if self.load_torque else Load()
+        return Slider(mass=self.total_inertia / r**2, guidance_damping=self.bearing_damping / r**2,
+                      guidance_friction=self.bearing_torque / r, load=load)
+
+
+@dataclass(frozen=True)
+class Gear:
+    """A reduction gear or lever between the contact's carriage and the payload.
+
+    ``ratio`` N: contact displacement per output displacement (N > 1 reduces speed and
+    multiplies force); ``efficiency`` η in (0, 1]; ``input_mass`` [kg]: what moves with the
+    contact (the carriage/pad); ``payload_mass`` [kg] and ``output_force`` [N] (positive along
+    the forward output motion) on the output side; ``vertical``: the output axis is vertical and
+    moves up forwards (the payload's weight is a load); ``guidance``: of the carriage.
+
+    Reduced to the contact: mass m_in + m_out/N² (kinetic energy), a force F_out against the
+    motor is F_out/(N·η) at the contact (the motor drives it through the losses), a contact
+    force F gives η·N·F at the output. The blocked force at rest is the static friction held
+    through the gear back-driven, N·μs·F_N/η (:meth:`blocked_force_at_rest`).
+    """
+
+    ratio: float
+    efficiency: float = 1.0
+    input_mass: float = 0.0
+    payload_mass: float = 0.0
+    output_force: float = 0.0
+    vertical: bool = False
+    guidance: Guidance = field(default_factory=Guidance)
+    kind = "gear"
+
+    def __post_init__(self):
+        if not real(self.ratio, "mechanism.ratio") > 0 or not math.isfinite(self.ratio):
+            raise ConfigError(f"mechanism.ratio: a gear ratio must be finite and > 0, got "
+                              f"{self.ratio:g}")
+        if not 0.0 < real(self.efficiency, "mechanism.efficiency") <= 1.0:
+            raise ConfigError(f"mechanism.efficiency: must be in (0, 1], got {self.efficiency:g}")
+        non_negative(self.input_mass, "mechanism.input_mass")
+        non_negative(self.payload_mass, "mechanism.payload_mass")
+        if not math.isfinite(real(self.output_force, "mechanism.output_force")):
+            raise ConfigError(f"mechanism.output_force: must be finite, got "
+                              f"{self.output_force!r}")
+        if not isinstance(self.vertical, bool):
+            raise ConfigError(f"mechanism.vertical: expected true or false, got "
+                              f"{self.vertical!r:.40}")
+        if not isinstance(self.guidance, Guidance):
+            raise ConfigError(f"mechanism.guidance: expected a Guidance, got "
+                              f"{type(self.guidance).__name__}")
+        if self.input_mass + self.payload_mass / self.ratio**2 <= 0:
+            raise ConfigError("mechanism: a gear needs an input_mass or a payload_mass")
+
+    @property
+    def coordinate(self) -> Coordinate:
+        return Coordinate("output displacement", "m", 1.0 / self.ratio, "µm", 1e6)
+
+    def output_load(self) -> float:
+        """Constant force on the output along its forward motion [N] (load + weight)."""
+        weight = self.payload_mass * STANDARD_GRAVITY if self.vertical else 0.0
+        return self.output_force - weight
+
+    def to_contact(self, output_force: float) -> float:
+        """A constant output force (forward positive) as the force at the contact [N]: through
+        the losses when it opposes the motion (F/(N·η)), helped by none of them otherwise."""
+        factor = 1.0 / self.efficiency if output_force < 0 else self.efficiency
+        return output_force * factor / self.ratio
+
+    def output_force_of(self, contact_force: float) -> float:
+        """Output force of a contact force driving the gear, η·N·F [N]."""
+        return self.efficiency * self.ratio * contact_force
+
+    def blocked_force_at_rest(self, static_friction: float) -> float:
+        """Output force the contact holds at rest [N]: its static friction μs·F_N through the
+        gear back-driven (the losses help holding), N·μs·F_N/η."""
+        return self.ratio * static_friction / self.efficiency
+
+    def driven_slider(self) -> Slider:
+        force = self.to_contact(self.output_load())
+        load = Load("constant", force=force) if force else Load()
+        return Slider(mass=self.input_mass + self.payload_mass / self.ratio**2,
+                      guidance_damping=self.guidance.damping,
+                      guidance_friction=self.guidance.friction_force, load=load)
+
+
+def coordinate_of(motor) -> Coordinate:
+    """The coordinate a motor's results are reported in (linear without a mechanism)."""
+    mechanism = getattr(motor, "mechanism", None)
+    return LINEAR if mechanism is None else mechanism.coordinate
+
+
+def mechanism_speeds(motor, mean_speed: float, step_size: float) -> dict:
+    """Reporting keys of the mechanism's coordinate from the contact's tangential speed and
+    step: ``angular_speed`` [rad/s], ``tangential_speed`` [m/s] and ``angular_step`` [rad] of a
+    rotary body; ``output_speed`` [m/s] and ``output_step`` [m] after a gear; none for a slider.
+    """
+    mechanism = getattr(motor, "mechanism", None)
+    if mechanism is None or mechanism.kind == "slider":
+        return {}
+    scale = mechanism.coordinate.scale
+    if mechanism.kind == "rotary":
+        return {"angular_speed": mean_speed * scale, "tangential_speed": mean_speed,
+                "angular_step": step_size * scale}
+    return {"output_speed": mean_speed * scale, "output_step": step_size * scale}
+
+
+__all__ = ["Coordinate", "Gear", "Guidance", "LINEAR", "MECHANISM_KINDS", "RotaryBody",
+           "SliderMechanism", "coordinate_of", "mechanism_speeds"]
