@@ -39,6 +39,12 @@ def plot_displacements(dataset, path=None, periods: int | None = None):
     top.plot(t_ms, dataset["moving_displacement"].values[keep] * 1e6, color="tab:red",
              label="moving mass")
     top.set_ylabel("displacement [µm]")
+    if "coordinate_scale" in dataset.attrs:  # a mechanism: its own coordinate on the right
+        factor = float(dataset.attrs["coordinate_scale"]) * float(
+            dataset.attrs["coordinate_display_factor"]) * 1e-6
+        top.secondary_yaxis("right", functions=(lambda u: u * factor, lambda q: q / factor)
+                            ).set_ylabel(f"moving mass {dataset.attrs['coordinate']} "
+                                         f"[{dataset.attrs['coordinate_display_unit']}]")
     top.legend(loc="upper left")
     top.grid(alpha=0.3)
     attrs = dataset.attrs

@@ -30,8 +30,15 @@ class Result:
         self.final_state = final_state
 
     def metrics(self) -> dict:
-        """Headline metrics of the run (:func:`stickslip.metrics.summary`, SI units)."""
-        return metrics.summary(self.dataset)
+        """Headline metrics of the run (:func:`stickslip.metrics.summary`, SI units), with the
+        mechanism's own coordinate when the motor has one (``angular_speed``,
+        ``tangential_speed``, ``angular_step``; ``output_speed``, ``output_step``:
+        :func:`stickslip.mechanisms.mechanism_speeds`)."""
+        from .mechanisms import mechanism_speeds
+
+        summary = metrics.summary(self.dataset)
+        return {**summary, **mechanism_speeds(self.motor, summary["mean_speed"],
+                                              summary["step_size"])}
 
     def plot(self, path=None, **kwargs):
         """Displacement plot (:func:`stickslip.plotting.plot_displacements`)."""
@@ -185,5 +192,18 @@ def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> x
         "friction_law": motor.contact.friction.name,
         "normal_force": motor.contact.normal_force,
         "free_oscillation_frequency": free_oscillation(motor, part),
+        **_coordinate_attributes(motor),
     }
     return xr.Dataset(data, coords={"time": ("time", time, {"units": "s"})}, attrs=attrs)
+
+
+def _coordinate_attributes(motor: Motor) -> dict:
+    """The mechanism's coordinate q = scale·u as attributes (plots label it)."""
+    from .mechanisms import coordinate_of
+
+    coordinate = coordinate_of(motor)
+    if getattr(motor, "mechanism", None) is None:
+        return {}
+    return {"coordinate": coordinate.name, "coordinate_unit": coordinate.unit,
+            "coordinate_scale": coordinate.scale, "coordinate_display_unit":
+            coordinate.display_unit, "coordinate_display_factor": coordinate.display_factor}

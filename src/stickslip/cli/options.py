@@ -70,6 +70,7 @@ QUANTITIES = {
     "length": Quantity("length", "m", (1e-9, 10.0), ("mm", "um", "m")),
     "distance": Quantity("distance", "m", (1e-3, 1e3), ("m", "cm")),
     "modulus": Quantity("elastic modulus", "Pa", (1e5, 1e13), ("GPa", "MPa")),
+    "angle": Quantity("angle", "rad", (1e-9, 1.0), ("urad", "mrad", "rad")),
 }
 
 

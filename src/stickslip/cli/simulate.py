@@ -95,6 +95,12 @@ def run(args) -> int:
               if metrics["steady_state"] else "not steady yet: run more periods")
     print(f"  step size                  {shown(metrics['step_size'], 'µm', '10.3f')}   ({steady})")
     print(f"  mean speed                 {shown(metrics['mean_speed'], 'mm/s', '10.3f')}")
+    if "angular_speed" in metrics:  # a rotary body: its own coordinate
+        print(f"  angular speed              {shown(metrics['angular_speed'], 'mrad/s', '10.3f')}")
+        print(f"  angular step               {shown(metrics['angular_step'], 'µrad', '10.2f')}")
+    if "output_speed" in metrics:  # after a gear: the output side
+        print(f"  output speed               {shown(metrics['output_speed'], 'µm/s', '10.3f')}")
+        print(f"  output step                {shown(metrics['output_step'], 'nm', '10.1f')}")
     print(f"  free oscillation           {shown(metrics['free_oscillation_frequency'], 'Hz', '10.0f')}")
     print(f"  peak current               {shown(metrics['peak_current'], 'mA', '10.1f')}")
     if "separations_per_period" in metrics:

@@ -57,7 +57,9 @@ def headline_numbers(motor: Motor, nominal, curves, speeds, transfer, bvd) -> li
         ("capacitance", motor.actuator.capacitance * 1e6, "µF", "actuator"),
         ("blocked force of the actuator", motor.actuator.blocked_force, "N", "k·δ_free (Eq.1.7)"),
     ]
-    return rows
+    from ..mechanisms import datasheet_rows
+
+    return rows + datasheet_rows(motor, metrics)
 
 
 def write_datasheet(motor: Motor, folder, frequencies=None, voltages=None, workers=None,

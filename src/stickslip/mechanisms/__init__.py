@@ -262,5 +262,23 @@ def mechanism_speeds(motor, mean_speed: float, step_size: float) -> dict:
     return {"output_speed": mean_speed * scale, "output_step": step_size * scale}
 
 
-__all__ = ["Coordinate", "Gear", "Guidance", "LINEAR", "MECHANISM_KINDS", "RotaryBody",
+def datasheet_rows(motor, metrics: dict) -> list[tuple]:
+    """Datasheet rows in the mechanism's coordinate (quantity, value, unit, how): angular speed
+    [mrad/s] and step [µrad] of a rotary body; output speed [µm/s], step [nm] and blocked force
+    at rest [N] after a gear; none for a slider."""
+    keys = mechanism_speeds(motor, metrics["mean_speed"], metrics["step_size"])
+    how = "nominal drive, in the mechanism's coordinate"
+    if "angular_speed" in keys:
+        return [("angular speed", keys["angular_speed"] * 1e3, "mrad/s", how),
+                ("angular step", keys["angular_step"] * 1e6, "µrad", how)]
+    if "output_speed" in keys:
+        static = motor.contact.friction.parameters.get("static_coefficient", 0.0)
+        return [("output speed", keys["output_speed"] * 1e6, "µm/s", how),
+                ("output step", keys["output_step"] * 1e9, "nm", how),
+                ("output blocked force at rest", motor.mechanism.blocked_force_at_rest(
+                    static * motor.contact.normal_force), "N", "static friction through the gear")]
+    return []
+
+
+__all__ = ["datasheet_rows", "Coordinate", "Gear", "Guidance", "LINEAR", "MECHANISM_KINDS", "RotaryBody",
            "SliderMechanism", "coordinate_of", "mechanism_speeds"]

@@ -335,7 +335,8 @@ def plan(platform: Platform, target, calibration: Calibration, settle: int = 2) 
 
 def load_platform(path) -> Platform:
     """A platform file (TOML; see ``docs/mechanisms.md``): ``name``, ``[body]`` (``mass``,
-    ``inertia_x``, ``inertia_y``, ``gravity``) and ``[[motor]]`` entries, each a ``preset`` or a
+    ``inertia_x``, ``inertia_y``, ``gravity``), an optional ``[drive]`` (``amplitude``,
+    ``frequency``, ``dead_time`` applied to every motor's own signal) and ``[[motor]]`` entries, each a ``preset`` or a
     motor ``config`` file (relative to the platform file) at ``angle`` on a circle of
     ``radius`` (or at ``x``, ``y``), with ``sense`` (+1 default)."""
     from pathlib import Path
@@ -344,7 +345,7 @@ def load_platform(path) -> Platform:
 
     data = read_toml(path)
     origin = str(path)
-    extra = set(data) - {"name", "description", "reference", "body", "motor"}
+    extra = set(data) - {"name", "description", "reference", "body", "motor", "drive"}
     if extra:
         raise ConfigError(f"{origin}: unknown section {sorted(extra)[0]!r}")
     if "body" not in data:
@@ -360,6 +361,14 @@ def load_platform(path) -> Platform:
     mass = r.get("mass", "kg")
     inertia = (r.get("inertia_x", "kg*m**2"), r.get("inertia_y", "kg*m**2"))
     r.finish()
+    overrides = {}
+    if "drive" in data:  # the platform's drive settings on every motor's own signal
+        d = _Reader(data["drive"], "drive", provenance)
+        for key, unit in (("amplitude", "V"), ("frequency", "Hz"), ("dead_time", "s")):
+            value = d.get(key, unit, required=False)
+            if value is not None:
+                overrides[key] = value
+        d.finish()
     mounts = []
     for k, entry in enumerate(entries):
         m = _Reader(entry, f"motor {k + 1}", provenance)
@@ -369,6 +378,10 @@ def load_platform(path) -> Platform:
         if config is not None:
             config = Path(path).parent / str(config)
         motor = load_motor(None if preset is None else str(preset), config)
+        if overrides:
+            from ..signals import signal_from_dict
+
+            motor = motor.with_drive(signal_from_dict({**motor.drive.to_dict(), **overrides}))
         if m.raw("x") is not None or m.raw("y") is not None:
             x, y = m.get("x", "m"), m.get("y", "m")
         else:
@@ -379,3 +392,63 @@ def load_platform(path) -> Platform:
         mounts.append(Mount(motor, x, y, sense))
     return Platform(str(data.get("name", Path(origin).stem)), mass, *inertia, tuple(mounts),
                     gravity)
+
+
+def single_step_tilt(platform: Platform, step: float, motor: int = 0) -> float:
+    """Tilt [rad] of the body when motor ``motor`` alone moves its contact by ``step`` [m]
+    (the others held): |(θx, θy)| of G⁺·(step·e_motor), the kinematic resolution."""
+    u = np.zeros(len(platform.mounts))
+    u[motor] = step
+    q = np.linalg.pinv(platform.kinematic_map()) @ u
+    return float(math.hypot(q[1], q[2]))
+
+
+def move_report(platform: Platform, dataset: xr.Dataset, target, moves: dict,
+                calibration: Calibration) -> dict:
+    """What ``stickslip platform`` reports: target, steps, calibration, pose reached and its
+    error, resolution (SI)."""
+    pose = np.array([float(dataset[c].values[-1]) for c in COORDINATES])
+    target = np.asarray(target, dtype=float)
+    return {
+        "motors": [m.motor.name for m in platform.mounts],
+        "target": target.tolist(),
+        "contact_target": np.asarray(moves["contact_target"]).tolist(),
+        "steps": [int(s) for s in moves["steps"]],
+        "periods": int(dataset.attrs["periods"]),
+        "calibration": {"forward_step": calibration.forward_step,
+                        "backward_step": calibration.backward_step},
+        "pose": pose.tolist(),
+        "pose_error": (pose - target).tolist(),
+        "resolution": single_step_tilt(platform, calibration.forward_step),
+    }
+
+
+def plot_platform(dataset: xr.Dataset, path=None, target=None):
+    """Each motor's contact displacement and voltage, and the platform pose, over time."""
+    from ..plotting import _pyplot, finish
+
+    plt = _pyplot()
+    figure, (motors, volts, heave, tilt) = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    t_ms = dataset["time"].values * 1e3
+    for k, name in enumerate(dataset["motor"].values):
+        motors.plot(t_ms, dataset["contact_displacement"].values[:, k] * 1e6,
+                    label=f"motor {k + 1} ({name})")
+        volts.plot(t_ms, dataset["voltage"].values[:, k], label=f"motor {k + 1}")
+    motors.set_ylabel("contact displacement [µm]")
+    motors.legend(loc="upper left", fontsize="small")
+    volts.set_ylabel("voltage [V]")
+    heave.plot(t_ms, dataset["z"].values * 1e6, color="k", label="z")
+    heave.set_ylabel("heave z [µm]")
+    tilt.plot(t_ms, dataset["theta_x"].values * 1e6, label="θx")
+    tilt.plot(t_ms, dataset["theta_y"].values * 1e6, label="θy")
+    tilt.set_ylabel("tilt [µrad]")
+    tilt.set_xlabel("time [ms]")
+    tilt.legend(loc="upper left")
+    if target is not None:
+        heave.axhline(target[0] * 1e6, color="k", ls=":", lw=0.8)
+        tilt.axhline(target[1] * 1e6, color="tab:blue", ls=":", lw=0.8)
+        tilt.axhline(target[2] * 1e6, color="tab:orange", ls=":", lw=0.8)
+    for axis in (motors, volts, heave, tilt):
+        axis.grid(alpha=0.3)
+    motors.set_title(f"{dataset.attrs['platform']}: move of {dataset.attrs['periods']} periods")
+    return finish(figure, path)
