@@ -174,10 +174,12 @@ class Gear:
     the forward output motion) on the output side; ``vertical``: the output axis is vertical and
     moves up forwards (the payload's weight is a load); ``guidance``: of the carriage.
 
-    Reduced to the contact: mass m_in + m_out/N² (kinetic energy), a force F_out against the
-    motor is F_out/(N·η) at the contact (the motor drives it through the losses), a contact
-    force F gives η·N·F at the output. The blocked force at rest is the static friction held
-    through the gear back-driven, N·μs·F_N/η (:meth:`blocked_force_at_rest`).
+    Reduced to the contact: mass m_in + m_out/N² (kinetic energy), the output load F_out
+    (load + weight) as F_out/N, and the gear's losses as a dry friction of level
+    |F_out|/N·(1/η - 1) in the carriage's guidance (load-dependent friction): driving the load,
+    the contact pushes F_out/(N·η) and the output receives η·N·F; back-driven, the losses help
+    holding, so the blocked force at rest is N·μs·F_N/(2 - 1/η)
+    (:meth:`blocked_force_at_rest`; a gear of η <= 1/2 is self-locking).
     """
 
     ratio: float
@@ -218,27 +220,60 @@ class Gear:
         weight = self.payload_mass * STANDARD_GRAVITY if self.vertical else 0.0
         return self.output_force - weight
 
-    def to_contact(self, output_force: float) -> float:
-        """A constant output force (forward positive) as the force at the contact [N]: through
-        the losses when it opposes the motion (F/(N·η)), helped by none of them otherwise."""
-        factor = 1.0 / self.efficiency if output_force < 0 else self.efficiency
-        return output_force * factor / self.ratio
+    def loss_friction(self) -> float:
+        """Dry friction level at the contact standing for the gear's losses [N]."""
+        return abs(self.output_load()) / self.ratio * (1.0 / self.efficiency - 1.0)
 
     def output_force_of(self, contact_force: float) -> float:
         """Output force of a contact force driving the gear, η·N·F [N]."""
         return self.efficiency * self.ratio * contact_force
 
     def blocked_force_at_rest(self, static_friction: float) -> float:
-        """Output force the contact holds at rest [N]: its static friction μs·F_N through the
-        gear back-driven (the losses help holding), N·μs·F_N/η."""
-        return self.ratio * static_friction / self.efficiency
+        """Output force the contact holds at rest [N] with static friction μs·F_N [N]: the
+        output load through the ratio is held by the static friction plus the gear's losses,
+        F/N = μs·F_N + F/N·(1/η - 1), so F = N·μs·F_N/(2 - 1/η) (inf: self-locking)."""
+        margin = 2.0 - 1.0 / self.efficiency
+        return math.inf if margin <= 0 else self.ratio * static_friction / margin
 
     def driven_slider(self) -> Slider:
-        force = self.to_contact(self.output_load())
+        force = self.output_load() / self.ratio
         load = Load("constant", force=force) if force else Load()
         return Slider(mass=self.input_mass + self.payload_mass / self.ratio**2,
                       guidance_damping=self.guidance.damping,
-                      guidance_friction=self.guidance.friction_force, load=load)
+                      guidance_friction=self.guidance.friction_force + self.loss_friction(),
+                      load=load)
+
+
+def rotary_part(motor):
+    """The linear part of a motor whose mechanism is a :class:`RotaryBody`, with the body in
+    its own coordinates [θ, ω] instead of the equivalent slider's [u, u̇]: J ω̇ = -r·F - c_θ·ω
+    - T_bearing + T_load, the drive contact's relative velocity r·ω - v_driver, the bearing a
+    Coulomb contact of torque level T_c on ω. The same motion as the slider of mass J/r²
+    (θ = u/r); an independent check of the reduction (tests, validation)."""
+    from ..compile import linear_part
+
+    body = motor.mechanism
+    if not isinstance(body, RotaryBody):
+        raise ConfigError(f"{motor.name}: rotary_part needs a rotary mechanism")
+    part = linear_part(motor)
+    x = part.state_names.index("moving_displacement")
+    v = x + 1
+    J, r = body.total_inertia, body.radius
+    part.A[x, :] = 0.0
+    part.A[v, :] = 0.0
+    part.A[x, v] = 1.0
+    part.A[v, v] = -body.bearing_damping / J
+    part.b_constant[v] = body.load_torque / J
+    part.B_contact[v, 0] = -r / J  # the friction force F acts as -F at radius r
+    part.C_relative[0, v], part.C_relative_position[0, x] = r, r
+    if body.bearing_torque > 0:  # the guidance contact is the bearing's torque on ω
+        part.B_contact[v, 1] = -1.0 / J
+        part.C_relative[1, v] = part.C_relative_position[1, x] = 1.0
+        part.normal_force[1] = body.bearing_torque
+    part.state_names = tuple("angle" if n == "moving_displacement" else
+                             "angular_velocity" if n == "moving_velocity" else n
+                             for n in part.state_names)
+    return part
 
 
 def coordinate_of(motor) -> Coordinate:
@@ -280,5 +315,5 @@ def datasheet_rows(motor, metrics: dict) -> list[tuple]:
     return []
 
 
-__all__ = ["datasheet_rows", "Coordinate", "Gear", "Guidance", "LINEAR", "MECHANISM_KINDS", "RotaryBody",
+__all__ = ["datasheet_rows", "rotary_part", "Coordinate", "Gear", "Guidance", "LINEAR", "MECHANISM_KINDS", "RotaryBody",
            "SliderMechanism", "coordinate_of", "mechanism_speeds"]
