@@ -216,3 +216,16 @@ def test_guidance_friction_is_coefficient_times_load():
     assert guidance.friction_force == pytest.approx(3e-4)
     with pytest.raises(ConfigError, match="guidance kind"):
         Guidance("magnetic")
+
+
+def test_the_offset_lowers_the_actuation_stiffness_as_fig_3_5():
+    """Eq.3.3's bending compliance d²/K_αM in series with Eq.3.5's 1.3e7 N/m: the FEM's
+    3.7e6 N/m (Fig.3.5) at a sub-millimetre offset, the axial stiffness when co-located."""
+    from stickslip.design.mechanics import bending_stiffness
+    from stickslip.mechanisms import offset_actuation_stiffness
+
+    bending = bending_stiffness(10e-3, 200e-6, 2e-3)
+    assert offset_actuation_stiffness(1.3e7, bending, 0.0) == 1.3e7
+    values = [offset_actuation_stiffness(1.3e7, bending, d) for d in (1e-4, 3e-4, 4.4e-4, 1e-3)]
+    assert all(b < a for a, b in zip(values, values[1:]))
+    assert values[2] == pytest.approx(3.7e6, rel=0.05)

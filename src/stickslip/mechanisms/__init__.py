@@ -244,6 +244,20 @@ class Gear:
                       load=load)
 
 
+def offset_actuation_stiffness(axial: float, bending: float, offset: float) -> float:
+    """Actuation stiffness of a hinge [N/m] when the force acts ``offset`` [m] off its axis
+    (§3.1.1.2, Fig.3.5): the traction-compression stiffness ``axial`` [N/m] in series with the
+    bending compliance offset²/K_αM of the moment (``bending`` = K_αM [N·m/rad], Eq.3.3). With
+    Eq.3.3's K_αM of the tribometer hinge (0.98 N·m/rad), Fig.3.5's FEM drop from 1.3e7 to
+    3.7e6 N/m is an offset of 0.44 mm; 0 gives ``axial`` (the co-located M-SPA)."""
+    from ..design.mechanics import series_stiffness
+
+    positive(axial, "axial stiffness")
+    positive(bending, "bending stiffness")
+    offset = abs(real(offset, "offset"))
+    return axial if offset == 0 else series_stiffness(axial, bending / offset**2)
+
+
 def rotary_part(motor):
     """The linear part of a motor whose mechanism is a :class:`RotaryBody`, with the body in
     its own coordinates [θ, ω] instead of the equivalent slider's [u, u̇]: J ω̇ = -r·F - c_θ·ω
@@ -315,5 +329,5 @@ def datasheet_rows(motor, metrics: dict) -> list[tuple]:
     return []
 
 
-__all__ = ["datasheet_rows", "rotary_part", "Coordinate", "Gear", "Guidance", "LINEAR", "MECHANISM_KINDS", "RotaryBody",
+__all__ = ["datasheet_rows", "offset_actuation_stiffness", "rotary_part", "Coordinate", "Gear", "Guidance", "LINEAR", "MECHANISM_KINDS", "RotaryBody",
            "SliderMechanism", "coordinate_of", "mechanism_speeds"]
