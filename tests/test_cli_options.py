@@ -22,6 +22,7 @@ PAIR = ["--geometry", "cylinder", "--radius", "30mm", "--length", "10mm", "--pai
 
 # Every command with the arguments it needs to start ("{tmp}" is a fresh folder).
 SPEC = str(resources.files("stickslip") / "data" / "specs" / "tribometer.toml")
+PLATFORM = str(resources.files("stickslip") / "data" / "platforms" / "MSPA-3dof.toml")
 REQUIRED = {
     ("simulate",): ["--periods", "2"],
     ("presets",): [],
@@ -51,6 +52,7 @@ REQUIRED = {
     ("power",): [],
     ("wear",): ["--force", "5N", "--distance", "2km", "--wear-rate", "1e-15m^3/N/m"],
     ("modes", "export"): ["--geometry", "cantilever", "--out", "{tmp}/modes.vtu"],
+    ("platform",): [PLATFORM, "--target", "1um,0urad,0urad", "--calibration-periods", "2"],
 }
 MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", "admittance",
                                          "datasheet", "noise", "signals", "contact", "identify",

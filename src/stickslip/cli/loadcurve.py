@@ -24,7 +24,9 @@ def register(subparsers) -> None:
                     "no_load_speed [m/s], blocked_force [N], max_power [W], max_power_force [N], "
                     "spring_stiffness [N/m], periods and the arrays force [N], speed [m/s], "
                     "power [W]; forces and speeds are magnitudes, the signed_* values are along "
-                    "the axis.")
+                    "the axis. A rotary mechanism adds no_load_angular_speed [rad/s] and "
+                    "blocked_torque [N·m], a gear output_no_load_speed [m/s] and "
+                    "output_blocked_force [N].")
     add_motor_options(parser)
     add_drive_options(parser)
     parser.add_argument("--spring", help="spring stiffness, e.g. 200N/m (default: soft enough "
@@ -38,6 +40,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from ..experiments.loadcurve import directed, load_curve, plot_load_curves
+    from ..mechanisms import load_curve_keys
 
     spring = None if args.spring is None else positive(
         read_quantity(args.spring, "stiffness", "--spring"), "--spring")
@@ -59,7 +62,8 @@ def run(args) -> int:
             "motor": motor.name,
             **motor_source(args, motor),
             "signal": motor.drive.to_dict(),
-            **{DIRECTION_KEYS[d]: curve.to_dict() for d, curve in curves.items()},
+            **{DIRECTION_KEYS[d]: {**curve.to_dict(), **load_curve_keys(
+                motor, curve.no_load_speed, curve.blocked_force)} for d, curve in curves.items()},
         })
         report_written(args, target)
         return 0
@@ -76,6 +80,15 @@ def run(args) -> int:
     for label, unit, value in rows:
         print(f"  {label:<20}{in_unit(value(curves[1]), unit):10.4g}"
               f"{in_unit(value(curves[-1]), unit):10.4g}  {unit}")
+    mechanism = {d: load_curve_keys(motor, c.no_load_speed, c.blocked_force)
+                 for d, c in curves.items()}
+    for key, label, unit in (("no_load_angular_speed", "no-load speed", "mrad/s"),
+                             ("blocked_torque", "blocked torque", "mN·m"),
+                             ("output_no_load_speed", "output speed", "µm/s"),
+                             ("output_blocked_force", "output force", "N")):
+        if key in mechanism[1]:  # the mechanism's own coordinate
+            print(f"  {label:<20}{in_unit(mechanism[1][key], unit):10.4g}"
+                  f"{in_unit(mechanism[-1][key], unit):10.4g}  {unit}")
     print(f"  {'periods simulated':<20}{curves[1].periods:10d}{curves[-1].periods:10d}")
     report_written(args, target)
     return 0

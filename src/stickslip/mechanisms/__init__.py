@@ -311,6 +311,20 @@ def mechanism_speeds(motor, mean_speed: float, step_size: float) -> dict:
     return {"output_speed": mean_speed * scale, "output_step": step_size * scale}
 
 
+def load_curve_keys(motor, no_load_speed: float, blocked_force: float) -> dict:
+    """A load curve's headline numbers in the mechanism's coordinate: ``no_load_angular_speed``
+    [rad/s] and ``blocked_torque`` [N·m] (F·r) of a rotary body; ``output_no_load_speed``
+    [m/s] and ``output_blocked_force`` [N] (η·N·F) after a gear; none for a slider."""
+    mechanism = getattr(motor, "mechanism", None)
+    if mechanism is None or mechanism.kind == "slider":
+        return {}
+    if mechanism.kind == "rotary":
+        return {"no_load_angular_speed": no_load_speed / mechanism.radius,
+                "blocked_torque": blocked_force * mechanism.radius}
+    return {"output_no_load_speed": no_load_speed / mechanism.ratio,
+            "output_blocked_force": mechanism.output_force_of(blocked_force)}
+
+
 def datasheet_rows(motor, metrics: dict) -> list[tuple]:
     """Datasheet rows in the mechanism's coordinate (quantity, value, unit, how): angular speed
     [mrad/s] and step [µrad] of a rotary body; output speed [µm/s], step [nm] and blocked force
@@ -329,5 +343,5 @@ def datasheet_rows(motor, metrics: dict) -> list[tuple]:
     return []
 
 
-__all__ = ["datasheet_rows", "offset_actuation_stiffness", "rotary_part", "Coordinate", "Gear", "Guidance", "LINEAR", "MECHANISM_KINDS", "RotaryBody",
+__all__ = ["datasheet_rows", "load_curve_keys", "offset_actuation_stiffness", "rotary_part", "Coordinate", "Gear", "Guidance", "LINEAR", "MECHANISM_KINDS", "RotaryBody",
            "SliderMechanism", "coordinate_of", "mechanism_speeds"]
