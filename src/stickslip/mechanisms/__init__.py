@@ -105,6 +105,7 @@ class SliderMechanism:
 
     @property
     def coordinate(self) -> Coordinate:
+        """The slider's own displacement [m]."""
         return LINEAR
 
     def driven_slider(self) -> Slider:
@@ -151,13 +152,16 @@ class RotaryBody:
 
     @property
     def coordinate(self) -> Coordinate:
+        """The angle θ = u/r [rad] (shown in mrad)."""
         return Coordinate("angle", "rad", 1.0 / self.radius, "mrad", 1e3)
 
     @property
     def total_inertia(self) -> float:
+        """Rotor and payload, J + J_p [kg·m²]."""
         return self.inertia + self.payload_inertia
 
     def driven_slider(self) -> Slider:
+        """The equivalent slider at the contact: (J + J_p)/r², T_c/r, c_θ/r², T/r."""
         r = self.radius
         load = Load("constant", force=self.load_torque / r) if self.load_torque else Load()
         return Slider(mass=self.total_inertia / r**2, guidance_damping=self.bearing_damping / r**2,
@@ -213,6 +217,7 @@ class Gear:
 
     @property
     def coordinate(self) -> Coordinate:
+        """The output displacement u/N [m] (shown in µm)."""
         return Coordinate("output displacement", "m", 1.0 / self.ratio, "µm", 1e6)
 
     def output_load(self) -> float:
@@ -236,6 +241,8 @@ class Gear:
         return math.inf if margin <= 0 else self.ratio * static_friction / margin
 
     def driven_slider(self) -> Slider:
+        """The equivalent slider at the contact: m_in + m_out/N², F_out/N, the losses as dry
+        friction."""
         force = self.output_load() / self.ratio
         load = Load("constant", force=force) if force else Load()
         return Slider(mass=self.input_mass + self.payload_mass / self.ratio**2,

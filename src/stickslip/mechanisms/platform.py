@@ -107,6 +107,7 @@ class Platform:
 
     @property
     def mass_matrix(self) -> np.ndarray:
+        """M = diag(m, I_x, I_y)."""
         return np.diag([self.mass, self.inertia_x, self.inertia_y])
 
     def generalized_forces(self, contact_forces) -> np.ndarray:
@@ -269,6 +270,7 @@ def simulate_platform(platform: Platform, schedule, step: float | None = None) -
 
 
 def motors_period(platform: Platform) -> float:
+    """The drive period shared by the platform's motors [s]."""
     return float(platform.mounts[0].motor.drive.period)
 
 
