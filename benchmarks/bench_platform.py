@@ -11,8 +11,6 @@ and contact sweeps behind it. Run: python benchmarks/bench_platform.py
 from __future__ import annotations
 
 import os
-import statistics
-import time
 from importlib import resources
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
@@ -25,18 +23,9 @@ from stickslip.mechanisms.platform import (compile_platform, load_platform,  # n
                                            simulate_platform)
 from stickslip.simulate import run_compiled  # noqa: E402
 
+from bench_modal import median_time  # noqa: E402  (this folder: run as a script)
+
 PERIODS = 20
-REPEATS = 7
-
-
-def median_time(function) -> float:
-    function()  # warm-up (JIT, caches)
-    times = []
-    for _ in range(REPEATS):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def main() -> None:

@@ -23,11 +23,12 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from ..compile import (LinearPart, automatic_step, checked_periods, discretise, linear_part,
-                       time_grid)
+from ..compile import (MIN_STEPS_PER_PATTERN, LinearPart, automatic_step, checked_periods,
+                       discretise, linear_part, time_grid)
 from ..errors import ConfigError, SimulationError
 from ..friction.laws import REVERSE_NORMAL, THRUST_COUPLING
 from ..kernel.integrator import CONTACT_DIVERGED, NON_FINITE, integrate
+from ..limits import STEPS, guard
 from ..motor import STANDARD_GRAVITY, Motor, Slider
 from ..units import expect, positive, real
 
@@ -326,9 +327,9 @@ def plan(platform: Platform, target, calibration: Calibration, settle: int = 2) 
     steps = np.where(u >= 0, np.rint(u / calibration.forward_step),
                      -np.rint(u / calibration.backward_step)).astype(np.int64)
     total = int(np.max(np.abs(steps))) + int(settle)
-    from ..limits import STEPS, guard
-
-    guard(STEPS, float(total) * 200, f"a move of {total} periods")
+    # Sized before the schedule is allocated: every period takes MIN_STEPS_PER_PATTERN steps
+    # at least (compile.time_grid), so a move the stepper would refuse is refused here.
+    guard(STEPS, float(total) * MIN_STEPS_PER_PATTERN, f"a move of {total} periods")
     schedule = np.zeros((max(total, 1), steps.size), dtype=np.int64)
     for i, count in enumerate(steps):
         schedule[:abs(int(count)), i] = np.sign(count)
