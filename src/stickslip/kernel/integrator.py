@@ -51,8 +51,10 @@ def normal_scale(p, forces, j, source, nominal):
     offset's κ·F_j (slot THRUST_COUPLING: the moment of the friction force F_j off the thrust
     axis presses or lifts the pin, §3.1.1.4, Fig.3.5). F_j is the solve's latest iterate: with
     κ != 0 the Gauss-Seidel sweeps iterate it to the fixed point F = F(F_N0 + κ·F)."""
-    normal = nominal if source < 0 else forces[source]
-    return (normal + p[THRUST_COUPLING] * forces[j]) / nominal
+    coupling = p[THRUST_COUPLING]
+    if source < 0:  # constant nominal normal force (0 for a contact that has none, a stop)
+        return 1.0 if coupling == 0.0 else 1.0 + coupling * forces[j] / nominal
+    return (forces[source] + coupling * forces[j]) / nominal
 
 
 # Steps between two writes of the steps done (``done[0]``), which a progress bar reads from
