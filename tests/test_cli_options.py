@@ -22,6 +22,7 @@ PAIR = ["--geometry", "cylinder", "--radius", "30mm", "--length", "10mm", "--pai
 
 # Every command with the arguments it needs to start ("{tmp}" is a fresh folder).
 SPEC = str(resources.files("stickslip") / "data" / "specs" / "tribometer.toml")
+PLATFORM = str(resources.files("stickslip") / "data" / "platforms" / "MSPA-3dof.toml")
 REQUIRED = {
     ("simulate",): ["--periods", "2"],
     ("presets",): [],
@@ -53,6 +54,7 @@ REQUIRED = {
     ("serve",): ["--port", "0"],
     ("modes", "export"): ["--geometry", "cantilever", "--out", "{tmp}/modes.vtu"],
     ("fmu", "export"): ["--out", "{tmp}/motor.fmu"],
+    ("platform",): [PLATFORM, "--target", "1um,0urad,0urad", "--calibration-periods", "2"],
 }
 MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", "admittance",
                                          "datasheet", "noise", "signals", "contact", "identify",
