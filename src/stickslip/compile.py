@@ -21,6 +21,7 @@ from .friction import FrictionLaw
 from .friction.laws import COULOMB, END_STOP, N_PARAMETERS, NORMAL_CONTACT, REVERSE_NORMAL
 from .motor import Motor
 from .piezo import slew_corners, slew_windows
+from .threads import one_blas_thread
 from .units import expect, positive
 
 # Steps per bristle time constant 1/ω_b, and the fewest steps per drive pattern.
@@ -289,16 +290,22 @@ def drive_voltage(motor: Motor, grid: TimeGrid,
     periodic = slew_windows(motor.drive, amplifier, capacitance)
     initial = slew_windows(motor.drive, amplifier, capacitance, initial=True,
                            start_level=start_voltage)
+    period, time = motor.drive.period, grid.time
+    tolerance = 1e-12 * period  # a grid time a rounding before a window's start is its start
     for first, windows in ((True, initial), (False, periodic)):
+        cycles = np.zeros(1) if first else np.arange(1 if periods > 0 else 0, periods + 1)
         for window in windows:
-            for k in ([0] if first else range(1 if periods > 0 else 0, periods + 1)):
-                t0 = k * motor.drive.period + window.start
-                inside = (grid.time >= t0 - 1e-12 * motor.drive.period) & (
-                    grid.time < k * motor.drive.period + window.end - 1e-12 * motor.drive.period)
-                # A grid time a rounding before the window's start is its start.
-                ramp_time = np.maximum(grid.time[inside] - t0, 0.0)
-                rate = amplifier.slew_rate(capacitance, window.sign)
-                applied[inside] = window.level + window.sign * rate * ramp_time
+            # The grid is sorted: each cycle's window is one slice of it (linear in the periods).
+            t0 = cycles * period + window.start
+            low = np.searchsorted(time, t0 - tolerance, side="left")
+            high = np.searchsorted(time, cycles * period + window.end - tolerance, side="left")
+            counts = np.maximum(high - low, 0)
+            if not counts.sum():
+                continue
+            inside = np.repeat(low - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
+            ramp_time = np.maximum(time[inside] - np.repeat(t0, counts), 0.0)
+            rate = amplifier.slew_rate(capacitance, window.sign)
+            applied[inside] = window.level + window.sign * rate * ramp_time
     return command, applied
 
 
@@ -385,7 +392,16 @@ def checked_step(step, drive) -> float:
 
 def compile_motor(motor: Motor, periods: int, step: float | None = None,
                   start: RunState | None = None) -> CompiledMotor:
-    """Arrays for the kernel: ``periods`` drive periods, from rest or from ``start``."""
+    """Arrays for the kernel: ``periods`` drive periods, from rest or from ``start``.
+
+    The small dense algebra (matrix exponentials, eigenvalues) runs on one BLAS thread
+    (:mod:`stickslip.threads`)."""
+    with one_blas_thread():
+        return _compile_motor(motor, periods, step, start)
+
+
+def _compile_motor(motor: Motor, periods: int, step: float | None,
+                   start: RunState | None) -> CompiledMotor:
     expect(motor, Motor, "motor")
     periods = checked_periods(periods)
     if step is not None:

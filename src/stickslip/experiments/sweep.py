@@ -38,9 +38,9 @@ class Serial:
 
 
 def _single_threaded():
-    import numba
+    from ..threads import single_threaded_process
 
-    numba.set_num_threads(1)  # one process per core: no thread oversubscription
+    single_threaded_process()  # one process per core: no numba or BLAS oversubscription
 
 
 class LocalProcesses:
