@@ -12,7 +12,10 @@ STEADY_TOLERANCE = 0.02  # relative change of the step size between periods that
 
 
 def period_samples(dataset: xr.Dataset, variable: str = "moving_displacement") -> np.ndarray:
-    """``variable`` at each period boundary t = k·T (k = 0..periods)."""
+    """``variable`` at each period boundary t = k·T (k = 0..periods); a streamed run
+    (:mod:`stickslip.streaming`) has the moving mass' as ``pattern_displacement``."""
+    if variable == "moving_displacement" and "pattern_displacement" in dataset:
+        return dataset["pattern_displacement"].values
     period = float(dataset.attrs["period"])
     periods = int(dataset.attrs["periods"])
     boundaries = np.arange(periods + 1) * period
@@ -59,7 +62,14 @@ def asymmetry(forward_speed: float, backward_speed: float) -> float:
 
 def peak_current(dataset: xr.Dataset) -> float:
     """Largest |i| drawn by the piezo capacitance [A]."""
-    return float(np.max(np.abs(dataset["current"].values)))
+    return _peak(dataset, "current")
+
+
+def _peak(dataset: xr.Dataset, variable: str) -> float:
+    """Largest |variable| of the run (a streamed run keeps it per pattern)."""
+    if f"pattern_peak_{variable}" in dataset:
+        return float(np.max(dataset[f"pattern_peak_{variable}"].values))
+    return float(np.max(np.abs(dataset[variable].values)))
 
 
 def free_oscillation_frequency(dataset: xr.Dataset) -> float:
@@ -116,6 +126,6 @@ def summary(dataset: xr.Dataset) -> dict:
         "steady_from_period": start,
         "free_oscillation_frequency": free_oscillation_frequency(dataset),
         "peak_current": peak_current(dataset),
-        "peak_housing_force": float(np.max(np.abs(dataset["housing_force"].values))),
+        "peak_housing_force": _peak(dataset, "housing_force"),
         **(separations(dataset) if "normal_force" in dataset else {}),
     }

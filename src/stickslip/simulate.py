@@ -8,8 +8,8 @@ import numpy as np
 import xarray as xr
 
 from . import metrics
-from .compile import CompiledMotor, RunState, compile_motor, free_oscillation
-from .errors import SimulationError
+from .compile import CompiledMotor, RunState, checked_periods, compile_motor, free_oscillation
+from .errors import ConfigError, SimulationError
 from .kernel.integrator import CONTACT_DIVERGED, NON_FINITE, integrate
 from .motor import Motor
 
@@ -53,12 +53,24 @@ class Result:
 
 
 def simulate(motor: Motor, periods: int = DEFAULT_PERIODS, step: float | None = None,
-             output_every: int = 1, progress=None, start: RunState | None = None) -> Result:
+             output_every: int = 1, progress=None, start: RunState | None = None,
+             record="all") -> Result:
     """Simulate ``periods`` drive periods from rest, or from ``start`` (the ``final_state`` of
     an earlier result: the run continues it exactly); ``step`` [s] None = automatic.
 
     ``progress``: called as ``progress(steps_done, steps)`` while the stepper runs (a progress
-    bar; the stepper then runs in a thread of its own)."""
+    bar; the stepper then runs in a thread of its own). ``record``: which patterns keep their
+    full-rate samples, ``"all"`` (default), ``"none"``, ``"every:N"`` or
+    ``"window:START:STOP"``; anything but ``"all"`` streams the run in constant memory with
+    its metrics per pattern (:mod:`stickslip.streaming`)."""
+    from .streaming import parse_record, stream
+
+    record = parse_record(record)
+    if record.kind != "all":
+        if output_every != 1:
+            raise ConfigError(f"output_every={output_every}: a streamed run (record={record}) "
+                              "keeps the recorded patterns at full rate")
+        return stream(motor, checked_periods(periods), record, step, start, progress)
     compiled = compile_motor(motor, periods, step, start)
     x, force, z, contacts = run_compiled(compiled, output_every, progress, final_state=True)
     offset = 0.0 if start is None else start.time
@@ -135,6 +147,14 @@ def raise_for_status(status: int, failed_step: int, compiled: CompiledMotor) -> 
             f"check the friction parameters (σ1, Stribeck velocity) or give a smaller step")
 
 
+def structure_outputs(compiled: CompiledMotor, x, force, output_every: int = 1) -> np.ndarray:
+    """The structure's outputs (contact displacement, velocity, housing force) per sample."""
+    part = compiled.part
+    piezo = compiled.piezo_force[::output_every]
+    return (x @ part.C_out.T + np.outer(piezo, part.D_piezo)
+            + np.outer(force[:, 0], part.D_contact))
+
+
 def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> xr.Dataset:
     """The kernel's arrays as an xarray Dataset over time, with units and the run's attributes."""
     part, motor = compiled.part, compiled.motor
@@ -143,8 +163,7 @@ def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> x
     voltage = compiled.voltage[index]
     piezo = compiled.piezo_force[index]
     friction = force[:, 0]
-    structure_out = x @ part.C_out.T + np.outer(piezo, part.D_piezo) + np.outer(friction,
-                                                                                part.D_contact)
+    structure_out = structure_outputs(compiled, x, force, output_every)
     current = motor.actuator.capacitance * np.gradient(compiled.voltage, compiled.grid.time)[index]
     names = dict(zip(part.state_names, x.T))
     variables = {

@@ -29,6 +29,11 @@ def register(subparsers) -> None:
     parser.add_argument("--coupling", choices=COUPLINGS,
                         help="contact on a modal structure: two-way (friction acts back on the "
                              "modes, default) or one-input (the thesis' transfer function)")
+    parser.add_argument("--record", default="all", metavar="WHICH",
+                        help="which drive patterns keep their full-rate samples: all (default), "
+                             "none, every:N (one pattern in N) or window:START:STOP (patterns "
+                             "START..STOP-1, from 0); anything but all streams the run in "
+                             "constant memory with its metrics per pattern")
     parser.add_argument("--contact-separation", action="store_true",
                         help="let the contact open (impact mode, §5.5.2.2) with the motor's "
                              "[contact.separation] parameters")
@@ -70,10 +75,15 @@ def run(args) -> int:
         raise ConfigError(f"--periods must be >= 1, got {args.periods}")
     step = None if args.step is None else positive(read_quantity(args.step, "time", "--step"),
                                                    "--step")
+    from ..streaming import parse_record
+
+    record = parse_record(args.record, "--record")
     targets = output_targets(args)
+    if record.kind == "none" and targets["plot"] is not None:
+        raise ConfigError("--plot: --record none keeps no time series to plot")
     motor = with_contact_separation(with_modal_structure(motor_with_drive(args), args), args)
     with progress_callback(args, "simulate") as report:
-        result = simulate(motor, periods=args.periods, step=step, progress=report)
+        result = simulate(motor, periods=args.periods, step=step, progress=report, record=record)
     metrics = result.metrics()
     if targets["out"] is not None:
         write_dataset(result.dataset, targets["out"], f"stickslip simulation of {motor.name}",
@@ -84,7 +94,7 @@ def run(args) -> int:
     drive = motor.drive
     if args.json:
         print_json({"motor": motor.name, **motor_source(args, motor), "signal": drive.to_dict(),
-                    "periods": args.periods, **metrics})
+                    "periods": args.periods, "record": str(record), **metrics})
         report_written(args, targets["out"], targets["plot"])
         return 0
     delay = f", dead time {shown(drive.dead_time, 'ms', '.3g')}" if drive.dead_time else ""
