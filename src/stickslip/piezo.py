@@ -22,6 +22,7 @@ Asymmetry sources of §2.2.3.3 (each symmetric by default, which leaves every nu
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -192,6 +193,22 @@ def _ramp_end(drive, nodes, start, level, sign, rate, inset):
 
 def slew_windows(drive, amplifier: Amplifier, capacitance: float,
                  initial: bool = False, start_level: float = 0.0) -> list[SlewWindow]:
+    """The amplifier's slewing windows (see :func:`_slew_windows`); a run's set-up asks for the
+    same windows several times (time grid, voltages), so the last ones are kept."""
+    try:
+        return list(_recent_slew_windows(drive, amplifier, float(capacitance), bool(initial),
+                                         float(start_level)))
+    except TypeError:  # an unhashable drive: computed each time
+        return _slew_windows(drive, amplifier, capacitance, initial, start_level)
+
+
+@functools.lru_cache(maxsize=64)
+def _recent_slew_windows(drive, amplifier, capacitance, initial, start_level):
+    return tuple(_slew_windows(drive, amplifier, capacitance, initial, start_level))
+
+
+def _slew_windows(drive, amplifier: Amplifier, capacitance: float,
+                  initial: bool = False, start_level: float = 0.0) -> list[SlewWindow]:
     """The amplifier's slewing windows in the periodic regime (``initial``: in the first period,
     where the amplifier starts from ``start_level`` at t = 0: 0 V from rest, the last applied
     voltage when a run continues another).

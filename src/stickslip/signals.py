@@ -71,6 +71,11 @@ MAX_TABULATED_PERIOD = 1e6  # [s] assumption: a sampled drive period is shorter 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(16)
 
 
+_PEAK_SLOPE_PER_HERTZ: dict = {}  # shape -> peak |dV/dt| per hertz (Signal.peak_slope)
+_PEAK_SLOPE_CACHE = 256
+_CANONICAL_FREQUENCY = 1000.0  # [Hz] where a shape's peak slope is searched
+
+
 @dataclass(frozen=True, kw_only=True)
 class Signal:
     """A periodic drive voltage: a pattern of duration 1/frequency, then ``dead_time`` at 0 V.
@@ -208,7 +213,28 @@ class Signal:
         return tuple((time, size) for time, size in steps if abs(size) > threshold)
 
     def peak_slope(self) -> float:
-        """Largest |dV/dt| [V/s] over the smooth parts of the waveform (ideal edges excluded)."""
+        """Largest |dV/dt| [V/s] over the smooth parts of the waveform (ideal edges excluded).
+
+        dV/dt = f·dV/dτ (:meth:`derivative`): the peak per hertz is the shape's alone, whatever
+        the frequency, so it is found once per shape (at 1 kHz) and scaled; a sweep over
+        frequencies shares it."""
+        if type(self).derivative is not Signal.derivative:  # a shape not in τ: searched as is
+            return self._searched_peak_slope()
+        key = (type(self),) + tuple((f.name, getattr(self, f.name)) for f in dataclasses.fields(self)
+                                    if f.name != "frequency")
+        per_hertz = _PEAK_SLOPE_PER_HERTZ.get(key)
+        if per_hertz is None:
+            try:
+                canonical = dataclasses.replace(self, frequency=_CANONICAL_FREQUENCY)
+            except ConfigError:  # a shape bound to its frequency range
+                return self._searched_peak_slope()
+            per_hertz = canonical._searched_peak_slope() / _CANONICAL_FREQUENCY
+            if len(_PEAK_SLOPE_PER_HERTZ) >= _PEAK_SLOPE_CACHE:
+                _PEAK_SLOPE_PER_HERTZ.clear()
+            _PEAK_SLOPE_PER_HERTZ[key] = per_hertz
+        return self.frequency * per_hertz
+
+    def _searched_peak_slope(self) -> float:
         edges = _period_edges(self)
         inset = 1e-9 * np.diff(edges)  # one-sided limits at the ends of each smooth piece
         return max(
