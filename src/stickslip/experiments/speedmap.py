@@ -17,11 +17,12 @@ import xarray as xr
 
 from .. import metrics
 from ..compile import linear_part, stuck_contact_force, stuck_system
-from ..errors import AmplifierLimitError, ConfigError
+from ..errors import AmplifierLimitError, ConfigError, unknown_name
 from ..limits import CASES, guard
 from ..motor import Motor
 from ..signals import signal_from_dict
 from .batch import steady_speeds
+from .steady import steady_walk
 from .sweep import run_cases
 
 MOVING_FRACTION = 0.05  # a point "moves" above this fraction of the frequency's largest speed
@@ -37,11 +38,17 @@ def drive_at(motor: Motor, frequency: float, voltage: float, direction: int,
     return motor.with_drive(signal_from_dict(settings))
 
 
-def _evaluate(motor: Motor, dead_time, cases: list[dict]) -> list[dict]:
+STEADY_METHODS = ("brute-force", "shooting")
+
+
+def _evaluate(motor: Motor, dead_time, cases: list[dict], method: str = "brute-force") -> list[dict]:
     motors = [drive_at(motor, c["frequency"], c["voltage"], c["direction"], dead_time)
               for c in cases]
+    # Shooting walks the chunk's cases in order (voltage fastest): each starts from its
+    # neighbour's orbit (experiments.steady).
+    solve = steady_walk if method == "shooting" else steady_speeds
     return [{"mean_speed": r.mean_speed, "step_size": r.step_size, "steady": r.steady,
-             "status": r.status} for r in steady_speeds(motors)]
+             "status": r.status} for r in solve(motors)]
 
 
 def motor_fingerprint(motor: Motor) -> str:
@@ -51,11 +58,17 @@ def motor_fingerprint(motor: Motor) -> str:
 
 def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time=None,
               store=None, workers=None, progress: bool = True,
-              restart_other: bool = False) -> xr.Dataset:
+              restart_other: bool = False, method: str = "brute-force") -> xr.Dataset:
     """Mean steady speed over (direction, frequency, voltage) and what follows from it.
 
     ``store``: resumable record of finished points; one of another map is an error, or
-    restarted with ``restart_other``."""
+    restarted with ``restart_other``. ``method``: how each point reaches its steady state,
+    ``"brute-force"`` (settle from rest for five decay times of the slowest stuck mode, all
+    points of a chunk in one batch-kernel call) or ``"shooting"`` (Newton on the one-pattern
+    map, each point from its neighbour's orbit: the periodic orbit itself, where brute force
+    near the voltage threshold is still settling; :mod:`stickslip.experiments.steady`)."""
+    if method not in STEADY_METHODS:
+        raise unknown_name("method", str(method), STEADY_METHODS)
     frequencies = np.asarray(frequencies, dtype=float)
     voltages = np.asarray(voltages, dtype=float)
     directions = [int(d) for d in directions]
@@ -67,7 +80,10 @@ def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time
     spec = {"experiment": "speed_map", "motor": motor_fingerprint(motor),
             "frequencies": frequencies.tolist(), "voltages": voltages.tolist(),
             "directions": directions, "dead_time": dead_time}
-    results = run_cases(functools.partial(_evaluate, motor, dead_time), cases, store=store,
+    if method != "brute-force":  # a store of the other method is another map
+        spec["method"] = method
+    results = run_cases(functools.partial(_evaluate, motor, dead_time, method=method), cases,
+                        store=store,
                         spec=spec, workers=workers, progress=progress, description="speed map",
                         restart_other=restart_other)
     shape = (len(directions), frequencies.size, voltages.size)

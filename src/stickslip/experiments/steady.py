@@ -1,0 +1,283 @@
+"""Periodic steady state by shooting: Newton on the one-pattern map.
+
+The motor driven by a periodic voltage settles onto a periodic orbit: the state at the start of
+a pattern comes back after one pattern, but for the moving mass' position, which advances by
+the step size. That state is small (the structure's and the slider's velocities and
+displacements, each contact's force and friction state z), so instead of simulating the
+transient until it has died out (five decay times of the slowest stuck mode, and more for
+0.1 %), the fixed point y* = P(y*) of the one-pattern map P is solved for by Newton's method:
+
+    (J - I)·Δy = -(P(y) - y),   J = ∂P/∂y  (finite differences, one one-pattern run per unknown)
+
+The map is piecewise smooth (stick and slip switch inside the pattern), and Newton converges
+from a state near the orbit: a few patterns from rest, or a neighbouring operating point's
+orbit (``start=``; its Jacobian too, ``jacobian=``, which then costs no run at all: a
+speed map walks along its voltages this way). The orbit found is accepted only if it attracts
+(spectral radius of J below 1): an unstable period-1 orbit is not what the motor runs on, and the
+caller falls back to brute force. Each one-pattern run reuses one compiled pattern (the grid,
+voltages and matrices of a periodic drive do not change from pattern to pattern).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..compile import CompiledMotor, RunState, compile_motor
+from ..errors import ConfigError, SimulationError
+from ..friction.laws import END_STOP, NORMAL_CONTACT
+from ..motor import Motor
+from ..simulate import run_compiled
+from ..streaming import _continued
+from ..threads import one_blas_thread
+
+WARM_UP_PERIODS = 2  # patterns from rest before Newton starts
+STATE_TOLERANCE = 1e-9  # residual |P(y) - y| per unknown, relative to its scale over a pattern
+MAX_NEWTON = 12
+FINITE_DIFFERENCE = 1e-6  # perturbation relative to each unknown's scale
+
+
+@dataclass
+class PeriodicOrbit:
+    """The periodic steady state of one motor and drive.
+
+    ``step_size`` [m] per pattern and ``mean_speed`` [m/s] on the orbit; ``start``: the state at
+    the start of a pattern on it (``simulate(motor, start=orbit.start)`` runs on it, no
+    transient); ``patterns``: the one-pattern runs it cost, warm-up included; ``converged``:
+    Newton met the tolerance on an attracting orbit; ``spectral_radius``: of the map's
+    Jacobian (below 1: small deviations die out, by this factor per pattern)."""
+
+    step_size: float
+    mean_speed: float
+    start: RunState
+    patterns: int
+    converged: bool
+    spectral_radius: float
+    residual: float
+    jacobian: np.ndarray = field(repr=False)  # ∂P/∂y at the orbit (Broyden-updated)
+    scales: np.ndarray = field(repr=False)  # each unknown's scale (pass both to a neighbour)
+
+
+class OneCycleMap:
+    """The one-pattern map y -> P(y) of a motor (see the module), on one compiled pattern."""
+
+    def __init__(self, motor: Motor, start: RunState, step: float | None = None,
+                 template: CompiledMotor | None = None):
+        self.motor = motor
+        self.step = step
+        if template is None or template.grid.step_set.size != template.grid.steps_per_period \
+                or template.start is None or template.start.voltage != start.voltage:
+            template = compile_motor(motor, 1, step, start)
+        self.template: CompiledMotor = template
+        part = self.template.part
+        self.per = self.template.grid.steps_per_period
+        self.moving = part.state_names.index("moving_displacement")
+        n, nc = part.A.shape[0], part.law_ids.size
+        translation = not part.A[:, self.moving].any() and not any(
+            law in (END_STOP, NORMAL_CONTACT) and part.C_relative_position[j, self.moving]
+            for j, law in enumerate(part.law_ids))
+        # Unknowns: the linear state (less the moving mass' position where the motor does not
+        # depend on it), each contact's force (its first-order hold) and friction state z.
+        self.linear = np.array([i for i in range(n) if not (translation and i == self.moving)])
+        self.size = self.linear.size + 2 * nc
+        self.nc = nc
+        self.runs = 0
+
+    def unknowns(self, state: RunState) -> np.ndarray:
+        forces = state.contacts[0]
+        return np.concatenate([np.asarray(state.state)[self.linear], forces[0], forces[3]])
+
+    def state(self, y: np.ndarray, base: RunState) -> RunState:
+        """``base`` with the unknowns ``y`` put in (the force history of the guess is kept)."""
+        x = np.array(base.state, dtype=float)
+        x[self.linear] = y[:self.linear.size]
+        forces = np.array(base.contacts[0], dtype=float)
+        nl = self.linear.size
+        forces[0] = y[nl:nl + self.nc]
+        forces[3] = y[nl + self.nc:]
+        return RunState(base.time, x, (forces, np.array(base.contacts[1])), base.voltage,
+                        base.state_names)
+
+    def run(self, start: RunState, patterns: int = 1, output_every: int | None = None):
+        """Run ``patterns`` patterns from ``start``: (samples of x, final RunState)."""
+        if patterns == 1 and start.voltage == self.template.start.voltage:
+            compiled = _continued(self.template, start)
+        else:
+            compiled = compile_motor(self.motor, patterns, self.step, start)
+        self.runs += patterns
+        x, _, _, (forces, stuck, x_end) = run_compiled(
+            compiled, output_every or self.per, final_state=True)
+        end = RunState(start.time + float(compiled.grid.time[-1]), x_end, (forces, stuck),
+                       float(compiled.voltage[-1]), start.state_names)
+        return x, end
+
+    def __call__(self, y: np.ndarray, base: RunState) -> tuple[np.ndarray, RunState, float]:
+        """(P(y), the state after the pattern, the moving mass' advance over it)."""
+        start = self.state(y, base)
+        _, end = self.run(start)
+        return self.unknowns(end), end, float(end.state[self.moving] - start.state[self.moving])
+
+
+def _from_rest(motor: Motor, step, start: RunState | None):
+    """A state near the orbit: WARM_UP_PERIODS patterns from rest (or from ``start``), with
+    the scale of each unknown over the last of them."""
+    compiled = compile_motor(motor, WARM_UP_PERIODS, step, start)
+    x, force, z, (forces, stuck, x_end) = run_compiled(compiled, 1, final_state=True)
+    offset = 0.0 if start is None else start.time
+    state = RunState(offset + float(compiled.grid.time[-1]), x_end, (forces, stuck),
+                     float(compiled.voltage[-1]), tuple(compiled.part.state_names))
+    per = compiled.grid.steps_per_period
+    last = slice(x.shape[0] - per - 1, None)
+    scales = np.concatenate([np.abs(x[last]).max(axis=0), np.abs(force[last]).max(axis=0),
+                             np.abs(z[last]).max(axis=0)])
+    return state, scales
+
+
+def _run_on(motor: Motor, step, start: RunState) -> tuple[CompiledMotor, RunState]:
+    """One pattern from ``start``: (its compiled pattern, the state at its end)."""
+    compiled = compile_motor(motor, 1, step, start)
+    _, _, _, (forces, stuck, x_end) = run_compiled(compiled, compiled.grid.step_set.size,
+                                                   final_state=True)
+    return compiled, RunState(start.time + float(compiled.grid.time[-1]), x_end,
+                              (forces, stuck), float(compiled.voltage[-1]),
+                              tuple(compiled.part.state_names))
+
+
+def periodic_orbit(motor: Motor, start: RunState | None = None, *, step: float | None = None,
+                   jacobian: np.ndarray | None = None, scales: np.ndarray | None = None,
+                   tolerance: float = STATE_TOLERANCE) -> PeriodicOrbit:
+    """The periodic steady state of ``motor`` by Newton shooting (see the module).
+
+    ``start``: a state near the orbit (a neighbouring operating point's ``orbit.start``), None:
+    WARM_UP_PERIODS patterns from rest; ``jacobian``: that neighbour's ``orbit.jacobian`` to
+    start Newton with (None: finite differences); ``scales``: the scale of each unknown (the
+    neighbour's ``orbit.scales``, None: from the warm-up)."""
+    if not isinstance(motor, Motor):
+        raise ConfigError(f"motor: expected a Motor, got {type(motor).__name__}")
+    with one_blas_thread():
+        return _shoot(motor, start, step, jacobian, scales, tolerance)
+
+
+def _shoot(motor, start, step, jacobian, scales, tolerance) -> PeriodicOrbit:
+    compiled = None
+    if start is None or scales is None:
+        base, all_scales = _from_rest(motor, step, start)
+        warm = WARM_UP_PERIODS
+    else:
+        # One pattern from the neighbour's state: it ends on this drive's periodic voltage
+        # (the amplifier's output at a pattern start), where the one-pattern map starts.
+        compiled, base = _run_on(motor, step, start)
+        all_scales, warm = scales, 1
+    # The pattern just run is the map's pattern too when it started on the periodic voltage.
+    cycle = OneCycleMap(motor, base, step, compiled if warm == 1 else None)
+    cycle.runs += warm
+    n = len(base.state)
+    keep = np.concatenate([cycle.linear, n + np.arange(2 * cycle.nc)])
+    scale = np.asarray(all_scales, dtype=float)
+    if scale.size == n + 2 * cycle.nc:
+        scale = scale[keep]
+    scale = np.maximum(scale, 1e-12 * max(float(scale.max(initial=0.0)), 1e-300))
+    scale[scale == 0] = 1.0
+    y = cycle.unknowns(base)
+    image, end, advance = cycle(y, base)
+    residual = (image - y) / scale
+    fresh = jacobian is None
+    J = _finite_differences(cycle, y, base, image, scale) if fresh else np.array(jacobian)
+    converged = False
+    for _ in range(MAX_NEWTON):
+        if np.max(np.abs(residual)) <= tolerance:
+            converged = True
+            break
+        # In scaled unknowns u = y/scale: (J_s - I)·Δu = -r.
+        Js = J * scale[None, :] / scale[:, None]
+        try:
+            du = np.linalg.solve(Js - np.eye(y.size), -residual)
+        except np.linalg.LinAlgError:
+            break
+        y_next = y + du * scale
+        image_next, end_next, advance_next = cycle(y_next, base)
+        residual_next = (image_next - y_next) / scale
+        if np.max(np.abs(residual_next)) > np.max(np.abs(residual)) and not fresh:
+            # The neighbour's Jacobian does not hold here: a fresh one from this point.
+            J = _finite_differences(cycle, y, base, image, scale)
+            fresh = True
+            continue
+        # Broyden's update of J from the secant (y, P(y)) -> (y_next, P(y_next)).
+        dy, dP = y_next - y, image_next - image
+        J = J + np.outer(dP - J @ dy, dy) / max(float(dy @ dy), 1e-300)
+        y, image, end, advance, residual = y_next, image_next, end_next, advance_next, \
+            residual_next
+    Js = J * scale[None, :] / scale[:, None]
+    radius = float(np.max(np.abs(np.linalg.eigvals(Js)))) if np.all(np.isfinite(Js)) else math.inf
+    orbit_start = cycle.state(y, base)
+    full_scale = np.ones(n + 2 * cycle.nc)
+    full_scale[keep] = scale
+    return PeriodicOrbit(advance, advance / motor.drive.period, orbit_start, cycle.runs,
+                         converged and radius < 1.0, radius, float(np.max(np.abs(residual))), J,
+                         full_scale)
+
+
+def _finite_differences(cycle: OneCycleMap, y, base, image, scale) -> np.ndarray:
+    """∂P/∂y, one one-pattern run per unknown (forward differences)."""
+    J = np.empty((y.size, y.size))
+    for i in range(y.size):
+        h = FINITE_DIFFERENCE * scale[i]
+        shifted = y.copy()
+        shifted[i] += h
+        J[:, i] = (cycle(shifted, base)[0] - image) / h
+    return J
+
+
+def brute_force_step(motor: Motor, periods: int, step: float | None = None) -> float:
+    """The step per pattern after ``periods`` patterns from rest (the reference: the last one)."""
+    if periods < 2:
+        raise ConfigError(f"periods must be >= 2, got {periods}")
+    from ..simulate import simulate
+
+    result = simulate(motor, periods, step, record="none")
+    displacement = result.dataset["pattern_displacement"].values
+    if not np.all(np.isfinite(displacement)):
+        raise SimulationError(f"{motor.name}: the brute-force run is not finite")
+    return float(displacement[-1] - displacement[-2])
+
+
+def steady_walk(motors: list[Motor], tolerance: float = STATE_TOLERANCE) -> list:
+    """Steady speed of each motor (:class:`stickslip.experiments.batch.SteadySpeed`) by
+    shooting, each starting from the previous motor's orbit and Jacobian: give the motors in
+    the order of a walk along one drive setting (a speed map's voltages). A motor whose orbit
+    does not converge, or does not attract, is run by brute force (the batch kernel)."""
+    from .batch import SteadySpeed, steady_speeds
+    from ..errors import AmplifierLimitError, StickslipError
+
+    results: list = [None] * len(motors)
+    previous = None
+    for index, motor in enumerate(motors):
+        orbit = None
+        try:
+            if previous is not None:
+                try:
+                    orbit = periodic_orbit(motor, previous.start, jacobian=previous.jacobian,
+                                           scales=previous.scales, tolerance=tolerance)
+                except AmplifierLimitError:
+                    raise
+                except StickslipError:  # another state layout, or the neighbour too far
+                    orbit = None
+            if orbit is None or not orbit.converged:
+                orbit = periodic_orbit(motor, tolerance=tolerance)
+        except AmplifierLimitError:
+            results[index] = SteadySpeed(math.nan, math.nan, False, 0, "amplifier")
+            previous = None
+            continue
+        except StickslipError:
+            orbit = None
+        previous = orbit if orbit is not None and orbit.converged else None
+        if previous is not None:
+            results[index] = SteadySpeed(orbit.mean_speed, orbit.step_size, True,
+                                         orbit.patterns, "ok")
+    rest = [i for i, r in enumerate(results) if r is None]
+    for i, result in zip(rest, steady_speeds([motors[i] for i in rest]) if rest else []):
+        results[i] = result
+    return results
+
