@@ -12,6 +12,7 @@ from .compile import CompiledMotor, RunState, checked_periods, compile_motor, fr
 from .errors import ConfigError, SimulationError
 from .kernel.integrator import CONTACT_DIVERGED, NON_FINITE, integrate
 from .motor import Motor
+from .threads import one_blas_thread
 
 DEFAULT_PERIODS = 20
 
@@ -77,7 +78,8 @@ def simulate(motor: Motor, periods: int = DEFAULT_PERIODS, step: float | None = 
     forces, stuck, x_end = contacts
     final = RunState(offset + float(compiled.grid.time[-1]), x_end, (forces, stuck),
                      float(compiled.voltage[-1]), tuple(compiled.part.state_names))
-    dataset = to_dataset(compiled, x, force, z, output_every)
+    with one_blas_thread():  # small products over many samples: threads only cost
+        dataset = to_dataset(compiled, x, force, z, output_every)
     dataset.attrs["start_time"] = offset
     return Result(dataset, motor, final)
 

@@ -26,8 +26,9 @@ import xarray as xr
 
 from .compile import CompiledMotor, RunState, compile_motor
 from .errors import ConfigError
+from .threads import one_blas_thread
 
-CHUNK_STEPS = 200_000  # time steps per chunk: ≈ 20 MB of kernel output for an 8-state motor
+CHUNK_STEPS = 50_000  # time steps per chunk: ≈ 10 MB of kernel output and set-up arrays
 RECORD_SYNTAX = "all, none, every:N or window:START:STOP (patterns, counted from 0)"
 
 
@@ -122,9 +123,14 @@ def stream(motor, periods: int, record, step: float | None = None, start: RunSta
     steps; see the module): a :class:`stickslip.simulate.Result` whose dataset holds the
     recorded samples (over ``time``, from the start of this run) and the per-pattern variables
     (over ``pattern``)."""
+    record = parse_record(record)
+    with one_blas_thread():  # the per-chunk products are small: threads only cost
+        return _stream(motor, periods, record, step, start, progress, periods_per_chunk)
+
+
+def _stream(motor, periods, record, step, start, progress, periods_per_chunk):
     from .simulate import Result, run_compiled, structure_outputs, to_dataset
 
-    record = parse_record(record)
     if motor.contact.active_separation is not None:
         raise ConfigError(f"record={record}: a streamed run does not count contact separations; "
                           "simulate a motor with contact separation with record='all'")

@@ -82,10 +82,12 @@ def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time
             "directions": directions, "dead_time": dead_time}
     if method != "brute-force":  # a store of the other method is another map
         spec["method"] = method
+    # One chunk per (direction, frequency) row of voltages: the row shares its signal's set-up
+    # and a shooting walk along it; enough chunks remain to balance the workers.
+    chunk = int(min(max(8, voltages.size), 128))
     results = run_cases(functools.partial(_evaluate, motor, dead_time, method=method), cases,
-                        store=store,
-                        spec=spec, workers=workers, progress=progress, description="speed map",
-                        restart_other=restart_other)
+                        store=store, spec=spec, workers=workers, progress=progress,
+                        description="speed map", restart_other=restart_other, chunk_size=chunk)
     shape = (len(directions), frequencies.size, voltages.size)
     speed = np.array([r["mean_speed"] for r in results], dtype=float).reshape(shape)
     step = np.array([r["step_size"] for r in results], dtype=float).reshape(shape)

@@ -1,0 +1,280 @@
+"""Preparation and scaling targets of the SPA35XS model, each against its baseline in the same run.
+
+    python benchmarks/bench_scale.py                 # every section (the map takes minutes)
+    python benchmarks/bench_scale.py --only blas,voltage,stream,batch,cli
+    python benchmarks/bench_scale.py --patterns 1000000   # the full 10^6-pattern run
+
+Sections (medians; the machine's cores are shared, so ratios within one run are what count):
+
+* ``blas``: ``compile_motor`` (20 periods) with OpenBLAS' default threads (baseline) and on
+  one thread (what ``compile_motor`` does now, :mod:`stickslip.threads`);
+* ``voltage``: ``drive_voltage`` at 250 to 4000 periods, and the per-cycle window masks over
+  the whole grid it replaced (baseline, quadratic in the periods);
+* ``stream``: a streamed run (``record="none"``) at two lengths in fresh processes: peak RSS and
+  patterns/s, against the whole run kept in memory (``record="all"``, baseline), and 10^6
+  patterns at the coarsest step accepted (10 per pattern: the memory of 10^6 patterns in
+  seconds); target a 10^6-pattern run in <= 300 MB;
+* ``batch``: 1000 heterogeneous motors (moving mass, preload, actuator stiffness ±20 %), steady
+  speeds through the batch kernel, against ``simulate`` one by one (baseline); target
+  >= 1000 runs/s;
+* ``map``: the 100 × 100 map, both directions, 2 workers, brute force and shooting, against
+  a 20 × 20 subset run with the workers' BLAS threads left as they were (baseline, scaled);
+  target <= 20 s;
+* ``cli``: warm ``stickslip simulate`` wall time, against the interpreter with numpy alone
+  (baseline); target <= 1 s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+from stickslip.compile import (_compile_motor, automatic_step, compile_motor,  # noqa: E402
+                               drive_voltage, linear_part, time_grid)
+from stickslip.config import load_preset  # noqa: E402
+from stickslip.piezo import slew_corners, slew_windows  # noqa: E402
+
+SECTIONS = ("blas", "voltage", "stream", "batch", "map", "cli")
+
+
+def median_time(function, repeats: int = 9) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def bench_blas(motor) -> None:
+    from threadpoolctl import threadpool_info
+
+    threads = max(p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas")
+    compile_motor(motor, 20)
+    default = median_time(lambda: _compile_motor(motor, 20, None, None))
+    one = median_time(lambda: compile_motor(motor, 20))
+    print(f"[blas] compile_motor, 20 periods: {default * 1e3:7.2f} ms with {threads} BLAS "
+          f"threads (baseline), {one * 1e3:7.2f} ms on one: {default / one:5.1f}x")
+
+
+def _per_cycle_masks(motor, grid, start_voltage=0.0):
+    """The baseline: every cycle's window as a mask over the whole grid (quadratic)."""
+    per = grid.steps_per_period
+    periods = (grid.time.size - 1) // per
+    one_period = motor.drive.voltage(grid.time[:per])
+    applied = np.concatenate([np.tile(one_period, periods), one_period[:1]])
+    amplifier, capacitance = motor.amplifier, motor.actuator.capacitance
+    periodic = slew_windows(motor.drive, amplifier, capacitance)
+    initial = slew_windows(motor.drive, amplifier, capacitance, initial=True,
+                           start_level=start_voltage)
+    T = motor.drive.period
+    for first, windows in ((True, initial), (False, periodic)):
+        for window in windows:
+            for k in ([0] if first else range(1, periods + 1)):
+                t0 = k * T + window.start
+                inside = (grid.time >= t0 - 1e-12 * T) & (grid.time < k * T + window.end
+                                                           - 1e-12 * T)
+                rate = amplifier.slew_rate(capacitance, window.sign)
+                applied[inside] = window.level + window.sign * rate * np.maximum(
+                    grid.time[inside] - t0, 0.0)
+    return applied
+
+
+def bench_voltage(motor) -> None:
+    part = linear_part(motor)
+    h = automatic_step(motor, part)
+    corners = slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance)
+    print("[voltage] drive_voltage against the per-cycle masks (baseline)")
+    previous = None
+    for periods in (250, 500, 1000, 2000, 4000):
+        grid = time_grid(motor.drive, periods, h, corners)
+        new = median_time(lambda: drive_voltage(motor, grid), 3)
+        line = f"  {periods:5d} periods: {new * 1e3:8.1f} ms"
+        if periods <= 1000:
+            old = median_time(lambda: _per_cycle_masks(motor, grid), 1)
+            same = np.array_equal(_per_cycle_masks(motor, grid), drive_voltage(motor, grid)[1])
+            line += f"   baseline {old * 1e3:8.1f} ms ({old / new:6.1f}x, identical: {same})"
+        if previous is not None:
+            line += f"   x{new / previous:4.2f} for twice the periods"
+        previous = new
+        print(line)
+
+
+_STREAM_CHILD = """
+import resource, sys, time
+from stickslip.config import load_preset
+from stickslip.simulate import simulate
+motor = load_preset("SPA35XS")
+step = None if sys.argv[3] == "auto" else motor.drive.pattern_duration / int(sys.argv[3])
+simulate(motor, 2, step, record=sys.argv[2])
+start = time.perf_counter()
+result = simulate(motor, int(sys.argv[1]), step, record=sys.argv[2])
+elapsed = time.perf_counter() - start
+print(elapsed, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+      result.metrics()["mean_speed"])
+"""
+
+
+def _child(periods: int, record: str, steps: str = "auto"):
+    out = subprocess.run([sys.executable, "-c", _STREAM_CHILD, str(periods), record, steps],
+                         capture_output=True, text=True, check=True).stdout.split()
+    return float(out[0]), float(out[1]), float(out[2])
+
+
+def bench_stream(patterns: int) -> None:
+    base_time, base_rss, _ = _child(2000, "all")
+    print(f"[stream] whole run kept (baseline): 2000 patterns {base_rss:7.0f} MB peak RSS, "
+          f"{2000 / base_time:8.0f} patterns/s")
+    for count in sorted({min(2000, patterns), patterns}):
+        elapsed, rss, speed = _child(count, "none")
+        print(f"[stream] streamed, record none: {count:8d} patterns {rss:7.0f} MB peak RSS, "
+              f"{count / elapsed:8.0f} patterns/s, mean speed {speed * 1e3:.4f} mm/s")
+    rate = count / elapsed
+    # The memory of 10^6 patterns (their per-pattern record) at the coarsest step accepted, 10
+    # steps per pattern, which runs in seconds; the rate at the automatic step is the one above.
+    elapsed, rss, _ = _child(1_000_000, "none", "10")
+    print(f"[stream] streamed, record none:  1000000 patterns {rss:7.0f} MB peak RSS at 10 "
+          f"steps per pattern ({1e6 / elapsed:8.0f} patterns/s); at the automatic step "
+          f"{rate:.0f} patterns/s: {1e6 / rate / 60:.0f} min for 10^6")
+    print("  target: 10^6 patterns in <= 300 MB (--patterns 1000000 runs it at the automatic "
+          "step)")
+
+
+def _variants(count: int, seed: int = 11):
+    import dataclasses
+
+    motor = load_preset("SPA35XS")
+    rng = np.random.default_rng(seed)
+    motors = []
+    for _ in range(count):
+        a, b, c = rng.uniform(0.8, 1.2, 3)
+        slider = dataclasses.replace(motor.slider, mass=motor.slider.mass * a)
+        contact = dataclasses.replace(motor.contact, normal_force=motor.contact.normal_force * b)
+        actuator = dataclasses.replace(motor.actuator, stiffness=motor.actuator.stiffness * c)
+        motors.append(motor.replace(slider=slider, contact=contact, actuator=actuator))
+    return motors
+
+
+def bench_batch(count: int = 1000) -> None:
+    import numba
+
+    from stickslip.experiments.batch import steady_speeds
+    from stickslip.simulate import simulate
+
+    motors = _variants(count)
+    numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+    steady_speeds(motors[:4])
+    start = time.perf_counter()
+    results = steady_speeds(motors)
+    elapsed = time.perf_counter() - start
+    periods = statistics.median(r.periods for r in results)
+    sample = motors[:40]
+    simulate(sample[0], 2)
+    start = time.perf_counter()
+    for motor, result in zip(sample, results):
+        simulate(motor, result.periods)
+    one_by_one = (time.perf_counter() - start) / len(sample)
+    print(f"[batch] {count} heterogeneous motors, steady speeds ({periods:.0f} periods each): "
+          f"{count / elapsed:7.0f} runs/s batched on {numba.get_num_threads()} threads, "
+          f"{1 / one_by_one:7.0f} runs/s one by one with simulate (baseline, one thread)")
+    print("  target: >= 1000 runs/s")
+
+
+def _threaded_workers(workers):
+    """The baseline sweep backend: worker processes whose BLAS keeps its default threads."""
+    import concurrent.futures
+    import multiprocessing
+
+    from stickslip.experiments import sweep
+
+    class Threaded(sweep.LocalProcesses):
+        def _pool(self):
+            return concurrent.futures.ProcessPoolExecutor(
+                self.workers, mp_context=multiprocessing.get_context("spawn"))
+
+    return Threaded(workers)
+
+
+def bench_map(motor, size: int = 100) -> None:
+    import functools
+
+    from stickslip.experiments import speedmap
+
+    frequencies = np.linspace(100.0, 3000.0, size)
+    voltages = np.linspace(10.0, 150.0, size)
+    points = 2 * size * size
+    subset = 20
+    cases = [{"frequency": float(f), "voltage": float(v), "direction": d} for d in (1, -1)
+             for f in np.linspace(100.0, 3000.0, subset) for v in np.linspace(10.0, 150.0, subset)]
+    from stickslip.experiments.sweep import run_cases
+
+    start = time.perf_counter()
+    run_cases(functools.partial(speedmap._evaluate, motor, None), cases,
+              backend=_threaded_workers(2), progress=False)
+    baseline = (time.perf_counter() - start) * points / len(cases)
+    print(f"[map] baseline, BLAS threads left in 2 workers: {baseline:7.1f} s for {points} "
+          f"points (from {len(cases)})")
+    for method in ("brute-force", "shooting"):
+        start = time.perf_counter()
+        dataset = speedmap.speed_map(motor, frequencies, voltages, workers=2, progress=False,
+                                     method=method)
+        elapsed = time.perf_counter() - start
+        steady = float(dataset["steady"].mean())
+        print(f"[map] {size} x {size} x 2, {method:11s}: {elapsed:7.1f} s "
+              f"({points / elapsed:6.0f} points/s, {steady:.0%} steady)")
+    print("  target: <= 20 s")
+
+
+def bench_cli() -> None:
+    env = dict(os.environ, NUMBA_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+
+    def wall(argv):
+        times = []
+        for _ in range(3):
+            start = time.perf_counter()
+            subprocess.run(argv, env=env, capture_output=True, check=True)
+            times.append(time.perf_counter() - start)
+        return statistics.median(times)
+
+    wall([sys.executable, "-m", "stickslip", "simulate"])  # the numba cache is written
+    numpy_only = wall([sys.executable, "-c", "import numpy"])
+    imports = wall([sys.executable, "-c", "import stickslip.simulate, stickslip.config"])
+    command = wall([sys.executable, "-m", "stickslip", "simulate"])
+    print(f"[cli] warm stickslip simulate: {command:5.2f} s wall; baseline python + numpy "
+          f"{numpy_only:5.2f} s, the imports of a run {imports:5.2f} s")
+    print("  target: <= 1 s")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", default=",".join(SECTIONS))
+    parser.add_argument("--patterns", type=int, default=20_000,
+                        help="length of the long streamed run (default 20000)")
+    parser.add_argument("--map-size", type=int, default=100)
+    args = parser.parse_args()
+    chosen = args.only.split(",")
+    motor = load_preset("SPA35XS")
+    if "blas" in chosen:
+        bench_blas(motor)
+    if "voltage" in chosen:
+        bench_voltage(motor)
+    if "stream" in chosen:
+        bench_stream(args.patterns)
+    if "batch" in chosen:
+        bench_batch()
+    if "map" in chosen:
+        bench_map(motor, args.map_size)
+    if "cli" in chosen:
+        bench_cli()
+
+
+if __name__ == "__main__":
+    main()
