@@ -98,7 +98,39 @@ def _check_exponents(text: str, unit: str, name: str) -> None:
             raise UnitError(f"{name}: cannot read {text!r} as a quantity in {unit}")
 
 
+# "<number> <unit>" in the units data sheets and presets write, read without pint (building its
+# registry is most of a warm command's start-up): the SI factor of each text per expected unit.
+# The product number·factor is what pint gives, to the bit (tests/test_scale_units.py).
+_PLAIN_UNITS = {
+    "m": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "nm": 1e-9},
+    "kg": {"kg": 1.0, "g": 1e-3, "mg": 1e-6},
+    "s": {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6, "ns": 1e-9},
+    "Hz": {"Hz": 1.0, "kHz": 1e3, "MHz": 1e6},
+    "V": {"V": 1.0, "mV": 1e-3, "kV": 1e3},
+    "A": {"A": 1.0, "mA": 1e-3, "uA": 1e-6, "µA": 1e-6},
+    "F": {"F": 1.0, "uF": 1e-6, "µF": 1e-6, "nF": 1e-9, "pF": 1e-12},
+    "N": {"N": 1.0, "mN": 1e-3, "kN": 1e3},
+    "N/m": {"N/m": 1.0, "N/mm": 1e3, "N/um": 1e6, "N/µm": 1e6},
+    "N*s/m": {"N*s/m": 1.0},
+    "m/s": {"m/s": 1.0, "mm/s": 1e-3, "um/s": 1e-6, "µm/s": 1e-6},
+    "Pa": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "GPa": 1e9},
+}
+_PLAIN = re.compile(r"([-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?)\s*(\S+)")
+
+
+def _plain_quantity(text: str, unit: str) -> float | None:
+    """``text`` in ``unit`` when it is a number and a unit of ``_PLAIN_UNITS``, else None."""
+    factors = _PLAIN_UNITS.get(unit)
+    match = _PLAIN.fullmatch(text) if factors else None
+    if match is None or match.group(2) not in factors:
+        return None
+    return float(match.group(1)) * factors[match.group(2)]
+
+
 def _parse_with_unit(text: str, unit: str, name: str) -> float:
+    plain = _plain_quantity(text, unit)
+    if plain is not None:
+        return plain
     import pint
 
     if len(text) > _MAX_TEXT:
