@@ -90,9 +90,10 @@ def chunk_periods(steps_per_period: int) -> int:
     return max(1, CHUNK_STEPS // max(1, steps_per_period))
 
 
-def _continued(template: CompiledMotor, start: RunState) -> CompiledMotor:
-    """``template`` (a chunk compiled from a periodic state) run on from ``start``: the grid,
-    voltages and matrices of a periodic drive are the same for every such chunk."""
+def continued(template: CompiledMotor, start: RunState) -> CompiledMotor:
+    """``template`` (patterns compiled from a state on the periodic voltage) run on from
+    ``start``: the grid, voltages and matrices of a periodic drive are the same for every such
+    chunk, only the state it starts from changes (a load that varies in time is recompiled)."""
     part = dataclasses.replace(template.part, initial_state=np.array(start.state, dtype=float))
     return dataclasses.replace(template, part=part, start=start)
 
@@ -110,7 +111,7 @@ class _Chunks:
         template = self.template
         if (self.reusable and full and template is not None
                 and template.start.voltage == start.voltage):
-            return _continued(template, start)
+            return continued(template, start)
         compiled = compile_motor(self.motor, periods, self.step, start)
         if full and start is not None:
             self.template = compiled

@@ -30,7 +30,7 @@ from ..errors import ConfigError, SimulationError
 from ..friction.laws import END_STOP, NORMAL_CONTACT
 from ..motor import Motor
 from ..simulate import run_compiled
-from ..streaming import _continued
+from ..streaming import continued
 from ..threads import one_blas_thread
 
 WARM_UP_PERIODS = 2  # patterns from rest before Newton starts
@@ -86,6 +86,7 @@ class OneCycleMap:
         self.runs = 0
 
     def unknowns(self, state: RunState) -> np.ndarray:
+        """The unknowns y of ``state``: linear state (see above), contact forces, z."""
         forces = state.contacts[0]
         return np.concatenate([np.asarray(state.state)[self.linear], forces[0], forces[3]])
 
@@ -103,7 +104,7 @@ class OneCycleMap:
     def run(self, start: RunState, patterns: int = 1, output_every: int | None = None):
         """Run ``patterns`` patterns from ``start``: (samples of x, final RunState)."""
         if patterns == 1 and start.voltage == self.template.start.voltage:
-            compiled = _continued(self.template, start)
+            compiled = continued(self.template, start)
         else:
             compiled = compile_motor(self.motor, patterns, self.step, start)
         self.runs += patterns
