@@ -8,6 +8,7 @@ with first-order hold (augmented matrix exponential).
 
 from __future__ import annotations
 
+import dataclasses
 import numbers
 from dataclasses import dataclass
 
@@ -52,8 +53,37 @@ class LinearPart:
     B_external: np.ndarray | None = None  # a time-varying external force's column, or None
 
 
+# The linear part does not depend on the drive: a sweep over drives builds it once per motor.
+_LINEAR_PARTS: dict = {}
+_LINEAR_PARTS_KEPT = 32
+
+
+def linear_part_key(motor: Motor):
+    """What the linear part depends on, or None where part of it cannot be hashed."""
+    try:
+        key = (motor.structure, motor.actuator, motor.slider, repr(motor.contact))
+        hash(key)
+    except TypeError:  # a structure holding arrays (modal): built each time
+        return None
+    return key
+
+
 def linear_part(motor: Motor) -> LinearPart:
-    """The full linear part of ``motor``: structure, slider and normal DOF, with its contacts."""
+    """The full linear part of ``motor``: structure, slider and normal DOF, with its contacts.
+
+    Motors that differ only in their drive share it (a copy each: its arrays are read only)."""
+    key = linear_part_key(motor)
+    part = _LINEAR_PARTS.get(key) if key is not None else None
+    if part is None:
+        part = _build_linear_part(motor)
+        if key is not None:
+            if len(_LINEAR_PARTS) >= _LINEAR_PARTS_KEPT:
+                _LINEAR_PARTS.clear()
+            _LINEAR_PARTS[key] = part
+    return dataclasses.replace(part, initial_state=part.initial_state.copy())
+
+
+def _build_linear_part(motor: Motor) -> LinearPart:
     structure = motor.structure.state_space(motor.actuator.stiffness, motor.actuator.damping)
     if np.any(structure.D[:2] != 0):
         raise ConfigError("structure: contact displacement/velocity must not feed through inputs")
@@ -154,7 +184,7 @@ def discretise(part: LinearPart, h: float):
     Phi = E[:n, :n]
     G0 = E[:n, n:n + m]
     G1 = E[:n, n + m:]
-    non_smooth = np.isin(part.law_ids, (COULOMB, NORMAL_CONTACT, END_STOP))
+    non_smooth = np.array([law in (COULOMB, NORMAL_CONTACT, END_STOP) for law in part.law_ids])
     hold = np.where(non_smooth[None, :], G0[:, q:-1], G1[:, q:-1])
     drive0, drive1 = (G0[:, 0], G1[:, 0]) if q == 1 else (G0[:, :q], G1[:, :q])
     return Phi, drive0, drive1, G0[:, q:-1], hold, G0[:, -1]

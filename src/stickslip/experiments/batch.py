@@ -13,10 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..compile import CompiledMotor, compile_motor, linear_part, stuck_system
+from ..compile import CompiledMotor, linear_part_key, compile_motor, linear_part, stuck_system
 from ..errors import AmplifierLimitError, ConfigError
 from ..kernel.integrator import OK, integrate_batch
 from ..motor import Motor
+from ..threads import one_blas_thread
 
 MEASURE_PERIODS = 3
 SETTLING_DECAY_TIMES = 5.0
@@ -37,10 +38,27 @@ class SteadySpeed:
 
 def settling_periods(motor: Motor) -> int:
     """Periods to settle from rest: five decay times of the slowest stuck mode, at least 1."""
-    poles = np.linalg.eigvals(stuck_system(motor, linear_part(motor)))
+    poles = _stuck_poles(motor)
     decaying = -poles.real[poles.real < 0]
     slowest = 1.0 / decaying.min() if decaying.size else 0.0
     return max(1, math.ceil(SETTLING_DECAY_TIMES * slowest / motor.drive.period))
+
+
+_POLES: dict = {}
+
+
+def _stuck_poles(motor: Motor) -> np.ndarray:
+    """Eigenvalues of the stuck system (the drive does not enter: kept per linear part)."""
+    key = linear_part_key(motor)
+    poles = _POLES.get(key) if key is not None else None
+    if poles is None:
+        with one_blas_thread():
+            poles = np.linalg.eigvals(stuck_system(motor, linear_part(motor)))
+        if key is not None:
+            if len(_POLES) >= 32:
+                _POLES.clear()
+            _POLES[key] = poles
+    return poles
 
 
 def _stack(compiled: list[CompiledMotor]) -> dict:
