@@ -201,7 +201,6 @@ def _stream(motor, periods, record, step, start, progress, periods_per_chunk):
                                        {"units": "N",
                                         "long_name": "largest |housing force| per pattern"}),
     }
-    dataset = series.assign(pattern_vars).assign_coords(
-        pattern=("pattern", np.arange(periods)),
-        pattern_boundary=("pattern_boundary", np.arange(periods + 1) * period, {"units": "s"}))
-    return Result(dataset, motor, state)
+    # No coordinate arrays over the patterns (pattern k starts at k·T, attribute ``period``):
+    # with their indexes they would double the memory of a 10^6-pattern record.
+    return Result(series.assign(pattern_vars), motor, state)
