@@ -8,6 +8,7 @@ with first-order hold (augmented matrix exponential).
 
 from __future__ import annotations
 
+import dataclasses
 import numbers
 from dataclasses import dataclass
 
@@ -22,6 +23,7 @@ from .friction.laws import (COULOMB, END_STOP, N_PARAMETERS, NORMAL_CONTACT, REV
                             THRUST_COUPLING)
 from .motor import Motor
 from .piezo import slew_corners, slew_windows
+from .threads import one_blas_thread
 from .units import expect, positive
 
 # Steps per bristle time constant 1/ω_b, and the fewest steps per drive pattern.
@@ -52,8 +54,37 @@ class LinearPart:
     B_external: np.ndarray | None = None  # a time-varying external force's column, or None
 
 
+# The linear part does not depend on the drive: a sweep over drives builds it once per motor.
+_LINEAR_PARTS: dict = {}
+_LINEAR_PARTS_KEPT = 32
+
+
+def linear_part_key(motor: Motor):
+    """What the linear part depends on, or None where part of it cannot be hashed."""
+    try:
+        key = (motor.structure, motor.actuator, motor.slider, repr(motor.contact))
+        hash(key)
+    except TypeError:  # a structure holding arrays (modal): built each time
+        return None
+    return key
+
+
 def linear_part(motor: Motor) -> LinearPart:
-    """The full linear part of ``motor``: structure, slider and normal DOF, with its contacts."""
+    """The full linear part of ``motor``: structure, slider and normal DOF, with its contacts.
+
+    Motors that differ only in their drive share it (a copy each: its arrays are read only)."""
+    key = linear_part_key(motor)
+    part = _LINEAR_PARTS.get(key) if key is not None else None
+    if part is None:
+        part = _build_linear_part(motor)
+        if key is not None:
+            if len(_LINEAR_PARTS) >= _LINEAR_PARTS_KEPT:
+                _LINEAR_PARTS.clear()
+            _LINEAR_PARTS[key] = part
+    return dataclasses.replace(part, initial_state=part.initial_state.copy())
+
+
+def _build_linear_part(motor: Motor) -> LinearPart:
     structure = motor.structure.state_space(motor.actuator.stiffness, motor.actuator.damping)
     if np.any(structure.D[:2] != 0):
         raise ConfigError("structure: contact displacement/velocity must not feed through inputs")
@@ -157,7 +188,7 @@ def discretise(part: LinearPart, h: float):
     Phi = E[:n, :n]
     G0 = E[:n, n:n + m]
     G1 = E[:n, n + m:]
-    non_smooth = np.isin(part.law_ids, (COULOMB, NORMAL_CONTACT, END_STOP))
+    non_smooth = np.array([law in (COULOMB, NORMAL_CONTACT, END_STOP) for law in part.law_ids])
     hold = np.where(non_smooth[None, :], G0[:, q:-1], G1[:, q:-1])
     drive0, drive1 = (G0[:, 0], G1[:, 0]) if q == 1 else (G0[:, :q], G1[:, :q])
     return Phi, drive0, drive1, G0[:, q:-1], hold, G0[:, -1]
@@ -293,16 +324,22 @@ def drive_voltage(motor: Motor, grid: TimeGrid,
     periodic = slew_windows(motor.drive, amplifier, capacitance)
     initial = slew_windows(motor.drive, amplifier, capacitance, initial=True,
                            start_level=start_voltage)
+    period, time = motor.drive.period, grid.time
+    tolerance = 1e-12 * period  # a grid time a rounding before a window's start is its start
     for first, windows in ((True, initial), (False, periodic)):
+        cycles = np.zeros(1) if first else np.arange(1 if periods > 0 else 0, periods + 1)
         for window in windows:
-            for k in ([0] if first else range(1 if periods > 0 else 0, periods + 1)):
-                t0 = k * motor.drive.period + window.start
-                inside = (grid.time >= t0 - 1e-12 * motor.drive.period) & (
-                    grid.time < k * motor.drive.period + window.end - 1e-12 * motor.drive.period)
-                # A grid time a rounding before the window's start is its start.
-                ramp_time = np.maximum(grid.time[inside] - t0, 0.0)
-                rate = amplifier.slew_rate(capacitance, window.sign)
-                applied[inside] = window.level + window.sign * rate * ramp_time
+            # The grid is sorted: each cycle's window is one slice of it (linear in the periods).
+            t0 = cycles * period + window.start
+            low = np.searchsorted(time, t0 - tolerance, side="left")
+            high = np.searchsorted(time, cycles * period + window.end - tolerance, side="left")
+            counts = np.maximum(high - low, 0)
+            if not counts.sum():
+                continue
+            inside = np.repeat(low - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
+            ramp_time = np.maximum(time[inside] - np.repeat(t0, counts), 0.0)
+            rate = amplifier.slew_rate(capacitance, window.sign)
+            applied[inside] = window.level + window.sign * rate * ramp_time
     return command, applied
 
 
@@ -389,7 +426,16 @@ def checked_step(step, drive) -> float:
 
 def compile_motor(motor: Motor, periods: int, step: float | None = None,
                   start: RunState | None = None) -> CompiledMotor:
-    """Arrays for the kernel: ``periods`` drive periods, from rest or from ``start``."""
+    """Arrays for the kernel: ``periods`` drive periods, from rest or from ``start``.
+
+    The small dense algebra (matrix exponentials, eigenvalues) runs on one BLAS thread
+    (:mod:`stickslip.threads`)."""
+    with one_blas_thread():
+        return _compile_motor(motor, periods, step, start)
+
+
+def _compile_motor(motor: Motor, periods: int, step: float | None,
+                   start: RunState | None) -> CompiledMotor:
     expect(motor, Motor, "motor")
     periods = checked_periods(periods)
     if step is not None:

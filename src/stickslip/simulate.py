@@ -8,10 +8,11 @@ import numpy as np
 import xarray as xr
 
 from . import metrics
-from .compile import CompiledMotor, RunState, compile_motor, free_oscillation
-from .errors import SimulationError
+from .compile import CompiledMotor, RunState, checked_periods, compile_motor, free_oscillation
+from .errors import ConfigError, SimulationError
 from .kernel.integrator import CONTACT_DIVERGED, NON_FINITE, integrate
 from .motor import Motor
+from .threads import one_blas_thread
 
 DEFAULT_PERIODS = 20
 
@@ -60,19 +61,32 @@ class Result:
 
 
 def simulate(motor: Motor, periods: int = DEFAULT_PERIODS, step: float | None = None,
-             output_every: int = 1, progress=None, start: RunState | None = None) -> Result:
+             output_every: int = 1, progress=None, start: RunState | None = None,
+             record="all") -> Result:
     """Simulate ``periods`` drive periods from rest, or from ``start`` (the ``final_state`` of
     an earlier result: the run continues it exactly); ``step`` [s] None = automatic.
 
     ``progress``: called as ``progress(steps_done, steps)`` while the stepper runs (a progress
-    bar; the stepper then runs in a thread of its own)."""
+    bar; the stepper then runs in a thread of its own). ``record``: which patterns keep their
+    full-rate samples, ``"all"`` (default), ``"none"``, ``"every:N"`` or
+    ``"window:START:STOP"``; anything but ``"all"`` streams the run in constant memory with
+    its metrics per pattern (:mod:`stickslip.streaming`)."""
+    from .streaming import parse_record, stream
+
+    record = parse_record(record)
+    if record.kind != "all":
+        if output_every != 1:
+            raise ConfigError(f"output_every={output_every}: a streamed run (record={record}) "
+                              "keeps the recorded patterns at full rate")
+        return stream(motor, checked_periods(periods), record, step, start, progress)
     compiled = compile_motor(motor, periods, step, start)
     x, force, z, contacts = run_compiled(compiled, output_every, progress, final_state=True)
     offset = 0.0 if start is None else start.time
     forces, stuck, x_end = contacts
     final = RunState(offset + float(compiled.grid.time[-1]), x_end, (forces, stuck),
                      float(compiled.voltage[-1]), tuple(compiled.part.state_names))
-    dataset = to_dataset(compiled, x, force, z, output_every)
+    with one_blas_thread():  # small products over many samples: threads only cost
+        dataset = to_dataset(compiled, x, force, z, output_every)
     dataset.attrs["start_time"] = offset
     return Result(dataset, motor, final)
 
