@@ -26,7 +26,7 @@ DATASET_SUFFIXES = (".nc", ".zarr")
 METRIC_UNITS = {
     "mean_speed": "m/s", "step_size": "m", "free_oscillation_frequency": "Hz",
     "peak_current": "A", "peak_housing_force": "N", "delay_after_slip": "s",
-    "separations_per_period": "1", "duration": "s", "distance": "m",
+    "separations_per_period": "1", "duration": "s", "distance": "m", "stuck_fraction": "1",
 }
 
 # SI units of the global attributes stickslip's Datasets carry (simulate.to_dataset, frf, ...).

@@ -104,6 +104,33 @@ def separations(dataset: xr.Dataset) -> dict:
     }
 
 
+# |v_rel| below this share of the cycle's peak oscillating-mass velocity counts as stuck: a slip
+# that only crosses zero relative velocity spends ~4e-3/2π ≈ 0.06 % of a sine cycle below it.
+STUCK_VELOCITY_SHARE = 1e-3
+
+
+def stuck_fractions(dataset: xr.Dataset) -> np.ndarray:
+    """Fraction of each drive period during which the moving mass sticks to the oscillating
+    mass (|v_MM − v_OM| below STUCK_VELOCITY_SHARE of that period's peak |v_OM|), time-weighted:
+    near 0 in slip-slip (§6.2.4, Fig.2.7), a large share in stick-slip."""
+    time = dataset["time"].values
+    relative = np.abs(dataset["moving_velocity"].values - dataset["oscillating_velocity"].values)
+    shaft = np.abs(dataset["oscillating_velocity"].values)
+    period = float(dataset.attrs["period"])
+    periods = int(dataset.attrs["periods"])
+    dt = np.diff(time)
+    cycle = np.minimum((time[:-1] / period + 1e-9).astype(np.int64), periods - 1)
+    fractions = np.zeros(periods)
+    for k in range(periods):
+        inside = cycle == k
+        if not inside.any():
+            continue
+        threshold = STUCK_VELOCITY_SHARE * max(float(np.max(shaft[:-1][inside])), 1e-12)
+        stuck = relative[:-1][inside] < threshold
+        fractions[k] = float(np.sum(dt[inside][stuck]) / np.sum(dt[inside]))
+    return fractions
+
+
 def summary(dataset: xr.Dataset) -> dict:
     """Headline metrics of one run (SI units)."""
     steps = step_sizes(dataset)
@@ -117,5 +144,6 @@ def summary(dataset: xr.Dataset) -> dict:
         "free_oscillation_frequency": free_oscillation_frequency(dataset),
         "peak_current": peak_current(dataset),
         "peak_housing_force": float(np.max(np.abs(dataset["housing_force"].values))),
+        "stuck_fraction": float(np.mean(stuck_fractions(dataset)[-window.size:])),
         **(separations(dataset) if "normal_force" in dataset else {}),
     }

@@ -485,19 +485,27 @@ class UltrasonicQstSignal(_SeriesSignal):
     """Ultrasonic QST, Eq.6.11: A[C·sin(ωt + φ) + D·sin(2(ωt + φ) + Φ) + B] (§6.2.4, Table 6.3).
 
     Its two harmonics drive the two structural modes at f and 2f; the weights C and D compensate
-    the modal gains so that the *displacement* is a QST (see ULTRASONIC_SECOND_MODE_WEIGHT).
+    the modal gains, and the phase Φ (``harmonic_phase``, default π as Eq.6.4) the modal phase
+    lags, so that the *displacement* is a QST (see ULTRASONIC_SECOND_MODE_WEIGHT;
+    :func:`stickslip.ultrasonic.tune_qst` computes C, D and Φ).
     """
 
     first_mode_weight: float = ULTRASONIC_FIRST_MODE_WEIGHT  # C
     second_mode_weight: float = ULTRASONIC_SECOND_MODE_WEIGHT  # D
+    harmonic_phase: float = math.pi  # Φ [rad]
 
     def __post_init__(self):
         for name in ("first_mode_weight", "second_mode_weight"):
             _set(self, name, positive(_number(getattr(self, name), name), name))
+        phase = _number(self.harmonic_phase, "harmonic_phase")
+        if not abs(phase) <= 4 * math.pi:
+            raise ConfigError(f"harmonic_phase: expected a phase within ±4π rad, got {phase!r}")
+        _set(self, "harmonic_phase", phase)
         super().__post_init__()
 
     def _raw_series(self):
-        return (self.first_mode_weight, self.second_mode_weight), QST2_PHASES, 0.0, True
+        return ((self.first_mode_weight, self.second_mode_weight), (0.0, self.harmonic_phase),
+                0.0, True)
 
 
 @dataclass(frozen=True, kw_only=True)

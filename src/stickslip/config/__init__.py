@@ -83,7 +83,13 @@ def read_toml(path) -> dict:
 
 def load_preset(name: str) -> Motor:
     """A built-in motor of the thesis (``SPA35XS``, ``SPA-tribometer``, ...)."""
-    return motor_from_dict(tomllib.loads(preset_text(name)), origin=f"preset {name}")
+    return motor_from_dict(tomllib.loads(preset_text(name)), origin=f"preset {name}",
+                           folder=_presets_folder())
+
+
+def _presets_folder() -> Path:
+    """Where the presets' own files (a modal preset's modes file) lie."""
+    return Path(str(resources.files(__package__) / "presets"))
 
 
 def load_motor(preset: str | None = None, config=None, default_preset: str = "SPA35XS",
@@ -105,7 +111,7 @@ def load_motor(preset: str | None = None, config=None, default_preset: str = "SP
         origin, folder = str(config), Path(config).parent
     else:
         data, origin, folder = tomllib.loads(preset_text(preset or default_preset)), \
-            f"preset {preset or default_preset}", None
+            f"preset {preset or default_preset}", _presets_folder()
     if drive:
         table = data.get("drive", {})
         if not isinstance(table, dict):

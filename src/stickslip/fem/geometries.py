@@ -30,6 +30,14 @@ ports of Fig.5.9 (actuator ends d1, d2 and contact point D) and the actuation di
   a layer of fictive density on the pin. Bending the notch is a low mode (the thesis' 361-370 Hz,
   §3.1.1.4 and Table 5.4) below the actuation mode; docs/fem-convergence.md shows its mesh
   convergence.
+* ``ultrasonic_shaft`` - the ultrasonic SPA of §6.2.4 (Fig.6.15, Fig.6.17, Table 6.3), an
+  assumed shape (the thesis gives only the shaft's 0.32 mm thickness and 7.10 mm length): a base
+  clamped at x = 0, an equivalent actuator block (the amplified actuator's stiffness and mass), a
+  shell yoke, a thin shaft of thickness t and length L on the thrust axis and a head carrying the
+  contact pin at its far end. The two actuation modes are the chain's in-phase (f1) and
+  out-of-phase (f2) axial modes; t and L set the shaft's axial stiffness E·t·b/L and so f2/f1
+  (Fig.6.17). No notch (§6.2.4, after §5.4.2). The pin is free (the thesis' assumption for
+  slip-slip) or ``pinned_pin`` holds its end face along y (a slider condition).
 * ``prismatic_beam`` - a block clamped at x = 0: a slender cantilever (the Euler-Bernoulli
   check), or the equivalent beam of an actuator when ``axial_stiffness`` and ``mass`` replace
   the material (E = k L / A, ρ = m / (L A)). Hexahedra or, split six to a hexahedron, tetrahedra.
@@ -337,8 +345,75 @@ def prismatic_beam(parameters: dict, materials: dict[str, Material], mesh: dict,
                     contact_point=_snap(deck, (L, 0.0, w / 2)))
 
 
+ULTRASONIC_SHAFT = {  # parameter: SI unit
+    "actuator_length": "m", "actuator_stiffness": "N/m", "actuator_mass": "kg",
+    "actuator_poisson_ratio": "", "height": "m", "yoke_length": "m", "shaft_thickness": "m",
+    "shaft_length": "m", "head_length": "m", "head_height": "m", "width": "m", "pinned_pin": "",
+}
+
+
+def ultrasonic_shaft(parameters: dict, materials: dict[str, Material], mesh: dict,
+                     name: str) -> Geometry:
+    """Base | actuator block | yoke | shaft | head along x (see the module docstring).
+
+    Element sets ACTUATOR, YOKE, SHAFT and HEAD (yoke, shaft and head share the SHELL material).
+    Actuator block and yoke are ``height`` high; the shaft is a ``shaft_thickness`` band on the
+    thrust axis (y = 0) and the head ``head_height`` high. The ports: actuator ends d1 (x = La)
+    and d2 (x = 0) on the axis, the contact point D at the head's end-face centre, on the axis, so
+    the shaft's bending modes (along y) do not move it along x.
+    """
+    p = parameters
+    refinement = int(mesh.get("refinement", 1))
+    if refinement < 1:
+        raise ConfigError(f"{name}: mesh.refinement must be >= 1, got {refinement}")
+    t, L, b, H = p["shaft_thickness"], p["shaft_length"], p["width"], p["height"]
+    La, Ly, Lh, Hh = p["actuator_length"], p["yoke_length"], p["head_length"], p["head_height"]
+    for label, value in (("height", H), ("head_height", Hh)):
+        if value <= t:
+            raise ConfigError(f"{name}: {label} {value:g} m must exceed shaft_thickness {t:g} m")
+    actuator = Material("ACTUATOR", p["actuator_stiffness"] * La / (H * b),
+                        p["actuator_poisson_ratio"], p["actuator_mass"] / (La * H * b))
+    shell = materials["SHELL"]
+    ny = 2 * refinement  # cells across the shaft band (all blocks share the band)
+    size = H / (4 * refinement)  # target cell size away from the shaft band
+
+    def cells(length):
+        return max(1, int(round(length / size)))
+
+    def block(x0, x1, half_height, region, nx):
+        outer = max(1, int(round((half_height - t / 2) / size)))
+        return [_box(x0, x1, -half_height, -t / 2, nx, outer, region),
+                _box(x0, x1, -t / 2, t / 2, nx, ny, region),
+                _box(x0, x1, t / 2, half_height, nx, outer, region)]
+
+    x_yoke, x_shaft = La, La + Ly
+    x_head = x_shaft + L
+    x_end = x_head + Lh
+    patches = (block(0.0, La, H / 2, "actuator", cells(La))
+               + block(x_yoke, x_shaft, H / 2, "yoke", cells(Ly))
+               + [_box(x_shaft, x_head, -t / 2, t / 2, max(8 * refinement, cells(L)), ny,
+                       "shaft")]
+               + block(x_head, x_end, Hh / 2, "head", cells(Lh)))
+    materials_of = {"actuator": actuator, "yoke": shell, "shaft": shell, "head": shell}
+    layers = max(1, int(mesh.get("layers", 2)) * refinement)
+    deck = extrude(patches, b, layers, mesh.get("element", "C3D20"), materials_of, name)
+    tolerance = 1e-9
+    deck.nsets["BASE"] = _nodes_where(deck, lambda X: np.abs(X[:, 0]) < tolerance)
+    deck.fixed.append(("BASE", 1, 3))
+    if p.get("pinned_pin", False):
+        # The pin held along y by the moving mass's guide: a slider condition on its end face.
+        deck.nsets["PIN"] = _nodes_where(deck, lambda X: np.abs(X[:, 0] - x_end) < tolerance)
+        deck.fixed.append(("PIN", 2, 2))
+    check_deck(deck)
+    return Geometry(
+        name=name, deck=deck, direction="x", actuator_axis="x",
+        actuator_points=(_snap(deck, (La, 0.0, b / 2)), _snap(deck, (0.0, 0.0, b / 2))),
+        contact_point=_snap(deck, (x_end, 0.0, b / 2)))
+
+
 BUILDERS = {"notched_oscillator": (notched_oscillator, NOTCHED_OSCILLATOR),
-            "prismatic_beam": (prismatic_beam, PRISMATIC_BEAM)}
+            "prismatic_beam": (prismatic_beam, PRISMATIC_BEAM),
+            "ultrasonic_shaft": (ultrasonic_shaft, ULTRASONIC_SHAFT)}
 
 
 # ---------------------------------------------------------------------- TOML files
