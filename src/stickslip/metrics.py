@@ -111,7 +111,8 @@ STUCK_VELOCITY_SHARE = 1e-3
 
 def stuck_fractions(dataset: xr.Dataset) -> np.ndarray:
     """Fraction of each drive period during which the moving mass sticks to the oscillating
-    mass (|v_MM − v_OM| below STUCK_VELOCITY_SHARE of that period's peak |v_OM|), time-weighted:
+    mass (|v_MM − v_OM| below STUCK_VELOCITY_SHARE of that period's peak |v_OM| at both ends of
+    a step: a sample that only passes through zero relative velocity is no stick), time-weighted:
     near 0 in slip-slip (§6.2.4, Fig.2.7), a large share in stick-slip."""
     time = dataset["time"].values
     relative = np.abs(dataset["moving_velocity"].values - dataset["oscillating_velocity"].values)
@@ -126,7 +127,7 @@ def stuck_fractions(dataset: xr.Dataset) -> np.ndarray:
         if not inside.any():
             continue
         threshold = STUCK_VELOCITY_SHARE * max(float(np.max(shaft[:-1][inside])), 1e-12)
-        stuck = relative[:-1][inside] < threshold
+        stuck = (relative[:-1][inside] < threshold) & (relative[1:][inside] < threshold)
         fractions[k] = float(np.sum(dt[inside][stuck]) / np.sum(dt[inside]))
     return fractions
 

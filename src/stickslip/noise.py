@@ -78,6 +78,7 @@ SIGNIFICANT_LINE = 60.0  # [dB]
 RIGID_REFERENCE_FREQUENCY = 1000.0  # [Hz] where the rigid housing's |H| is 1
 _LOWEST_AUDIBLE = acoustics.third_octave_bands()[0].lower  # 8.9 Hz
 _HIGHEST_AUDIBLE = acoustics.third_octave_bands()[-1].upper  # 22.4 kHz
+HEARING_LIMIT = 20e3  # [Hz] §6.1.1: above 20 kHz sound is ultrasonic, no longer heard (§6.2.4)
 WEIGHTINGS = {"dBA": "A", "dB": "Z"}  # unit of a measured level -> its frequency weighting
 
 
@@ -346,6 +347,10 @@ class NoiseEstimate:
     pressure: np.ndarray = field(repr=False)
     path_pressure: dict = field(repr=False)
     mean_speed: float  # [m/s] over the record, signed
+    # Lines at or above HEARING_LIMIT (up to the record's Nyquist frequency), their RMS pressure
+    # on the scale of ``pressure`` (§6.2.4: an ultrasonic drive radiates only there).
+    ultrasonic_frequencies: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    ultrasonic_pressure: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
 
     @property
     def unit(self) -> str:
@@ -374,6 +379,30 @@ class NoiseEstimate:
         """The loudest A-weighted third-octave bands as (band, level [dB]), loudest first."""
         return acoustics.dominant_bands(self.frequencies, self.pressure, count=count)
 
+    @property
+    def audible_dba(self) -> float:
+        """A-weighted level of the lines below HEARING_LIMIT (−inf when there are none)."""
+        below = self.frequencies < HEARING_LIMIT
+        if not np.any(self.pressure[below] > 0):
+            return -math.inf
+        return acoustics.weighted_level(self.frequencies[below], self.pressure[below], "A")
+
+    @property
+    def ultrasonic_dba(self) -> float:
+        """A-weighted level of the lines at or above HEARING_LIMIT (−inf when none): what the
+        motor radiates where it is not heard (§6.2.4, the A-weighting's formula extended)."""
+        if not np.any(self.ultrasonic_pressure > 0):
+            return -math.inf
+        return acoustics.weighted_level(self.ultrasonic_frequencies, self.ultrasonic_pressure,
+                                        "A")
+
+    @property
+    def inaudible(self) -> bool:
+        """Whether the sound lies above the hearing limit: the lines below it are more than
+        SIGNIFICANT_LINE dB under those above it (or absent)."""
+        return self.ultrasonic_dba > -math.inf and (
+            self.audible_dba < self.ultrasonic_dba - SIGNIFICANT_LINE)
+
     def significant_lines(self) -> np.ndarray:
         """Mask of the lines within SIGNIFICANT_LINE dB of the loudest one."""
         return self.pressure >= self.pressure.max() * 10 ** (-SIGNIFICANT_LINE / 20)
@@ -395,6 +424,7 @@ class NoiseEstimate:
         factor = 10 ** (decibels / 20)
         return replace(
             self, pressure=self.pressure * factor,
+            ultrasonic_pressure=self.ultrasonic_pressure * factor,
             path_pressure={path: p * factor for path, p in self.path_pressure.items()},
             calibrated=self.calibrated if calibrated is None else calibrated,
             distance=self.distance if distance is None else distance)
@@ -417,6 +447,9 @@ class NoiseEstimate:
             "housing": self.housing,
             "dba": self.dba,
             "db": self.level("Z"),
+            "audible_dba": self.audible_dba,
+            "ultrasonic_dba": self.ultrasonic_dba,
+            "inaudible": self.inaudible,
             "path_dba": self.path_levels(),
             "acoustic_fundamental": self.acoustic_fundamental,
             "period": self.period,
@@ -458,13 +491,17 @@ def relative_estimate(motor: Motor, *, housing=None, include_friction: bool = Fa
 
     path_pressure = {path: filtered(force) for path, force in forces.items()}
     total = filtered(sum(forces.values())) if include_friction else path_pressure["solid"]
+    above = frequencies >= HEARING_LIMIT
+    ultrasonic = acoustics.spectrum(sum(forces.values()), rate)[1][above] * housing.gain(
+        frequencies[above])
     moving = np.interp([settle * period, (settle + record) * period], time,
                        dataset["moving_displacement"].values)
     return NoiseEstimate(
         motor=motor.name, signal=motor.drive.to_dict(), period=period, record_periods=record,
         distance=REFERENCE_DISTANCE, calibrated=False, housing=housing.name,
         frequencies=frequencies[audible], pressure=total, path_pressure=path_pressure,
-        mean_speed=float(np.diff(moving)[0] / (record * period)))
+        mean_speed=float(np.diff(moving)[0] / (record * period)),
+        ultrasonic_frequencies=frequencies[above], ultrasonic_pressure=ultrasonic)
 
 
 def calibration_reference(signals: list[dict], calibration: Calibration) -> int:

@@ -95,6 +95,11 @@ def run(args) -> int:
         bands = ", ".join(f"{band.nominal:g}" for band, _ in estimate.dominant_bands())
         paths = "" if len(estimate.path_pressure) == 1 else "  (" + ", ".join(
             f"{path} {level:.1f}" for path, level in estimate.path_levels().items()) + ")"
+        if estimate.inaudible:  # §6.2.4: every line above the hearing limit
+            print(f"  {signal['type']:<12} {shown(signal['frequency'], 'Hz', '7.4g')}{delay:<10} "
+                  f"inaudible: {estimate.ultrasonic_dba:.1f} {estimate.unit} above 20 kHz, "
+                  f"{estimate.audible_dba:.1f} below")
+            continue
         print(f"  {signal['type']:<12} {shown(signal['frequency'], 'Hz', '7.4g')}{delay:<10} "
               f"{estimate.dba:6.1f} {estimate.unit}{paths}; fundamental "
               f"{shown(estimate.acoustic_fundamental, 'Hz', '.4g')}; loudest bands {bands} Hz")
