@@ -56,6 +56,8 @@ class Thermal:
     def __post_init__(self):
         for name in ("loss_tangent", "heat_capacity", "conductance"):
             positive(getattr(self, name), name)
+            if not math.isfinite(getattr(self, name)):
+                raise ConfigError(f"{name}: must be finite, got {getattr(self, name)!r}")
         if not self.loss_tangent < 1:
             raise ConfigError(f"loss_tangent: expected tan δ < 1, got {self.loss_tangent:g}")
         for name in ("ambient", "limit"):
