@@ -51,6 +51,9 @@ REQUIRED = {
     ("power",): [],
     ("wear",): ["--force", "5N", "--distance", "2km", "--wear-rate", "1e-15m^3/N/m"],
     ("modes", "export"): ["--geometry", "cantilever", "--out", "{tmp}/modes.vtu"],
+    ("ultrasonic", "tune"): ["--preset", "US-SPA", "--amplitudes", "2.78um,2.76um"],
+    ("ultrasonic", "size"): ["--bounds", "0.33mm,0.39mm"],
+    ("ultrasonic", "heat"): ["--preset", "US-SPA"],
 }
 MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", "admittance",
                                          "datasheet", "noise", "signals", "contact", "identify",
@@ -61,7 +64,8 @@ PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals
                                          ("contact", "hertz"), ("validate",), ("identify",), ("design",),
                                          ("modes", "import"), ("modes", "fem"),
                                          ("modes", "export"), ("run",), ("scan",),
-                                         ("capacity",), ("power",), ("wear",))]
+                                         ("capacity",), ("power",), ("wear",),
+                                         ("ultrasonic", "size"))]
 JSON = [c for c in REQUIRED
         if c not in (("datasheet",), ("tribology", "circuit"), ("validate",),
                      ("modes", "export"))]
