@@ -6,7 +6,13 @@ from html.parser import HTMLParser
 import pytest
 
 from stickslip.cli import main
-from stickslip.config import preset_names
+from stickslip.config import load_preset, preset_names
+from stickslip.structure.lumped import LumpedStructure
+
+# The datasheet's admittance is the one-branch BVD of a lumped chain (Table 3.1); a modal preset
+# (US-SPA) has one motional branch per mode and no datasheet yet.
+LUMPED_PRESETS = [name for name in preset_names()
+                  if isinstance(load_preset(name).structure, LumpedStructure)]
 
 
 class Page(HTMLParser):
@@ -32,7 +38,7 @@ class Page(HTMLParser):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", preset_names())
+@pytest.mark.parametrize("name", LUMPED_PRESETS)
 def test_datasheet_of_each_preset(tmp_path, capsys, name):
     folder = tmp_path / name
     assert main(["datasheet", "--preset", name, "--out", str(folder), "--quiet",
@@ -52,3 +58,9 @@ def test_datasheet_never_overwrites(tmp_path, capsys):
     code = main(["datasheet", "--preset", "SPA35XS", "--out", str(tmp_path)])
     assert code == 2 and "frf.png exists; pass --overwrite" in capsys.readouterr().err
     assert (tmp_path / "frf.png").read_bytes() == b"mine"
+
+
+def test_a_modal_preset_is_refused_in_one_line(tmp_path, capsys):
+    assert "US-SPA" not in LUMPED_PRESETS
+    assert main(["datasheet", "--preset", "US-SPA", "--out", str(tmp_path / "sheet")]) == 2
+    assert "needs a lumped structure" in capsys.readouterr().err
