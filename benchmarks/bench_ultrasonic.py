@@ -3,7 +3,7 @@
 The US-SPA preset (two modes at 22.0 and 45.1 kHz, the thesis' hybrid model) is driven by its
 Eq.6.11 QST at 22 kHz for 2000 cycles (90.9 ms), and by the same signal at 2 kHz for the same
 simulated time (182 cycles). Both use the automatic step (no manual setting). Prints, after JIT
-warm-up, the median wall time of ``simulate``, the steps taken, the automatic step against the
+warm-up, the median wall time of ``simulate`` (11 runs), the steps taken, the automatic step against the
 45.1 kHz mode (steps per period of the second mode) and, for the 22 kHz run, the change of the
 mean speed when the step is halved twice (``convergence_check``: the step resolves the modes when
 it changes the speed by well under 1 %). Run: python benchmarks/bench_ultrasonic.py
@@ -12,28 +12,16 @@ it changes the speed by well under 1 %). Run: python benchmarks/bench_ultrasonic
 from __future__ import annotations
 
 import os
-import statistics
-import time
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
+from bench_modal import median_time  # noqa: E402  (warm-up, then the median of 11 runs)
 from stickslip.config import load_preset  # noqa: E402
 from stickslip.signals import changed_signal  # noqa: E402
 from stickslip.simulate import convergence_check, simulate  # noqa: E402
 
 CYCLES = 2000
-REPEATS = 5
 SECOND_MODE = 45.1e3  # [Hz] Fig.6.19
-
-
-def median_time(function) -> float:
-    function()  # warm-up (JIT, caches)
-    times = []
-    for _ in range(REPEATS):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def main() -> None:

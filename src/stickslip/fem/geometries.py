@@ -298,20 +298,34 @@ def notched_oscillator(parameters: dict, materials: dict[str, Material], mesh: d
         patches.append(_box(x_pin, x_end, top, top + thickness, cells(p["pin_length"]), 1,
                             "preload"))
         top += thickness
+    # Fig.5.15: plane contact on the pin, which slides along x and z but not along y.
+    guide = ("PIN_TOP", lambda X: np.abs(X[:, 1] - top) < _FACE) if p["guided_pin"] else None
+    return _clamped_along_x(patches, b, mesh, refinement, materials_of, name, La,
+                            ((x_pin + x_end) / 2, top, b / 2), guide)
+
+
+_FACE = 1e-9  # [m] nodes this close to a plane lie on it
+
+
+def _clamped_along_x(patches, width, mesh, refinement, materials_of, name, actuator_length,
+                     contact, guide=None) -> Geometry:
+    """Extrude the section, clamp its x = 0 face (screw slots: full boundary conditions,
+    Fig.5.9, 5.15), hold the node set ``guide`` = (name, mask) along y if given, and name the
+    ports: actuator ends d1 at x = ``actuator_length`` and d2 at x = 0 on the axis, contact at
+    the node nearest ``contact``."""
     layers = max(1, int(mesh.get("layers", 2)) * refinement)
-    deck = extrude(patches, b, layers, mesh.get("element", "C3D20"), materials_of, name)
-    tolerance = 1e-9
-    deck.nsets["BASE"] = _nodes_where(deck, lambda X: np.abs(X[:, 0]) < tolerance)
-    deck.fixed.append(("BASE", 1, 3))  # screw slots: full boundary conditions (Fig.5.9, 5.15)
-    if p["guided_pin"]:
-        # Fig.5.15: plane contact on the pin, which slides along x and z but not along y.
-        deck.nsets["PIN_TOP"] = _nodes_where(deck, lambda X: np.abs(X[:, 1] - top) < tolerance)
-        deck.fixed.append(("PIN_TOP", 2, 2))
+    deck = extrude(patches, width, layers, mesh.get("element", "C3D20"), materials_of, name)
+    deck.nsets["BASE"] = _nodes_where(deck, lambda X: np.abs(X[:, 0]) < _FACE)
+    deck.fixed.append(("BASE", 1, 3))
+    if guide is not None:
+        deck.nsets[guide[0]] = _nodes_where(deck, guide[1])
+        deck.fixed.append((guide[0], 2, 2))
     check_deck(deck)
     return Geometry(
         name=name, deck=deck, direction="x", actuator_axis="x",
-        actuator_points=(_snap(deck, (La, 0.0, b / 2)), _snap(deck, (0.0, 0.0, b / 2))),
-        contact_point=_snap(deck, ((x_pin + x_end) / 2, top, b / 2)))
+        actuator_points=(_snap(deck, (actuator_length, 0.0, width / 2)),
+                         _snap(deck, (0.0, 0.0, width / 2))),
+        contact_point=_snap(deck, contact))
 
 
 PRISMATIC_BEAM = {"length": "m", "height": "m", "width": "m", "axial_stiffness": "N/m",
@@ -395,21 +409,10 @@ def ultrasonic_shaft(parameters: dict, materials: dict[str, Material], mesh: dic
                        "shaft")]
                + block(x_head, x_end, Hh / 2, "head", cells(Lh)))
     materials_of = {"actuator": actuator, "yoke": shell, "shaft": shell, "head": shell}
-    layers = max(1, int(mesh.get("layers", 2)) * refinement)
-    deck = extrude(patches, b, layers, mesh.get("element", "C3D20"), materials_of, name)
-    tolerance = 1e-9
-    deck.nsets["BASE"] = _nodes_where(deck, lambda X: np.abs(X[:, 0]) < tolerance)
-    deck.fixed.append(("BASE", 1, 3))
-    if p.get("pinned_pin", False):
-        # The pin held along y by the moving mass's guide: a slider condition on its end face.
-        deck.nsets["PIN"] = _nodes_where(deck, lambda X: np.abs(X[:, 0] - x_end) < tolerance)
-        deck.fixed.append(("PIN", 2, 2))
-    check_deck(deck)
-    return Geometry(
-        name=name, deck=deck, direction="x", actuator_axis="x",
-        actuator_points=(_snap(deck, (La, 0.0, b / 2)), _snap(deck, (0.0, 0.0, b / 2))),
-        contact_point=_snap(deck, (x_end, 0.0, b / 2)))
-
+    # The pin held along y by the moving mass's guide: a slider condition on its end face.
+    guide = ("PIN", lambda X: np.abs(X[:, 0] - x_end) < _FACE) if p.get("pinned_pin") else None
+    return _clamped_along_x(patches, b, mesh, refinement, materials_of, name, La,
+                            (x_end, 0.0, b / 2), guide)
 
 BUILDERS = {"notched_oscillator": (notched_oscillator, NOTCHED_OSCILLATOR),
             "prismatic_beam": (prismatic_beam, PRISMATIC_BEAM),
