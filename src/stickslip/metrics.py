@@ -121,15 +121,13 @@ def stuck_fractions(dataset: xr.Dataset) -> np.ndarray:
     periods = int(dataset.attrs["periods"])
     dt = np.diff(time)
     cycle = np.minimum((time[:-1] / period + 1e-9).astype(np.int64), periods - 1)
-    fractions = np.zeros(periods)
-    for k in range(periods):
-        inside = cycle == k
-        if not inside.any():
-            continue
-        threshold = STUCK_VELOCITY_SHARE * max(float(np.max(shaft[:-1][inside])), 1e-12)
-        stuck = (relative[:-1][inside] < threshold) & (relative[1:][inside] < threshold)
-        fractions[k] = float(np.sum(dt[inside][stuck]) / np.sum(dt[inside]))
-    return fractions
+    peak = np.zeros(periods)
+    np.maximum.at(peak, cycle, shaft[:-1])
+    threshold = STUCK_VELOCITY_SHARE * np.maximum(peak, 1e-12)[cycle]
+    stuck = (relative[:-1] < threshold) & (relative[1:] < threshold)
+    total = np.bincount(cycle, weights=dt, minlength=periods)
+    stuck_time = np.bincount(cycle, weights=dt * stuck, minlength=periods)
+    return np.divide(stuck_time, total, out=np.zeros(periods), where=total > 0)
 
 
 def summary(dataset: xr.Dataset) -> dict:

@@ -222,32 +222,40 @@ def tuned_motor(motor: Motor, tuning: QstTuning, frequency: float | None = None,
 
 
 # ---------------------------------------------------------------------- analysis of a run
-def harmonic_content(dataset, cycles: int | None = None,
-                     variable: str = "oscillating_displacement") -> dict:
-    """Fundamental and second-harmonic amplitude [m], their ratio and the displacement phase
-    Φ_x = φ2 − 2φ1 of ``variable`` over the last ``cycles`` drive periods (default: the last
-    quarter of the run), by projection on sin/cos over whole periods."""
+def _cycle_projections(dataset, variable: str = "oscillating_displacement") -> np.ndarray:
+    """(periods, 2, 2): per drive period, (2/T)·∫ x·sin(kθ) dt and (2/T)·∫ x·cos(kθ) dt for
+    k = 1, 2 (θ = 2πt/T), by the trapezoidal rule on the run's own steps (the time grid has a
+    node on every period boundary)."""
     time = dataset["time"].values
     values = dataset[variable].values
     period = float(dataset.attrs["period"])
     periods = int(dataset.attrs["periods"])
+    cycle = np.minimum((time[:-1] / period + 1e-9).astype(np.int64), periods - 1)
+    dt = np.diff(time)
+    theta = 2 * math.pi * time / period
+    out = np.zeros((periods, 2, 2))
+    for k in (1, 2):
+        for j, wave in enumerate((np.sin, np.cos)):
+            product = values * wave(k * theta)
+            out[:, k - 1, j] = 2 / period * np.bincount(
+                cycle, weights=0.5 * (product[1:] + product[:-1]) * dt, minlength=periods)
+    return out
+
+
+def harmonic_content(dataset, cycles: int | None = None,
+                     variable: str = "oscillating_displacement") -> dict:
+    """Fundamental and second-harmonic amplitude [m], their ratio and the displacement phase
+    Φ_x = φ2 − 2φ1 of ``variable`` (x ≈ Σ a_k sin(kθ + φ_k)) over the last ``cycles`` drive
+    periods (default: the last quarter of the run)."""
+    periods = int(dataset.attrs["periods"])
     cycles = max(1, periods // 4) if cycles is None else int(cycles)
     if not 1 <= cycles <= periods:
         raise ConfigError(f"cycles: expected 1..{periods}, got {cycles}")
-    start = (periods - cycles) * period
-    window = time >= start - 1e-12 * period
-    t, x = time[window], values[window]
-    theta = 2 * math.pi * (t - start) / period
-    amplitudes, phases = [], []
-    for k in (1, 2):
-        # x ≈ a_k sin(kθ + φ_k): trapezoidal projection over whole periods
-        s = 2 * np.trapezoid(x * np.sin(k * theta), t) / (t[-1] - t[0])
-        c = 2 * np.trapezoid(x * np.cos(k * theta), t) / (t[-1] - t[0])
-        amplitudes.append(math.hypot(s, c))
-        phases.append(math.atan2(c, s))
-    return {"fundamental": amplitudes[0], "harmonic": amplitudes[1],
-            "ratio": amplitudes[1] / amplitudes[0] if amplitudes[0] > 0 else math.nan,
-            "displacement_phase": wrap(phases[1] - 2 * phases[0])}
+    (s1, c1), (s2, c2) = _cycle_projections(dataset, variable)[-cycles:].mean(axis=0)
+    first, second = math.hypot(s1, c1), math.hypot(s2, c2)
+    return {"fundamental": first, "harmonic": second,
+            "ratio": second / first if first > 0 else math.nan,
+            "displacement_phase": wrap(math.atan2(c2, s2) - 2 * math.atan2(c1, s1))}
 
 
 def regime(dataset, limit: float = SLIP_SLIP_LIMIT) -> dict:
@@ -268,8 +276,7 @@ def startup(dataset, tolerance: float = PATTERN_TOLERANCE) -> dict:
     harmonic amplitudes stay within ``tolerance`` of their final values (the resonances built
     up), and until the moving mass's step per cycle is steady."""
     period = float(dataset.attrs["period"])
-    periods = int(dataset.attrs["periods"])
-    per_cycle = np.array([_cycle_harmonics(dataset, k) for k in range(periods)])
+    per_cycle = np.hypot(*np.moveaxis(_cycle_projections(dataset), 2, 0))  # (periods, 2)
     final = per_cycle[-1]
     off = np.any(np.abs(per_cycle - final) > tolerance * np.maximum(final, 1e-300), axis=1)
     outside = np.nonzero(off)[0]
@@ -278,21 +285,6 @@ def startup(dataset, tolerance: float = PATTERN_TOLERANCE) -> dict:
     return {"pattern_settled_cycle": settled, "pattern_settled_time": settled * period,
             "speed_steady_cycle": speed_from,
             "speed_steady_time": None if speed_from is None else speed_from * period}
-
-
-def _cycle_harmonics(dataset, cycle: int) -> tuple[float, float]:
-    period = float(dataset.attrs["period"])
-    time = dataset["time"].values
-    window = (time >= cycle * period - 1e-12 * period) & (time <= (cycle + 1) * period
-                                                          + 1e-12 * period)
-    t, x = time[window], dataset["oscillating_displacement"].values[window]
-    theta = 2 * math.pi * t / period
-    out = []
-    for k in (1, 2):
-        s = 2 * np.trapezoid(x * np.sin(k * theta), t) / period
-        c = 2 * np.trapezoid(x * np.cos(k * theta), t) / period
-        out.append(math.hypot(s, c))
-    return tuple(out)
 
 
 def amplifier_demand(motor: Motor) -> dict:
