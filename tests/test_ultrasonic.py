@@ -136,6 +136,17 @@ def test_a_bad_tone_file_is_one_line(tmp_path, text, message):
     assert "\n" not in str(error.value)
 
 
+def test_optimising_for_speed_beats_the_fixed_qst(preset, tuned_runs):
+    result = us.optimise_qst(preset, "speed", ratios=(1 / 3, 0.5), phase_offsets=(-0.3, 0.0))
+    fixed = tuned_runs[1][1].metrics()["mean_speed"]
+    assert result["forward_speed"] >= fixed * 0.999  # the 1/3, δ = 0 candidate is in the grid
+    assert len(result["candidates"]) == 4 and result["backward_speed"] < 0
+    symmetric = us.optimise_qst(preset, "symmetry", ratios=(1 / 3,), phase_offsets=(0.0,))
+    assert abs(symmetric["asymmetry"]) < 0.02  # linear modes: mirror-image directions
+    with pytest.raises(ConfigError, match="objective"):
+        us.optimise_qst(preset, "noise")
+
+
 # ---------------------------------------------------------------------- regimes, start-up
 def test_slip_slip_at_22_khz_and_stick_slip_at_low_frequency(tuned_runs):
     ultrasonic = us.regime(tuned_runs[1][1].dataset)
@@ -360,6 +371,7 @@ def test_cli_tune_reproduces_the_thesis_weights(capsys, tmp_path):
     (["tune", "--phases", "0,0"], "--phases goes with --amplitudes"),
     (["tune", "--ratio", "1/0"], "--ratio"),
     (["tune", "--plot", "x.png"], "give --periods"),
+    (["tune", "--optimise", "speed", "--amplitudes", "1um,1um"], "--optimise searches the model"),
     (["size", "--bounds", "1mm"], "--bounds: expected two values"),
     (["size", "--study", "1"], "--study: expected two or more"),
     (["size", "--min-f1", "5kg"], "--min-f1: '5kg' has the wrong dimension"),
@@ -370,6 +382,16 @@ def test_cli_mistakes_are_one_line(capsys, arguments, message):
     code, out, err = _run(capsys, "ultrasonic", *arguments, "--preset", "US-SPA") if \
         arguments[0] != "size" else _run(capsys, "ultrasonic", *arguments)
     assert code == 2 and out == "" and err.count("\n") == 1 and message in err, err
+
+
+def test_cli_tune_optimised_and_simulated_both_ways(capsys):
+    code, out, err = _run(capsys, "ultrasonic", "tune", "--preset", "US-SPA", "--optimise",
+                          "speed", "--periods", "300", "--json")
+    assert code == 0, err
+    report = json.loads(out)
+    assert report["forward"]["mean_speed"] == pytest.approx(report["optimised"]["forward_speed"])
+    assert report["forward"]["regime"] == "slip-slip" and report["backward"]["mean_speed"] < 0
+    assert report["forward"]["ratio"] == pytest.approx(report["optimised"]["ratio"], rel=0.02)
 
 
 def test_cli_heat_reports_below_curie(capsys):

@@ -221,6 +221,46 @@ def tuned_motor(motor: Motor, tuning: QstTuning, frequency: float | None = None,
     return motor.with_drive(tuning.signal(frequency, amplitude))
 
 
+OBJECTIVES = ("speed", "symmetry")
+OPTIMISE_PERIODS = 300  # drive periods per candidate: start-up and speed settled (US-SPA)
+
+
+def optimise_qst(motor: Motor, objective: str = "speed", ratios=(0.2, 0.27, 1 / 3, 0.4, 0.5),
+                 phase_offsets=(-0.4, -0.2, 0.0, 0.2, 0.4), periods: int = OPTIMISE_PERIODS
+                 ) -> dict:
+    """Beyond Eq.6.4's 1 : 1/3: the displacement ratio r and phase Φ_x = π + δ (forward; the
+    backward pattern its time mirror) over a grid, each tuned from the model and simulated both
+    ways. ``objective`` "speed" keeps the fastest forward run, "symmetry" the smallest
+    |asymmetry| among the runs at least half as fast as the fastest. Returns the chosen
+    tunings, their speeds and every candidate (r, δ, v+, v−)."""
+    from .simulate import simulate
+
+    if objective not in OBJECTIVES:
+        raise ConfigError(f"objective: expected one of {', '.join(OBJECTIVES)}, got "
+                          f"{objective!r}")
+    tones = (model_tone(motor, motor.drive.frequency),
+             model_tone(motor, 2 * motor.drive.frequency))
+    candidates = []
+    for ratio in ratios:
+        for offset in phase_offsets:
+            phase = wrap(FORWARD_PHASE + offset)
+            tunings = (tune_qst(*tones, ratio=ratio, displacement_phase=phase),
+                       tune_qst(*tones, ratio=ratio, displacement_phase=reversed_phase(phase)))
+            speeds = [simulate(tuned_motor(motor, t), periods=periods).metrics()["mean_speed"]
+                      for t in tunings]
+            candidates.append((float(ratio), float(offset), *speeds, tunings))
+    fastest = max(c[2] for c in candidates)
+    if objective == "speed":
+        best = max(candidates, key=lambda c: c[2])
+    else:
+        fast = [c for c in candidates if c[2] >= 0.5 * fastest and c[3] < 0]
+        best = min(fast or candidates, key=lambda c: abs(metrics.asymmetry(c[2], c[3])))
+    return {"objective": objective, "ratio": best[0], "phase_offset": best[1],
+            "forward": best[4][0], "backward": best[4][1], "forward_speed": best[2],
+            "backward_speed": best[3], "asymmetry": metrics.asymmetry(best[2], best[3]),
+            "candidates": [c[:4] for c in candidates]}
+
+
 # ---------------------------------------------------------------------- analysis of a run
 def _cycle_projections(dataset, variable: str = "oscillating_displacement") -> np.ndarray:
     """(periods, 2, 2): per drive period, (2/T)·∫ x·sin(kθ) dt and (2/T)·∫ x·cos(kθ) dt for

@@ -43,8 +43,12 @@ def register(subparsers) -> None:
                        help="their phases against the voltage, e.g. -90deg,90deg (default: "
                             "both at resonance, -90°)")
     tune.add_argument("--ratio", help="displacement harmonic ratio (default 1/3, Eq.6.4)")
+    tune.add_argument("--optimise", choices=("speed", "symmetry"),
+                      help="search the displacement ratio and phase on the model for the "
+                           "fastest forward run or the most symmetric fast one")
     tune.add_argument("--periods", type=int,
-                      help="simulate the tuned drive for this many periods, both directions")
+                      help="simulate the tuned drive for this many periods, both directions "
+                           "(forward: the direction requested)")
     add_output_options(tune, out=(".toml", ".json"), out_help="write the tuned signal")
     add_progress_option(tune)
     tune.set_defaults(handler=run_tune)
@@ -151,17 +155,29 @@ def run_tune(args) -> int:
     direction = motor.drive.direction
     tones, source = _tones(args, motor)
     tuning = ultrasonic.tune_qst(*tones, ratio=_ratio(args.ratio), direction=direction)
+    optimised = None
+    if args.optimise is not None:
+        if source != "model" or args.ratio is not None:
+            raise ConfigError("--optimise searches the model's tuning: leave out --tones, "
+                              "--amplitudes and --ratio")
+        optimised = ultrasonic.optimise_qst(motor, args.optimise)
+        tuning = optimised["forward" if direction == 1 else "backward"]
     tuned = ultrasonic.tuned_motor(motor, tuning)
     report = {"motor": motor.name, **motor_source(args, motor), "tones_from": source,
               "tones": [{"frequency": t.frequency, "amplitude": t.amplitude, "phase": t.phase,
                          "voltage": t.voltage} for t in tones],
               **tuning.to_dict(), "signal": tuned.drive.to_dict(),
               "amplifier": ultrasonic.amplifier_demand(tuned)}
+    if optimised is not None:
+        report["optimised"] = {key: optimised[key] for key in (
+            "objective", "ratio", "phase_offset", "forward_speed", "backward_speed", "asymmetry")}
     runs = {}
     if args.periods is not None:
         for sign, key in ((1, "forward"), (-1, "backward")):
+            phase = tuning.displacement_phase if sign == 1 else ultrasonic.reversed_phase(
+                tuning.displacement_phase)
             directed = ultrasonic.tuned_motor(motor, ultrasonic.tune_qst(
-                *tones, ratio=tuning.ratio, direction=sign * direction))
+                *tones, ratio=tuning.ratio, displacement_phase=phase))
             with progress_callback(args, f"ultrasonic {key}") as report_steps:
                 runs[key] = simulate(directed, periods=args.periods, progress=report_steps)
             report[key] = ultrasonic.summary(runs[key])
@@ -182,6 +198,11 @@ def run_tune(args) -> int:
     print(f"  C = {tuning.first_mode_weight:.3g}, D = {tuning.second_mode_weight:.3g}, "
           f"Φ = {shown(tuning.harmonic_phase, '°', '.1f')}  (Eq.6.11 read literally, D·1/3: "
           f"D = {tuning.literal_second_weight:.3g})")
+    if optimised is not None:
+        print(f"  optimised for {optimised['objective']}: displacement ratio "
+              f"{optimised['ratio']:.3g}, phase offset {shown(optimised['phase_offset'], '°', '.0f')}"
+              f", {shown(optimised['forward_speed'], 'mm/s', '.3g')} / "
+              f"{shown(optimised['backward_speed'], 'mm/s', '.3g')}")
     demand = report["amplifier"]
     limit = "ideal amplifier" if demand["current_limit"] is None else (
         f"limit {shown(demand['current_limit'], 'A', '.3g')}"
