@@ -401,3 +401,15 @@ def test_cli_heat_reports_below_curie(capsys):
     assert report["below_limit"] and report["limit"] == 190.0
     assert report["power"] == pytest.approx(report["dielectric_loss"]
                                             + report["mechanical_loss"])
+
+
+@pytest.mark.slow
+def test_cli_size_study_reports_the_mesh_change(capsys):
+    code, out, err = _run(capsys, "ultrasonic", "size", "--study", "1,2", "--json")
+    assert code == 0, err
+    report = json.loads(out)
+    assert report["refinements"] == [1, 2] and report["nodes"][1] > report["nodes"][0]
+    f1, f2 = report["f1"], report["f2"]
+    assert report["relative_changes"][0] == pytest.approx(
+        [abs(f1[1] - f1[0]) / f1[1], abs(f2[1] - f2[0]) / f2[1]])
+    assert max(report["relative_changes"][0]) < 0.02  # the default mesh is within 2 %
