@@ -55,6 +55,9 @@ REQUIRED = {
     ("modes", "export"): ["--geometry", "cantilever", "--out", "{tmp}/modes.vtu"],
     ("fmu", "export"): ["--out", "{tmp}/motor.fmu"],
     ("platform",): [PLATFORM, "--target", "1um,0urad,0urad", "--calibration-periods", "2"],
+    ("ultrasonic", "tune"): ["--preset", "US-SPA", "--amplitudes", "2.78um,2.76um"],
+    ("ultrasonic", "size"): ["--bounds", "0.33mm,0.39mm"],
+    ("ultrasonic", "heat"): ["--preset", "US-SPA"],
 }
 MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", "admittance",
                                          "datasheet", "noise", "signals", "contact", "identify",
@@ -67,6 +70,7 @@ PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals
                                          ("modes", "export"), ("run",), ("scan",),
                                          ("capacity",), ("power",), ("wear",),
                                          ("fmu", "export"), ("serve",))]
+                                         ("ultrasonic", "size"))]
 JSON = [c for c in REQUIRED
         if c not in (("datasheet",), ("tribology", "circuit"), ("validate",),
                      ("modes", "export"), ("serve",))]
