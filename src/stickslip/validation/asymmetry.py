@@ -18,6 +18,13 @@ Fig.5.6's signal; the preset's own drive is Fig.5.6's 37.5 V) and the sense phys
   backward creep of the forward stick phase): |v+| > |v−|.
 
 The asymmetry is (|v+| - |v−|) / ((|v+| + |v−|)/2).
+
+The SPA35XS preset carries the actuator source (``contraction_force_ratio`` 0.9): Fig.2.12's
+asymmetry shows on the OM displacement too and §2.2.3.3 calls it "inherent to the motor
+vibratory behaviour", depending "on conception and manufacturing processes" -- the actuator's,
+not the amplifier's (Breguet's 2.3/4 µs electrical response times are 20-40 times shorter than
+the preset amplifier's 45 µs slew, C·ΔV/I_lim) nor the friction interface's (which would leave
+the OM curves symmetric). The sources are compared here on the preset made symmetric.
 """
 
 from __future__ import annotations
@@ -35,9 +42,13 @@ REVERSE_NORMAL_FACTOR = 1.03
 FIG_2_12_AMPLITUDE = 150.0  # [V], Fig.2.12's 0 V -> 150 V patterns
 
 
-def fig_2_12_motor():
-    """SPA35XS at Fig.2.12's operating point: its x² drive at the full 150 V."""
+def fig_2_12_motor(symmetric: bool = True):
+    """SPA35XS at Fig.2.12's operating point: its x² drive at the full 150 V; ``symmetric``:
+    without the preset's actuator asymmetry (contraction_force_ratio 1)."""
     motor = load_preset("SPA35XS")
+    if symmetric:
+        motor = motor.replace(actuator=dataclasses.replace(motor.actuator,
+                                                           contraction_force_ratio=1.0))
     return motor.with_drive(dataclasses.replace(motor.drive, amplitude=FIG_2_12_AMPLITUDE))
 
 
@@ -82,3 +93,10 @@ def _register(source: str, value: str, sense: str):
 _register("amplifier", f"falling_current_limit {FALLING_CURRENT_LIMIT} A", "|v+| < |v-|")
 _register("actuator", f"contraction_force_ratio {CONTRACTION_FORCE_RATIO}", "|v+| > |v-|")
 _register("normal force", f"reverse_normal_force {REVERSE_NORMAL_FACTOR} F_N", "|v+| > |v-|")
+
+
+@check("asymmetry-spa35xs-preset", quantity="SPA35XS preset speed asymmetry at 150 V (its actuator "
+       f"source, contraction_force_ratio {CONTRACTION_FORCE_RATIO})", source="Fig.2.12: 10-15 %",
+       reference=0.125, unit="%", abs_tol=0.025)
+def _():
+    return speed_asymmetry(fig_2_12_motor(symmetric=False))[2]
