@@ -9,8 +9,8 @@ scale (:class:`~stickslip.identify.targets.FreeParameter`). The residual of a ta
    distinct points start the local stage. Stick-slip speeds are not smooth in the parameters
    (the number and timing of slips per period change), which traps a local method alone.
 2. Local stage: :func:`scipy.optimize.least_squares` (trust-region reflective, bounds [0, 1]) with
-   a forward-difference Jacobian whose points are evaluated together, its step (FD_STEP) wider
-   than the kinks of a stick-slip speed.
+   a central-difference Jacobian whose 2n points are evaluated together, its step (FD_STEP)
+   wider than the kinks of a stick-slip speed.
 
 Every evaluation goes through the sweep engine (:func:`stickslip.experiments.sweep.run_cases`):
 in parallel on local processes, with a progress bar, and recorded in a JSON-lines store, so an
@@ -38,14 +38,18 @@ from ..motor import Motor
 from . import model, paths
 from .targets import FreeParameter, Target
 
-# Forward-difference step in the scaled coordinate u. A steady stick-slip speed is only piecewise
+# Difference step in the scaled coordinate u. A steady stick-slip speed is only piecewise
 # smooth in the parameters: along SPA35XS's actuator stiffness, ln v wiggles by 0.1-0.2 % with
 # kinks about 0.008 apart in u (log scale over its bounds), and the slope of one piece ranges
 # from -4 to +2 where the trend is +0.5. A step below that scale returns the slope of a piece,
 # not the trend: Gauss-Newton then crawls (at 2e-3 the three-parameter recovery of
 # tests/test_identify.py stopped at its evaluation budget 4 % off). A step spanning the kinks
-# gives the secant slope of the trend; on smooth targets (frequencies) its truncation error is
-# O(step) in the Jacobian only, which leaves the fitted point exact.
+# gives the secant slope of the trend. The differences are central: a forward difference at this
+# step errs by O(step) on the smooth targets (frequencies), and where the targets leave a narrow
+# valley (free stroke, actuator and ground stiffness correlated at 0.999 in
+# benchmarks/bench_identify.py) that error turned the Gauss-Newton steps off the valley floor:
+# least squares stopped at cost 1e-4 with the parameters 6-26 % off, however many iterations it
+# was given; central differences (error O(step²)) recover them to 1e-10 for twice the points.
 FD_STEP = 1e-2
 FAILED_RESIDUAL = 1e3  # residual given to each entry of a run that failed
 CORRELATION_LIMIT = 0.95
@@ -164,11 +168,17 @@ class Statistics:
 
 
 def jacobian(evaluate: Evaluator, u: np.ndarray, base: np.ndarray) -> np.ndarray:
-    """Forward differences in u (backward at the upper bound), the n points in one batch."""
-    steps = np.where(u + FD_STEP <= 1.0, FD_STEP, -FD_STEP)
-    points = [u + np.eye(u.size)[i] * steps[i] for i in range(u.size)]
+    """Central differences in u over [u - FD_STEP, u + FD_STEP] clipped to the box (one-sided
+    at a bound, where u itself, already evaluated as ``base``, is one end), the 2n points in one
+    batch."""
+    eye = np.eye(u.size)
+    upper = np.minimum(u + FD_STEP, 1.0)
+    lower = np.maximum(u - FD_STEP, 0.0)
+    points = ([u + eye[i] * (upper[i] - u[i]) for i in range(u.size)]
+              + [u - eye[i] * (u[i] - lower[i]) for i in range(u.size)])
     columns = evaluate.residuals(points, "jacobian")
-    return np.column_stack([(c - base) / h for c, h in zip(columns, steps)])
+    return np.column_stack([(columns[i] - columns[u.size + i]) / (upper[i] - lower[i])
+                            for i in range(u.size)])
 
 
 def statistics(problem: Problem, u: np.ndarray, residual: np.ndarray,
