@@ -3,15 +3,19 @@
     python scripts/fit_preset_targets.py SPA-noise [--generations 30] [--seed 1] [--check]
 
 Global stage: scipy's differential evolution over the [[free]] parameters (log-scaled where the
-bounds span a decade), on the steady-speed targets only (each generation is one batch of the
-sweep kernel, a few seconds). The other targets (blocked forces, free oscillation) are then
-evaluated at the optimum and printed with the speeds: target, model, error in uncertainties.
+bounds span a decade), on the steady-speed targets and, for each blocked-force target whose
+drive has a speed target, on the steady speed under a constant load of half that force, which
+a linear load curve v0·(1 - F/F_b) runs at half the no-load speed (each generation is one batch
+of the sweep kernel, a few seconds; a load curve per candidate would cost a second each). The
+targets (blocked forces from load curves, free oscillation) are then evaluated at the optimum
+and printed with the speeds: target, model, error in uncertainties. SPA-noise's values were
+then polished by ``stickslip identify``'s least squares on the six targets.
 ``--check`` skips the fit and prints that table for the preset as shipped; the shipped values
 join the first generation unless ``--from-scratch``.
 It writes nothing. SPA-tribometer and SPA35XS are identified with ``stickslip identify`` on
-their targets files (tests/test_reidentify.py); this script remains the reproduction path of
-SPA-noise's values, fitted on its speeds only (its Fig.6.13 blocked forces are a declared
-departure), where the tool fits every target.
+their targets files (tests/test_reidentify.py); this script is the global stage of
+SPA-noise's values, where a differential evolution through the tool (three load curves per
+candidate) costs hours.
 """
 
 from __future__ import annotations
@@ -29,14 +33,16 @@ from stickslip.compile import free_oscillation, linear_part
 from stickslip.config import load_preset, motor_from_dict, preset_text
 from stickslip.errors import StickslipError
 from stickslip.experiments.batch import steady_speeds
-from stickslip.experiments.loadcurve import load_curve
+from stickslip.experiments.loadcurve import load_curve, with_load
+from stickslip.motor import Load
 from stickslip.signals import make_signal
 from stickslip.units import quantity
 
 TARGETS = Path(__file__).resolve().parent.parent / "src" / "stickslip" / "data" / "targets"
 SI_UNITS = {"ground_stiffness": "N/m", "casing_mass": "kg", "normal_force": "N",
             "free_stroke": "m", "damping": "N*s/m", "ground_damping": "N*s/m",
-            "current_limit": "A", "amplitude": "V", "stiffness": "N/m"}
+            "current_limit": "A", "amplitude": "V", "stiffness": "N/m", "mass": "kg",
+            "guidance_damping": "N*s/m"}
 SOFT_SPRING = 20.0  # [N/m]
 TARGET_UNITS = {"speed": "m/s", "blocked_force": "N", "free_oscillation": "Hz"}
 
@@ -117,18 +123,34 @@ def main() -> None:
     to_si = lambda u: np.where(logs, np.exp(u), u)  # noqa: E731
     bounds = list(zip(np.where(logs, np.log(lower), lower), np.where(logs, np.log(upper), upper)))
     speeds = [t for t in targets if t["kind"] == "speed"]
+    same_drive = lambda a, b: all(a.get(k) == b.get(k) for k in  # noqa: E731
+                                  ("signal", "frequency", "voltage", "dead_time", "direction"))
+    # (speed target, blocked-force target) pairs of one drive: the half-load proxy
+    halves = [(t, f) for f in targets if f["kind"] == "blocked_force"
+              for t in speeds if same_drive(t, f)]
     value = lambda t: quantity(t["value"], TARGET_UNITS[t["kind"]], "value")  # noqa: E731
     sigma = lambda t: quantity(t["uncertainty"], TARGET_UNITS[t["kind"]], "uncertainty")  # noqa: E731
 
     def cost(population):
         population = np.atleast_2d(population.T)
-        motors = [target_motor(motor_from_dict(with_values(data, free, to_si(p)), args.preset), t)
-                  for p in population for t in speeds]
+        motors = []
+        for p in population:
+            motor = motor_from_dict(with_values(data, free, to_si(p)), args.preset)
+            motors += [target_motor(motor, t) for t in speeds]
+            for t, f in halves:  # a constant load of half the blocked force against the travel
+                driven = target_motor(motor, t)
+                force = 0.5 * value(f) * (1 if value(t) > 0 else -1) * t.get("direction", 1)
+                motors.append(with_load(driven, load=Load("constant", force=-force)))
         model = np.array([s.mean_speed for s in steady_speeds(motors)]).reshape(len(population), -1)
         model = np.nan_to_num(model, nan=-1.0)
-        residual = (model - [value(t) for t in speeds]) / [sigma(t) for t in speeds]
-        # a speed in the wrong direction is penalised beyond any same-direction error
-        residual = np.where(model * [value(t) for t in speeds] > 0, residual, 100.0 + np.abs(residual))
+        measured = np.array([value(t) for t in speeds] + [0.5 * value(t) for t, _ in halves])
+        sigmas = np.array([sigma(t) for t in speeds] + [0.25 * abs(value(t)) for t, _ in halves])
+        residual = (model - measured) / sigmas
+        # a no-load speed in the wrong direction is penalised beyond any same-direction error
+        unloaded = len(speeds)
+        wrong = np.zeros_like(model, dtype=bool)
+        wrong[:, :unloaded] = model[:, :unloaded] * measured[:unloaded] <= 0
+        residual = np.where(wrong, 100.0 + np.abs(residual), residual)
         return (residual ** 2).sum(axis=1)
 
     if args.check:
