@@ -14,14 +14,19 @@ from . import check
 
 FIG_6_13 = dict(zip(("x2", "qst2", "qst3"), THESIS_FIG_6_13))
 FREQUENCY, AMPLITUDE = 800.0, 150.0  # Fig.6.9, Fig.2.12
-QST2_SPRING = 20.0  # [N/m]: the default spring is too stiff to resolve QST-2f's small force
-FORCE_DEPARTURE = ("the fitted motor moves at the thesis' speeds but loses its step after slip "
-                   "at loads far below μd·F_N: forces 0.10 / 0.015 / 0.08 N; no plausible "
-                   "lumped set found reaches 2 N on x² at 800 Hz (≤ 0.8 N over I_lim 1-5 A, "
-                   "Q 1-20, F_N 5-10 N)")
-LEVEL_DEPARTURE = ("the fitted casing-on-housing mode (~920 Hz) passes QST's strong 800 Hz line "
-                   "into the housing force; noise.py's rigid housing has no modal landscape "
-                   "of the housing (Fig.6.10)")
+# What the forces needed (measured on the fits): Table 5.1's 0.72 g moving mass on a soft mount
+# (8.2e4 N/m, F_N 2.6 N) met the speeds with forces 0.10 / 0.015 / 0.08 N -- the slider rode the
+# mount's resonance, F_b/v0 15 N·s/m against the thesis' 270; F_N 5-10 N alone kept x² at
+# 0.13 N and stopped QST; σ0 1e6-3e8 N/m, a Stribeck velocity 1-10 mm/s, σ1 ×0.1-×10 changed
+# the forces by < 25 %. The Fig.6.12 bench's moving mass (2.5 g) with F_N 8 N and a stiffer mount
+# gives 1.19 / 0.30 / 0.45 N; with it at 0.72 g QST stands still and x² runs backwards.
+QST3_FORCE_DEPARTURE = ("QST-3f's force stays near 0.45 N wherever the fit keeps x²'s speed "
+                        "within 30 % (x² 1.19 N, QST-2f 0.30 N meet ±50 %); the speeds under "
+                        "half each force and the load-curve polish find no set with both")
+LEVEL_DEPARTURE = ("the rigid housing (pressure ∝ dF/dt) radiates QST's strong 800 Hz line as "
+                   "much as x²'s ringing: QST-2f 82.4, QST-3f 81.1 dBA; one housing mode at "
+                   "3.15 kHz (Q 10, an assumption: Fig.6.10 gives no frequency) gives 66.2 / "
+                   "76.3 dBA, QST-3f's slip ringing stays loud")
 
 
 def _driven(name: str):
@@ -43,8 +48,7 @@ def _levels() -> dict[str, float]:
 
 
 def _blocked_force(name: str) -> float:
-    return load_curve(_driven(name), 1,
-                      spring_stiffness=QST2_SPRING if name == "qst2" else None).blocked_force
+    return load_curve(_driven(name), 1).blocked_force
 
 
 for _name, _label in (("x2", "x²"), ("qst2", "QST-2f"), ("qst3", "QST-3f")):
@@ -53,7 +57,8 @@ for _name, _label in (("x2", "x²"), ("qst2", "QST-2f"), ("qst3", "QST-3f")):
           rel_tol=0.30)(lambda name=_name: _speeds()[name])
     check(f"fig6.13-spa-noise-force-{_name}", quantity=f"SPA-noise blocked force, {_label} 800 Hz",
           source="thesis Fig.6.13", reference=FIG_6_13[_name].force, unit="N", rel_tol=0.50,
-          quick=False, departure=FORCE_DEPARTURE)(lambda name=_name: _blocked_force(name))
+          quick=False, departure=QST3_FORCE_DEPARTURE if _name == "qst3" else "")(
+              lambda name=_name: _blocked_force(name))
 
 for _name, _label in (("qst2", "QST-2f"), ("qst3", "QST-3f")):
     check(f"fig6.13-spa-noise-level-{_name}",
