@@ -2,8 +2,10 @@
 
 Targets synthesised from the preset (two steady speeds, the free oscillation, the second stuck
 mode, the BVD resonance and anti-resonance); the fit starts from the four parameters times 2
-(multistart global stage, then least squares, no sensitivity analysis). Prints the median wall
-time of REPEATS identifications, the evaluations per second (time inside the sweep engine) and
+(multistart global stage, then least squares with its central-difference Jacobian, no
+sensitivity analysis; with forward differences the fit stopped at cost 1e-4 with the parameters
+6-26 % off, in the valley where free stroke and the two stiffnesses correlate at 0.999).
+Prints the median wall time of REPEATS identifications, the evaluations per second (time inside the sweep engine) and
 the ratios against the serial run measured here (the process pool is started and warmed once,
 as within one identification). Threads are pinned to one per process.
 Run: python benchmarks/bench_identify.py (threads pinned below unless set)
@@ -23,6 +25,7 @@ from stickslip.experiments.sweep import ProcessPool, Serial  # noqa: E402
 from stickslip.identify import FreeParameter, Target, identify, model, paths  # noqa: E402
 
 REPEATS = 3
+RECOVERY = 0.02  # issue 9 acceptance: each parameter within 2 % (noise-free targets)
 TRUE = {"actuator.free_stroke": 40e-6, "structure.ground_stiffness": 7.4e5,
         "actuator.stiffness": 4.9e5, "structure.casing_mass": 1e-3}
 FREE = [FreeParameter("actuator.free_stroke", 10e-6, 100e-6),
@@ -60,8 +63,10 @@ def main() -> None:
     serial_wall, serial_rate, fit = rows["serial"]
     errors = ", ".join(f"{p.split('.')[-1]} {100 * (fit.values[p] / v - 1):+.2f} %"
                        for p, v in TRUE.items())
+    within = all(abs(fit.values[p] / v - 1) <= RECOVERY for p, v in TRUE.items())
     print(f"SPA35XS: {len(FREE)} parameters on {len(targets)} targets, start x2, "
-          f"{fit.evaluations} evaluations, cost {fit.cost:.2g}; recovered: {errors}")
+          f"{fit.evaluations} evaluations, cost {fit.cost:.2g}; recovered: {errors} "
+          f"({'all' if within else 'NOT all'} within {100 * RECOVERY:g} %)")
     print(f"{'':<16}{'median wall':>12}{'eval/s':>10}{'speed-up':>10}")
     for label, (wall, rate, _) in rows.items():
         print(f"{label:<16}{wall:10.2f} s{rate:10.1f}{serial_wall / wall:9.2f}x")

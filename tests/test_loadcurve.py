@@ -18,7 +18,7 @@ from stickslip.simulate import simulate
 @pytest.fixture(scope="module")
 def spa35xs():
     # At Fig.2.12's full 150 V (Fig.2.15's curves are full-voltage ones). The preset's own drive
-    # is Fig.5.6's 37.5 V, just above the threshold: there the motor steps 1.4 µm per period
+    # is Fig.5.6's 39.5 V, just above the threshold: there the motor steps 1.4 µm per period
     # against free oscillations as large, and the load curve is no longer close to a line.
     preset = load_preset("SPA35XS")
     return preset.with_drive(dataclasses.replace(preset.drive, amplitude=150.0))

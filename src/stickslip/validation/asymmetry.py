@@ -4,7 +4,7 @@ Fig.2.12 measures a 10–15 % displacement asymmetry on SPA35XS; the thesis name
 sources without separating them. Each source is an option of the motor (symmetric by default);
 each check states the parameter value that gives an asymmetry inside that band on the SPA35XS
 preset at Fig.2.12's operating point (its 0 V -> 150 V patterns; x² + dead time at 2 kHz,
-Fig.5.6's signal; the preset's own drive is Fig.5.6's 37.5 V) and the sense physics gives it:
+Fig.5.6's signal; the preset's own drive is Fig.5.6's 39.5 V) and the sense physics gives it:
 
 * amplifier rise/fall asymmetry: ``falling_current_limit`` = 0.85 A against 1 A rising (a 18 %
   slower falling response; Breguet's 2.3 µs/4 µs would be 0.575 A, which on this motor halves
