@@ -3,8 +3,9 @@
 Targets synthesised from the preset (two steady speeds, the free oscillation, the second stuck
 mode, the BVD resonance and anti-resonance); the fit starts from the four parameters times 2
 (multistart global stage, then least squares with its central-difference Jacobian, no
-sensitivity analysis; with forward differences the fit stopped at cost 1e-4 with the parameters
-6-26 % off, in the valley where free stroke and the two stiffnesses correlate at 0.999).
+sensitivity analysis; with forward differences the fit of the same targets on SPA35XS with
+Fig.2.12's actuator asymmetry stopped at cost 1e-4 with the parameters 6-26 % off, in the valley
+where free stroke and the two stiffnesses correlate at 0.999).
 Prints the median wall time of REPEATS identifications, the evaluations per second (time inside the sweep engine) and
 the ratios against the serial run measured here (the process pool is started and warmed once,
 as within one identification). Threads are pinned to one per process.

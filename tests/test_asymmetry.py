@@ -117,11 +117,3 @@ def test_asymmetry_parameters_are_accepted_or_refused_by_name(value):
         assert value > 0 and (math.isfinite(value) or name == "falling_current_limit")
         assert built is not None
 
-
-def test_the_spa35xs_preset_carries_fig_2_12s_asymmetry_from_its_actuator():
-    preset = asymmetry.fig_2_12_motor(symmetric=False)
-    assert preset.actuator.contraction_force_ratio == asymmetry.CONTRACTION_FORCE_RATIO
-    assert preset.amplifier.falling_current_limit in (None, preset.amplifier.current_limit)
-    v_plus, v_minus, value = asymmetry.speed_asymmetry(preset)
-    assert v_plus > 0 > v_minus
-    assert 0.10 <= value <= 0.15  # Fig.2.12, forward the faster (the actuator's sense)

@@ -1,5 +1,5 @@
 """Signal comparison (Fig.6.13 as an experiment) on SPA35XS at 800 Hz (Fig.6.9's frequency) and
-150 V (Fig.2.12; the preset's own drive is Fig.5.6's 39.5 V). The motor of Fig.6.13 itself is the
+150 V (Fig.2.12; the preset's own drive is Fig.5.6's 37.5 V). The motor of Fig.6.13 itself is the
 SPA-noise preset (tests/test_presets_thesis.py); this is Table 5.1's motor under the same drives.
 
 What the model reproduces of Fig.6.13 (x² 80 dBA, 7.5 mm/s, 2 N; QST-2f 61 dBA, 1.5 mm/s, 0.5 N;

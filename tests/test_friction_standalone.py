@@ -174,7 +174,7 @@ def test_motor_slider_takes_a_time_varying_external_force(tmp_path):
 
     motor = stickslip.load_preset("SPA35XS")
     # At Fig.2.12's full 150 V, where a 0.5 N pull takes the slider backwards (at the preset's
-    # own drive, Fig.5.6's 39.5 V, it still creeps forward at ~46 µm/s).
+    # own drive, Fig.5.6's 37.5 V, it still creeps forward at ~46 µm/s).
     full = motor.with_drive(dataclasses.replace(motor.drive, amplitude=150.0))
     constant = full.replace(slider=dataclasses.replace(full.slider,
                                                        load=Load("constant", force=-0.5)))

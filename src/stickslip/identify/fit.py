@@ -47,9 +47,10 @@ from .targets import FreeParameter, Target
 # gives the secant slope of the trend. The differences are central: a forward difference at this
 # step errs by O(step) on the smooth targets (frequencies), and where the targets leave a narrow
 # valley (free stroke, actuator and ground stiffness correlated at 0.999 in
-# benchmarks/bench_identify.py) that error turned the Gauss-Newton steps off the valley floor:
-# least squares stopped at cost 1e-4 with the parameters 6-26 % off, however many iterations it
-# was given; central differences (error O(step²)) recover them to 1e-10 for twice the points.
+# benchmarks/bench_identify.py, on SPA35XS with Fig.2.12's actuator asymmetry 0.9) that error
+# turned the Gauss-Newton steps off the valley floor: least squares stopped at cost 1e-4 with the
+# parameters 6-26 % off, however many iterations it was given; central differences (error
+# O(step²)) recover them to 1e-10 for twice the points.
 FD_STEP = 1e-2
 FAILED_RESIDUAL = 1e3  # residual given to each entry of a run that failed
 CORRELATION_LIMIT = 0.95

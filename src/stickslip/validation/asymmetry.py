@@ -4,7 +4,7 @@ Fig.2.12 measures a 10–15 % displacement asymmetry on SPA35XS; the thesis name
 sources without separating them. Each source is an option of the motor (symmetric by default);
 each check states the parameter value that gives an asymmetry inside that band on the SPA35XS
 preset at Fig.2.12's operating point (its 0 V -> 150 V patterns; x² + dead time at 2 kHz,
-Fig.5.6's signal; the preset's own drive is Fig.5.6's 39.5 V) and the sense physics gives it:
+Fig.5.6's signal; the preset's own drive is Fig.5.6's 37.5 V) and the sense physics gives it:
 
 * amplifier rise/fall asymmetry: ``falling_current_limit`` = 0.85 A against 1 A rising (a 18 %
   slower falling response; Breguet's 2.3 µs/4 µs would be 0.575 A, which on this motor halves
@@ -19,12 +19,15 @@ Fig.5.6's signal; the preset's own drive is Fig.5.6's 39.5 V) and the sense phys
 
 The asymmetry is (|v+| - |v−|) / ((|v+| + |v−|)/2).
 
-The SPA35XS preset carries the actuator source (``contraction_force_ratio`` 0.9): Fig.2.12's
-asymmetry shows on the OM displacement too and §2.2.3.3 calls it "inherent to the motor
-vibratory behaviour", depending "on conception and manufacturing processes" -- the actuator's,
-not the amplifier's (Breguet's 2.3/4 µs electrical response times are 20-40 times shorter than
-the preset amplifier's 45 µs slew, C·ΔV/I_lim) nor the friction interface's (which would leave
-the OM curves symmetric). The sources are compared here on the preset made symmetric.
+Attribution (§2.2.3.3): the actuator source. Fig.2.12's asymmetry shows on the OM displacement
+(dashed curves) and the text calls it "inherent to the motor vibratory behaviour", depending "on
+conception and manufacturing processes" -- the actuator's, not the amplifier's (Breguet's 2.3/4 µs
+electrical response times are 20-40 times shorter than the SPA35XS amplifier's 45 µs slew,
+C·ΔV/I_lim) nor the friction interface's (which would leave the OM curves symmetric). Measured
+with ``contraction_force_ratio`` 0.9 in the preset: +12.6 % at 150 V; the Fig.5.6 drive then
+needs 39.5 ± 1.0 V (stickslip identify) for its 1.4 mm/s, and the load curves at 150 V differ by
+17 % in blocked force. The preset stays symmetric: its symmetric Fig.5.6 drive, the scanning
+closed forms (Eq.1.6, Eq.1.8) and the signal examples are built on it.
 """
 
 from __future__ import annotations
@@ -94,9 +97,3 @@ _register("amplifier", f"falling_current_limit {FALLING_CURRENT_LIMIT} A", "|v+|
 _register("actuator", f"contraction_force_ratio {CONTRACTION_FORCE_RATIO}", "|v+| > |v-|")
 _register("normal force", f"reverse_normal_force {REVERSE_NORMAL_FACTOR} F_N", "|v+| > |v-|")
 
-
-@check("asymmetry-spa35xs-preset", quantity="SPA35XS preset speed asymmetry at 150 V (its actuator "
-       f"source, contraction_force_ratio {CONTRACTION_FORCE_RATIO})", source="Fig.2.12: 10-15 %",
-       reference=0.125, unit="%", abs_tol=0.025)
-def _():
-    return speed_asymmetry(fig_2_12_motor(symmetric=False))[2]
