@@ -12,7 +12,7 @@ from stickslip.piezo import Actuator, Amplifier, slew_windows
 from stickslip.signals import make_signal
 from stickslip.validation import asymmetry
 
-# Fig.2.12's operating point (150 V); the preset's own drive is Fig.5.6's 37.5 V.
+# Fig.2.12's operating point (150 V), the preset made symmetric; its own drive is Fig.5.6's.
 MOTOR = asymmetry.fig_2_12_motor()
 
 
@@ -116,3 +116,4 @@ def test_asymmetry_parameters_are_accepted_or_refused_by_name(value):
             continue
         assert value > 0 and (math.isfinite(value) or name == "falling_current_limit")
         assert built is not None
+

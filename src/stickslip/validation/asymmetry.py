@@ -18,6 +18,16 @@ Fig.5.6's signal; the preset's own drive is Fig.5.6's 37.5 V) and the sense phys
   backward creep of the forward stick phase): |v+| > |v−|.
 
 The asymmetry is (|v+| - |v−|) / ((|v+| + |v−|)/2).
+
+Attribution (§2.2.3.3): the actuator source. Fig.2.12's asymmetry shows on the OM displacement
+(dashed curves) and the text calls it "inherent to the motor vibratory behaviour", depending "on
+conception and manufacturing processes" -- the actuator's, not the amplifier's (Breguet's 2.3/4 µs
+electrical response times are 20-40 times shorter than the SPA35XS amplifier's 45 µs slew,
+C·ΔV/I_lim) nor the friction interface's (which would leave the OM curves symmetric). Measured
+with ``contraction_force_ratio`` 0.9 in the preset: +12.6 % at 150 V; the Fig.5.6 drive then
+needs 39.5 ± 1.0 V (stickslip identify) for its 1.4 mm/s, and the load curves at 150 V differ by
+17 % in blocked force. The preset stays symmetric: its symmetric Fig.5.6 drive, the scanning
+closed forms (Eq.1.6, Eq.1.8) and the signal examples are built on it.
 """
 
 from __future__ import annotations
@@ -35,9 +45,13 @@ REVERSE_NORMAL_FACTOR = 1.03
 FIG_2_12_AMPLITUDE = 150.0  # [V], Fig.2.12's 0 V -> 150 V patterns
 
 
-def fig_2_12_motor():
-    """SPA35XS at Fig.2.12's operating point: its x² drive at the full 150 V."""
+def fig_2_12_motor(symmetric: bool = True):
+    """SPA35XS at Fig.2.12's operating point: its x² drive at the full 150 V; ``symmetric``:
+    without the preset's actuator asymmetry (contraction_force_ratio 1)."""
     motor = load_preset("SPA35XS")
+    if symmetric:
+        motor = motor.replace(actuator=dataclasses.replace(motor.actuator,
+                                                           contraction_force_ratio=1.0))
     return motor.with_drive(dataclasses.replace(motor.drive, amplitude=FIG_2_12_AMPLITUDE))
 
 
@@ -82,3 +96,4 @@ def _register(source: str, value: str, sense: str):
 _register("amplifier", f"falling_current_limit {FALLING_CURRENT_LIMIT} A", "|v+| < |v-|")
 _register("actuator", f"contraction_force_ratio {CONTRACTION_FORCE_RATIO}", "|v+| > |v-|")
 _register("normal force", f"reverse_normal_force {REVERSE_NORMAL_FACTOR} F_N", "|v+| > |v-|")
+
