@@ -55,6 +55,10 @@ def run(args) -> int:
         value = getattr(args, name)
         if value is not None and value < least:
             raise ConfigError(f"--{name} must be >= {least}, got {value}")
+    if args.environment is not None:
+        raise ConfigError("--environment: identify fits the motor file as written (the fitted "
+                          "file is that file with the fitted values); give --environment to "
+                          "the commands that run the fitted motor")
     # The motor named on the command line first (its mistakes read as in every command), else
     # the targets file's own motor, else the default preset.
     motor = load_motor_from(args) if args.preset or args.config else None

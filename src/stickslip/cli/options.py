@@ -143,17 +143,24 @@ def add_motor_options(parser) -> None:
     group.add_argument("--preset", metavar="NAME",
                        help=f"built-in motor (see `stickslip presets`; default {DEFAULT_PRESET})")
     group.add_argument("--config", metavar="FILE", help="motor description in TOML")
+    parser.add_argument("--environment", metavar="NAME",
+                        help="operating environment (§8.1): ambient, cold, hot, vacuum "
+                             "(default ambient: the motor as given)")
 
 
 def load_motor_from(args):
-    """The motor of ``--preset``/``--config`` (the default preset when neither is given)."""
+    """The motor of ``--preset``/``--config`` (the default preset when neither is given), in
+    the ``--environment`` given."""
     from ..config import load_motor
+    from ..control.environments import in_environment
 
     # A motor file may leave out the drive frequency or voltage the command line gives.
     given = {key: value for key, value in drive_overrides(args).items()
              if key in ("frequency", "amplitude")}
-    return load_motor(preset=args.preset, config=args.config, default_preset=DEFAULT_PRESET,
-                      **({"drive": given} if given else {}))
+    motor = load_motor(preset=args.preset, config=args.config, default_preset=DEFAULT_PRESET,
+                       **({"drive": given} if given else {}))
+    environment = getattr(args, "environment", None)
+    return motor if environment is None else in_environment(motor, environment)
 
 
 def motor_source(args, motor) -> dict:

@@ -145,19 +145,20 @@ def damping_for_quality(motor: Motor, path: str, quality: float) -> float:
     return math.sqrt(stiffness * mass) / quality
 
 
-def _replaced(node, key: str, value: float):
+def _replaced(node, changes: dict):
     if isinstance(node, FrictionLaw):
-        return FrictionLaw.create(node.name, **{**node.parameters, key: value})
-    return dataclasses.replace(node, **{key: value})
+        return FrictionLaw.create(node.name, **{**node.parameters, **changes})
+    return dataclasses.replace(node, **changes)
 
 
-def _set(motor: Motor, path: str, value: float) -> Motor:
-    section, key = _split(path)
+def _set_section(motor: Motor, section: str, changes: dict) -> Motor:
+    """``motor`` with the keys of ``changes`` of one section set together (so a pair checked
+    against each other, as the static and dynamic friction coefficients, changes at once)."""
     parts = section.split(".")
     chain = [motor]
     for part in parts:
         chain.append(getattr(chain[-1], part))
-    node = _replaced(chain[-1], key, value)
+    node = _replaced(chain[-1], changes)
     for parent, part in zip(reversed(chain[:-1]), reversed(parts)):
         node = dataclasses.replace(parent, **{part: node})
     return node
@@ -168,12 +169,17 @@ def with_values(motor: Motor, values: dict[str, float]) -> Motor:
     one-line ConfigError as a motor file would."""
     for path in values:
         validate_path(motor, path)
-    plain = {p: v for p, v in values.items() if p not in QUALITY_FACTORS}
-    for path, value in plain.items():
-        motor = _set(motor, path, float(value))
+    sections: dict[str, dict] = {}
+    for path, value in values.items():
+        if path not in QUALITY_FACTORS:
+            section, key = _split(path)
+            sections.setdefault(section, {})[key] = float(value)
+    for section, changes in sections.items():
+        motor = _set_section(motor, section, changes)
     for path, quality in values.items():
         if path in QUALITY_FACTORS:
-            motor = _set(motor, QUALITY_FACTORS[path], damping_for_quality(motor, path, quality))
+            section, key = _split(QUALITY_FACTORS[path])
+            motor = _set_section(motor, section, {key: damping_for_quality(motor, path, quality)})
     return motor
 
 

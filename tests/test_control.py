@@ -1,0 +1,255 @@
+"""Closed loops: continuation, positioning to the sensor resolution, environments,
+the tribotronic layer model and its surrogate."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from stickslip import load_preset
+from stickslip.control import PositioningController, Sensor, Stepping, position
+from stickslip.control.environments import environment, environments, in_environment
+from stickslip.control.loop import Plant, Scanning, run_loop
+from stickslip.control.tribotronic import (LayerModel, LayerState, SpeedSurrogate, advance,
+                                           lifetime_study, material_budget, speed_surrogate,
+                                           surrogate_error)
+from stickslip.errors import ConfigError
+from stickslip.motor import Load
+from stickslip.simulate import simulate
+
+POSITIONING_TARGETS = 200
+
+
+@pytest.fixture(scope="module")
+def spa35xs():
+    return load_preset("SPA35XS")
+
+
+def test_pattern_by_pattern_is_one_long_run(spa35xs):
+    plant = Plant(spa35xs, record=True)
+    for _ in range(12):
+        plant.apply(Stepping(1))
+    series = plant.recorded()
+    long = simulate(spa35xs, 12).dataset
+    assert series.sizes["time"] == long.sizes["time"]
+    np.testing.assert_allclose(series["time"].values, long["time"].values, rtol=0, atol=1e-15)
+    scale = np.max(np.abs(long["moving_displacement"].values))
+    assert np.max(np.abs(series["moving_displacement"].values
+                         - long["moving_displacement"].values)) <= 1e-9 * scale
+    assert plant.position == pytest.approx(float(long["moving_displacement"][-1]), rel=1e-9)
+
+
+def test_scanning_move_follows_the_static_gain(spa35xs):
+    """A slow ramp moves the stuck moving mass by the stuck motor's static gain."""
+    from stickslip.experiments.frf import static_displacement_per_volt
+
+    plant = Plant(spa35xs)
+    plant.apply(Scanning(60.0, ramp=5e-3, hold=20e-3))
+    expected = static_displacement_per_volt(spa35xs) * 60.0
+    assert plant.position == pytest.approx(expected, rel=2e-3)
+    assert plant.voltage == pytest.approx(60.0)
+
+
+def _random_case(rng):
+    target = float(rng.uniform(-100e-6, 100e-6))
+    kind = rng.choice(["none", "constant", "gravity"])
+    if kind == "constant":
+        return target, Load("constant", force=float(rng.uniform(-0.1, 0.1)))
+    if kind == "gravity":
+        return target, Load("gravity", angle=float(rng.choice([math.pi / 2, -math.pi / 2])))
+    return target, None
+
+
+def test_positioning_reaches_the_sensor_resolution(spa35xs):
+    """≥ 95 % of random targets and loads end within the sensor resolution."""
+    rng = np.random.default_rng(2026)
+    sensor = Sensor(resolution=10e-9)
+    within, stepped = 0, 0
+    for _ in range(POSITIONING_TARGETS):
+        target, load = _random_case(rng)
+        summary = position(spa35xs, target, sensor, load=load).summary
+        within += summary["converged"] and abs(summary["final_error"]) <= sensor.resolution
+        stepped += summary["patterns"] > 0
+    assert within >= 0.95 * POSITIONING_TARGETS
+    assert stepped >= POSITIONING_TARGETS // 2  # most targets need stepping, not scanning alone
+
+
+def test_positioning_with_noise_and_delay_settles(spa35xs):
+    sensor = Sensor(resolution=5e-9, noise=1e-9, delay=0.2e-3, seed=3)
+    summary = position(spa35xs, 42e-6, sensor).summary
+    assert summary["converged"]
+    assert abs(summary["final_error"]) <= 2 * sensor.resolution + 3 * sensor.noise
+    assert summary["time_to_target"] > 0
+
+
+def test_positioning_under_a_load_both_ways(spa35xs):
+    for target in (60e-6, -60e-6):
+        summary = position(spa35xs, target, Sensor(resolution=10e-9),
+                           load=Load("constant", force=-0.1)).summary
+        assert summary["converged"] and abs(summary["final_error"]) <= 10e-9
+
+
+@pytest.mark.parametrize("settings_", [
+    {"target": 1e-3, "tolerance": -1e-9},
+    {"target": 2e-3, "stroke": 1e-3},
+    {"target": float("nan")},
+    {"target": 5.0},
+    {"target": 1e-6, "settle_readings": 0},
+    {"target": 1e-6, "max_burst": -3},
+    {"target": 1e-6, "stepping": {"gain": 2}},
+])
+def test_bad_controller_settings_are_one_line_errors(settings_):
+    with pytest.raises(ConfigError) as error:
+        PositioningController(**settings_)
+    assert "\n" not in str(error.value)
+
+
+def test_a_load_beyond_the_static_friction_is_refused(spa35xs):
+    with pytest.raises(ConfigError, match="exceeds the static friction"):
+        position(spa35xs, 1e-6, load=Load("constant", force=-50.0))
+
+
+@given(position_=st.floats(-1e-3, 1e-3), resolution=st.floats(1e-10, 1e-6))
+@settings(max_examples=200, deadline=None)
+def test_sensor_reads_whole_counts_within_half_a_count(position_, resolution):
+    reading = Sensor(resolution=resolution).measure(position_, np.random.default_rng(0))
+    counts = reading / resolution
+    assert abs(counts - round(counts)) < 1e-6
+    assert abs(reading - position_) <= 0.5 * resolution * (1 + 1e-9)
+
+
+@given(resolution=st.one_of(st.floats(max_value=0.0), st.floats(1e-2, 1e3)),
+       noise=st.floats(-1.0, -1e-12))
+@settings(max_examples=50, deadline=None)
+def test_bad_sensors_are_refused(resolution, noise):
+    with pytest.raises(ConfigError):
+        Sensor(resolution=resolution)
+    with pytest.raises(ConfigError):
+        Sensor(noise=noise)
+
+
+def test_loop_bounds_its_actions(spa35xs):
+    class Forever:
+        def decide(self, reading):
+            return Stepping(1)
+
+        def summary(self, plant, readings):
+            return {"patterns": plant.patterns}
+
+    result = run_loop(spa35xs, Forever(), max_actions=5)
+    assert result.summary["patterns"] == 5
+    with pytest.raises(ConfigError):
+        run_loop(spa35xs, Forever(), max_actions=0)
+
+
+# -- environments ----------------------------------------------------------------------------
+def test_every_environment_value_has_a_source():
+    for chosen in environments().values():
+        for path in chosen.factors:
+            assert chosen.sources[path], (chosen.name, path)
+        assert chosen.sources["temperature"]
+
+
+def test_environments_act_on_the_named_parameters(spa35xs):
+    cold = in_environment(spa35xs, "cold")
+    factors = environment("cold").factors
+    assert cold.actuator.free_stroke == pytest.approx(
+        spa35xs.actuator.free_stroke * factors["actuator.free_stroke"])
+    assert cold.actuator.capacitance == pytest.approx(
+        spa35xs.actuator.capacitance * factors["actuator.capacitance"])
+    vacuum = in_environment(spa35xs, "vacuum")
+    ratio = environment("vacuum").factors["contact.friction.static_coefficient"]
+    assert vacuum.contact.friction.static_coefficient == pytest.approx(
+        spa35xs.contact.friction.static_coefficient * ratio)
+    assert in_environment(spa35xs, "ambient") is spa35xs
+    with pytest.raises(ConfigError, match="unknown environment"):
+        in_environment(spa35xs, "moon")
+
+
+def test_the_motor_works_in_every_environment_and_its_speed_changes():
+    """Belly et al. (2011), §8.1: SPA work cold, hot and in vacuum, with changed speed."""
+    tribometer = load_preset("SPA-tribometer")
+    ambient = simulate(tribometer, 20).metrics()["mean_speed"]
+    for name in ("cold", "hot", "vacuum"):
+        speed = simulate(in_environment(tribometer, name), 20).metrics()["mean_speed"]
+        assert speed > 0.1 * ambient
+        assert abs(speed / ambient - 1) > 0.05
+
+
+# -- tribotronic -----------------------------------------------------------------------------
+def test_layer_closed_form_matches_a_cycle_by_cycle_integration():
+    model = LayerModel()
+    wear_per_cycle, layer_volume = 1e-17, 1e-11
+    closed = advance(LayerState(), model, "sharp", 4e5, wear_per_cycle, layer_volume)
+    theta, damage, wear, fragments = 0.0, 0.0, 0.0, 0
+    form, rate = model.formation_rate["sharp"], model.damage_rate["sharp"]
+    substeps = 4
+    for _ in range(400_000 * substeps):  # explicit midpoint steps of a quarter cycle
+        h = 1.0 / substeps
+        middle = theta + 0.5 * h * form * (1 - theta)
+        wear += h * wear_per_cycle * ((1 - middle) + model.layer_wear_ratio * middle)
+        damage += h * rate * middle
+        theta += h * form * (1 - middle)
+        if damage >= 1.0:
+            wear += model.fragmentation_share * theta * layer_volume
+            theta *= 1 - model.fragmentation_share
+            damage, fragments = 0.0, fragments + 1
+    assert closed.fragmentations == fragments == 1
+    assert closed.coverage == pytest.approx(theta, rel=1e-3)
+    assert closed.wear_volume == pytest.approx(wear, rel=1e-3)
+
+
+def test_fragmentation_period_follows_the_damage_rate():
+    model = LayerModel()
+    state = advance(LayerState(coverage=1.0), model, "sharp", 2.9e5 * 3.5, 0.0, 1.0)
+    assert state.fragmentations == 3
+
+
+@pytest.fixture(scope="module")
+def surrogates():
+    tribometer = load_preset("SPA-tribometer")
+    nodes = np.linspace(0.6, 1.2, 5)
+    return tribometer, {"sharp": speed_surrogate(tribometer, "x2", nodes),
+                        "smooth": speed_surrogate(tribometer, "qst3", nodes)}
+
+
+def test_surrogate_agrees_with_full_simulation(surrogates):
+    tribometer, built = surrogates
+    for role in ("sharp", "smooth"):
+        error = surrogate_error(tribometer, built[role], [0.68, 0.97])
+        assert np.max(np.abs(error)) < 0.02, (role, error)
+
+
+def test_strategies_over_a_million_cycles(surrogates):
+    tribometer, built = surrogates
+    studies = {s: lifetime_study(tribometer, s, built, cycles=1e6) for s in
+               ("sharp", "smooth", "loop")}
+    for study in studies.values():
+        assert np.all(np.diff(study.wear_volume) >= 0)  # wear only grows
+        assert 0 <= study.coverage.min() and study.coverage.max() <= 1
+    # The sharp signal forms the layer fastest and fragments it most; the loop forms it as fast
+    # and keeps it as long as the smooth signal does.
+    assert studies["sharp"].fragmentations > studies["loop"].fragmentations
+    assert studies["loop"].lifetime > 2 * studies["sharp"].lifetime
+    early = studies["loop"].cycles <= 3e4
+    assert np.all(studies["loop"].coverage[early] >= studies["smooth"].coverage[early])
+    assert studies["loop"].summary["sharp_share"] < 0.5
+    assert material_budget(tribometer) > 0
+
+
+def test_surrogate_is_monotone_between_its_nodes():
+    surrogate = SpeedSurrogate("x2", np.array([0.5, 1.0, 1.5]), np.array([1.0, 2.0, 2.5]))
+    values = surrogate(np.linspace(0.5, 1.5, 50))
+    assert np.all(np.diff(values) >= 0)
+
+
+def test_tribotronic_needs_a_pin_on_pad_geometry(spa35xs, surrogates):
+    _, built = surrogates
+    with pytest.raises(ConfigError, match="pin-on-pad"):
+        lifetime_study(spa35xs, "loop", built)
+    with pytest.raises(ConfigError, match="unknown strategy"):
+        lifetime_study(load_preset("SPA-tribometer"), "random", built)
