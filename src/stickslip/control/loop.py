@@ -141,12 +141,25 @@ class Plant:
         self.record = record
         self.series: list[xr.Dataset] = []
         self._recent = (np.zeros(1), np.zeros(1))  # (time, position) of the last action
+        self._automatic = None
 
-    def _advance(self, driven: Motor, periods: int):
+    def _smooth_step(self) -> float:
+        """The step of the scanning ramps and holds: the given one, else the automatic step of
+        the motor's own drive (a slow ramp needs no finer step; the automatic step of a ramp of
+        a few mV would resolve an amplifier slew that does not happen)."""
+        if self.step is not None:
+            return self.step
+        if self._automatic is None:
+            from ..compile import automatic_step, linear_part
+
+            self._automatic = automatic_step(self.motor, linear_part(self.motor))
+        return self._automatic
+
+    def _advance(self, driven: Motor, periods: int, step: float | None = None):
         from ..simulate import simulate
 
         # The final state is exact whatever the output stride; thin the series unless recorded.
-        result = simulate(driven, periods, self.step, start=self.state,
+        result = simulate(driven, periods, self.step if step is None else step, start=self.state,
                           output_every=1 if self.record else OUTPUT_STRIDE)
         dataset = result.dataset
         time = dataset["time"].values + (0.0 if self.state is None else self.state.time)
@@ -184,10 +197,10 @@ class Plant:
             levels = self.voltage + (action.voltage - self.voltage) * 0.5 * (1 - np.cos(np.pi * phase))
             times = np.append(phase * action.ramp, action.ramp + action.hold)
             table = TabulatedSignal(times=tuple(times), voltages=tuple(np.append(levels, levels[-1])))
-            self._advance(self.motor.with_drive(table), 1)
+            self._advance(self.motor.with_drive(table), 1, self._smooth_step())
         elif isinstance(action, Wait):
             held = TabulatedSignal(times=(0.0, action.duration), voltages=(self.voltage,) * 2)
-            self._advance(self.motor.with_drive(held), 1)
+            self._advance(self.motor.with_drive(held), 1, self._smooth_step())
         else:
             raise ConfigError(f"action: expected Stepping, Scanning or Wait, got "
                               f"{type(action).__name__}")
