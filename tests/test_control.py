@@ -253,3 +253,54 @@ def test_tribotronic_needs_a_pin_on_pad_geometry(spa35xs, surrogates):
         lifetime_study(spa35xs, "loop", built)
     with pytest.raises(ConfigError, match="unknown strategy"):
         lifetime_study(load_preset("SPA-tribometer"), "random", built)
+
+
+# -- command line ----------------------------------------------------------------------------
+def _cli(capsys, *arguments):
+    from stickslip.cli import main
+
+    try:
+        code = main(list(arguments))
+    except SystemExit as exit:
+        code = exit.code
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_control_position_json_reports_error_resolution_and_time(capsys, tmp_path):
+    import json
+
+    code, out, err = _cli(capsys, "control", "position", "--target", "25um", "--resolution",
+                          "20nm", "--json", "--out", str(tmp_path / "loop.nc"))
+    assert code == 0, err
+    report = json.loads(out)
+    assert abs(report["final_error"]) <= report["resolution"] == pytest.approx(20e-9)
+    assert report["time_to_target"] > 0 and report["converged"]
+    assert (tmp_path / "loop.nc").exists()
+
+
+@pytest.mark.parametrize("arguments", [
+    ["control", "position", "--target", "2mm", "--stroke", "1mm"],
+    ["control", "position", "--target", "5um", "--tolerance", "-1nm"],
+    ["control", "position", "--target", "5um", "--resolution", "0nm"],
+    ["control", "position", "--target", "abc"],
+    ["control", "position", "--target", "5um", "--load", "constant", "--force", "-40N"],
+    ["control", "tribotronic", "--cycles", "-5"],
+    ["control", "tribotronic", "--preset", "SPA35XS"],
+    ["simulate", "--environment", "moon"],
+    ["identify", "targets.toml", "--environment", "cold", "--out", "fit"],
+])
+def test_control_mistakes_are_one_line_exit_2(capsys, arguments):
+    code, out, err = _cli(capsys, *arguments)
+    assert code == 2, (out, err)
+    assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_environment_option_reaches_every_motor_command(capsys):
+    import json
+
+    code, ambient, _ = _cli(capsys, "simulate", "--periods", "10", "--json")
+    code_cold, cold, err = _cli(capsys, "simulate", "--periods", "10", "--json",
+                                "--environment", "cold")
+    assert code == code_cold == 0, err
+    assert json.loads(cold)["mean_speed"] < json.loads(ambient)["mean_speed"]

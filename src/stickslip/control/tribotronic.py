@@ -117,11 +117,13 @@ class SpeedSurrogate:
     factors: np.ndarray
     speeds: np.ndarray
 
-    def __call__(self, factor):
+    def __post_init__(self):
         from scipy.interpolate import PchipInterpolator
 
-        factor = np.clip(factor, self.factors[0], self.factors[-1])
-        return PchipInterpolator(self.factors, self.speeds)(factor)
+        object.__setattr__(self, "_curve", PchipInterpolator(self.factors, self.speeds))
+
+    def __call__(self, factor):
+        return self._curve(np.clip(factor, self.factors[0], self.factors[-1]))
 
 
 def steady_speed(motor: Motor, signal: str, factor: float,
