@@ -166,6 +166,18 @@ def test_environments_act_on_the_named_parameters(spa35xs):
     assert vacuum.contact.friction.static_coefficient == pytest.approx(
         spa35xs.contact.friction.static_coefficient * ratio)
     assert in_environment(spa35xs, "ambient") is spa35xs
+    assert vacuum.slider.guidance_friction == 0  # no air bearing to replace
+
+
+def test_vacuum_replaces_the_tribometers_air_bearing_by_a_rolling_one():
+    tribometer = load_preset("SPA-tribometer")
+    assert tribometer.mechanism.guidance.kind == "air"
+    assert tribometer.slider.guidance_friction == 0
+    vacuum = in_environment(tribometer, "vacuum")
+    rolling = environment("vacuum").rolling_coefficient
+    assert vacuum.mechanism.guidance.kind == "rolling"
+    assert vacuum.slider.guidance_friction == pytest.approx(rolling * 5.35)
+    assert in_environment(tribometer, "cold").mechanism.guidance.kind == "air"
     with pytest.raises(ConfigError, match="unknown environment"):
         in_environment(spa35xs, "moon")
 

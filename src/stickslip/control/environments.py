@@ -11,6 +11,7 @@ moving mass' weight).
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -74,7 +75,23 @@ def in_environment(motor: Motor, name: str) -> Motor:
     values = {path: get_value(motor, path) * factor for path, factor in chosen.factors.items()
               if _has(motor, path)}
     changed = with_values(motor, values)
+    if chosen.guidance == "no-air-bearing":
+        changed = _without_air_bearing(changed, chosen.rolling_coefficient)
     return changed.replace(name=f"{motor.name} ({chosen.name})")
+
+
+def _without_air_bearing(motor: Motor, coefficient: float) -> Motor:
+    """An air-bearing guidance replaced by a rolling bearing of friction ``coefficient`` on the
+    load it carries (a mechanism without a guidance, or with another kind, is unchanged)."""
+    from ..mechanisms import Guidance
+
+    mechanism = motor.mechanism
+    guidance = getattr(mechanism, "guidance", None)
+    if guidance is None or guidance.kind != "air":
+        return motor
+    rolling = Guidance("rolling", coefficient, guidance.load, guidance.damping)
+    mechanism = dataclasses.replace(mechanism, guidance=rolling)
+    return motor.replace(mechanism=mechanism, slider=mechanism.driven_slider())
 
 
 def _has(motor: Motor, path: str) -> bool:
