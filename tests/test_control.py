@@ -316,3 +316,32 @@ def test_environment_option_reaches_every_motor_command(capsys):
                                 "--environment", "cold")
     assert code == code_cold == 0, err
     assert json.loads(cold)["mean_speed"] < json.loads(ambient)["mean_speed"]
+
+
+# -- long-term asymmetry ---------------------------------------------------------------------
+def test_long_term_asymmetry_follows_the_offset():
+    from stickslip.control.longterm import long_term_test
+    from stickslip.validation.control import fig_8_bench
+
+    symmetric = long_term_test(fig_8_bench(0.0), checkpoints=1)
+    # The hanging-mode fit's own scatter: 0.3 % on the tribometer's mirrored x².
+    assert symmetric.attrs["speed_asymmetry"] == pytest.approx(1.0, abs=1e-2)
+    assert symmetric.attrs["force_asymmetry"] == pytest.approx(1.0, abs=1e-2)
+    offset = long_term_test(fig_8_bench(2e-3), checkpoints=1)
+    mirrored = long_term_test(fig_8_bench(-2e-3), checkpoints=1)
+    # Fig.8.2-8.3: the backward direction faster and stronger; the offset's sign swaps them.
+    assert offset.attrs["speed_asymmetry"] > 1.2 and offset.attrs["force_asymmetry"] > 1.2
+    assert mirrored.attrs["speed_asymmetry"] < 1 / 1.2
+    assert float(offset.speed_forward[-1]) > 0 > float(offset.speed_backward[-1])
+    assert float(offset.force_forward[-1]) > 0 > float(offset.force_backward[-1])
+
+
+def test_long_term_layer_running_in_changes_force():
+    from stickslip.control.longterm import long_term_test
+    from stickslip.validation.control import fig_8_bench
+
+    test = long_term_test(fig_8_bench(0.0), cycles=1e5, checkpoints=2)
+    assert test.coverage.values[0] == 0 and test.coverage.values[-1] > 0.9
+    assert test.force_forward.values[0] != pytest.approx(test.force_forward.values[-1], rel=0.02)
+    with pytest.raises(ConfigError):
+        long_term_test(fig_8_bench(0.0), checkpoints=0)

@@ -108,3 +108,61 @@ def _():
     tribometer = load_preset("SPA-tribometer")
     surrogate = speed_surrogate(tribometer, "x2")
     return float(np.max(np.abs(surrogate_error(tribometer, surrogate, [0.68, 0.97]))))
+
+
+# -- long-term asymmetry (§8.2) ----------------------------------------------------------------
+BENCH_PRELOAD = 50.0  # [N] assumption, see fig_8_bench
+BENCH_OFFSET = 2e-3  # [m] on a 10 mm arm, assumption, see fig_8_bench
+
+
+def fig_8_bench(offset: float = BENCH_OFFSET):
+    """The harsh-environment bench of Fig.8.1 as the model sees it: the tribometer (the bench is
+    its upgrade, §8.1) with a preload of BENCH_PRELOAD (assumption: the bench's preload is not
+    given; 4-7 N of thrust need μs·F_N above 7 N, and the model's blocked force is about a
+    quarter of μs·F_N, so 50 N puts its speeds at Fig.8.2's) and the friction line ``offset``
+    off the thrust axis on a 10 mm arm (§3.1.1.4, §8.2; 2 mm: assumption sized to Fig.8.2's
+    speed ratio 10/7)."""
+    import dataclasses
+
+    from ..config import load_preset
+    from ..motor import ThrustOffset
+
+    tribometer = load_preset("SPA-tribometer")
+    contact = dataclasses.replace(
+        tribometer.contact, normal_force=BENCH_PRELOAD,
+        thrust_offset=ThrustOffset(offset, 10e-3) if offset else None)
+    return tribometer.replace(contact=contact, name="Fig.8.1 bench (tribometer, 50 N)")
+
+
+def _long_term(offset: float):
+    from ..control.longterm import long_term_test
+
+    return long_term_test(fig_8_bench(offset), checkpoints=2)
+
+
+_FORCE_DEPARTURE = ("the model's hanging-mode blocked force is about a quarter of μs·F_N, the "
+                    "deficit of Fig.6.13's forces (validation/presets_chapter6.py); the speeds, "
+                    "which the preload and offset were sized to, agree")
+for _key, _reference, _figure, _kind in (
+        ("speed_forward", 7e-3, "Fig.8.2", "speed"), ("speed_backward", -10e-3, "Fig.8.2", "speed"),
+        ("force_forward", 4.0, "Fig.8.3", "force"), ("force_backward", -7.0, "Fig.8.3", "force")):
+    def _register(key=_key, reference=_reference, figure=_figure, kind=_kind):
+        @check(f"control-long-term-{key.replace('_', '-')}",
+               quantity=f"Fig.8.1 bench after 1e6 cycles under elastic load: {key.replace('_', ' ')}"
+                        " (offset 2 mm)",
+               source=f"{figure}: long-term test with the original 1st bodies", reference=reference,
+               unit="mm/s" if kind == "speed" else "N", rel_tol=0.20, quick=False,
+               departure=_FORCE_DEPARTURE if kind == "force" else "")
+        def _():
+            return float(_long_term(BENCH_OFFSET)[key].values[-1])
+
+    _register()
+
+
+@check("control-long-term-colocated-symmetric", quantity="Fig.8.1 bench with the friction line "
+       "on the thrust axis: speed asymmetry |v−|/v+ − 1 after 1e6 cycles",
+       source="§8.2, Fig.8.4-8.5: the symmetric test (the model is symmetric only without the "
+              "offset: with the identical motor, the 1st bodies must have cancelled its effect)",
+       reference=0.0, unit="%", abs_tol=0.01, quick=False)
+def _():
+    return _long_term(0.0).attrs["speed_asymmetry"] - 1.0
