@@ -54,6 +54,7 @@ REQUIRED = {
     ("modes", "export"): ["--geometry", "cantilever", "--out", "{tmp}/modes.vtu"],
     ("control", "position"): ["--target", "5um"],
     ("control", "tribotronic"): ["--cycles", "1e4"],
+    ("control", "track"): ["--blocks", "1", "--cycles-per-block", "20"],
     ("platform",): [PLATFORM, "--target", "1um,0urad,0urad", "--calibration-periods", "2"],
 }
 MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", "admittance",

@@ -1,4 +1,5 @@
-"""`stickslip control position|tribotronic`: closed loops on the motor (§2.2.5, §8.5)."""
+"""`stickslip control position|track|tribotronic`: closed loops on the motor (§2.2.5, §8.4,
+§8.5)."""
 
 from __future__ import annotations
 
@@ -42,6 +43,21 @@ def register(subparsers) -> None:
     add_output_options(position, out=(".nc", ".zarr"),
                        out_help="write the loop's history (one row per action)")
     position.set_defaults(handler=run_position)
+
+    track = commands.add_parser(
+        "track", help="resonance tracking of a two-mode motor under a drifting mode (§8.4)",
+        description="Run a two-mode (ultrasonic) motor in blocks of cycles while one mode's "
+                    "frequency drifts; compare the drive tuned once at the start with the drive "
+                    "that measures the mode again after each block and retunes C, D and Φ "
+                    "(Eq.6.11), and with the undrifted motor.")
+    add_motor_options(track)
+    track.add_argument("--drift", default="2%", help="drift of the mode over the run (2%%)")
+    track.add_argument("--mode", type=int, default=1, help="the drifting mode, 1 or 2 (1)")
+    track.add_argument("--blocks", type=int, default=10, help="blocks of the run (10)")
+    track.add_argument("--cycles-per-block", type=int, default=200,
+                       help="drive cycles per block (200)")
+    add_output_options(track, out=(".nc", ".zarr"), out_help="write the per-block speeds")
+    track.set_defaults(handler=run_track, preset=None)
 
     tribotronic = commands.add_parser(
         "tribotronic", help="3rd-body layer over 1e6 cycles: open-loop signals vs the loop (§8.5)",
@@ -112,6 +128,53 @@ def run_position(args) -> int:
               f"scanning voltage held {shown(summary['scan_voltage'], 'V', '.4g')}")
     report_written(args, targets["out"], targets["plot"])
     return 0 if summary["converged"] else 1
+
+
+def _fraction(text: str, option: str) -> float:
+    from ..units import quantity
+
+    value = quantity(text, "dimensionless", option)
+    if not math.isfinite(value):
+        raise ConfigError(f"{option}: must be finite, got {text!r}")
+    return value
+
+
+def run_track(args) -> int:
+    from ..control.tracking import tracking_study
+
+    targets = output_targets(args)
+    if args.preset is None and args.config is None:
+        args.preset = "US-SPA"  # the two-mode motor of §6.2.4
+    motor = load_motor_from(args)
+    if args.mode not in (1, 2):
+        raise ConfigError(f"--mode: 1 or 2, got {args.mode}")
+    study = tracking_study(motor, _fraction(args.drift, "--drift"), args.blocks,
+                           args.cycles_per_block, args.mode - 1)
+    if targets["out"] is not None:
+        write_dataset(study, targets["out"], "stickslip resonance tracking",
+                      what="control track", metrics=dict(study.attrs))
+    if targets["plot"] is not None:
+        from ..control.plots import plot_tracking
+
+        plot_tracking(study, targets["plot"])
+    report = {"motor": motor.name, **motor_source(args, motor), **study.attrs,
+              "speed_undrifted": float(study["speed_undrifted"].values[-1]),
+              "speed_fixed": float(study["speed_fixed"].values[-1]),
+              "speed_tracked": float(study["speed_tracked"].values[-1]),
+              "tracked_frequency": float(study["tracked_frequency"].values[-1])}
+    if args.json:
+        print_json(report)
+    else:
+        print(f"{motor.name}: mode {args.mode} drifts {study.attrs['drift'] * 100:.3g} % over "
+              f"{args.blocks} blocks of {args.cycles_per_block} cycles")
+        for name in ("undrifted", "fixed", "tracked"):
+            print(f"  {name:9s} last block {shown(report['speed_' + name], 'mm/s', '8.3g')}")
+        print(f"  last third, against the undrifted motor: fixed drive "
+              f"{study.attrs['fixed_speed_ratio'] * 100:.1f} %, tracked drive "
+              f"{study.attrs['tracked_speed_ratio'] * 100:.1f} % (tracked at "
+              f"{shown(report['tracked_frequency'], 'kHz', '.5g')})")
+    report_written(args, targets["out"], targets["plot"])
+    return 0
 
 
 def run_tribotronic(args) -> int:

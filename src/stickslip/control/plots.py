@@ -55,3 +55,23 @@ def plot_tribotronic(studies, path=None):
         axis.grid(alpha=0.3)
     axes[0].set_title("tribotronic loop vs open-loop signals (3rd-body layer surrogate)")
     return finish(figure, path)
+
+
+def plot_tracking(study, path=None):
+    """Speed per block of the undrifted, fixed and tracked drives, and the drift."""
+    plt = _pyplot()
+    figure, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True,
+                                         gridspec_kw={"height_ratios": [3, 1]})
+    block = study["block"].values
+    for name in ("undrifted", "fixed", "tracked"):
+        top.plot(block, study[f"speed_{name}"].values * 1e3, marker="o", label=name)
+    top.set_ylabel("mean speed [mm/s]")
+    top.legend(loc="best")
+    top.grid(alpha=0.3)
+    top.set_title(f"{study.attrs['motor']}: resonance tracking under a "
+                  f"{study.attrs['drift'] * 100:.3g} % drift")
+    bottom.plot(block, study["drift"].values * 100, color="0.3")
+    bottom.set_ylabel("drift [%]")
+    bottom.set_xlabel(f"block of {study.attrs['cycles_per_block']} cycles")
+    bottom.grid(alpha=0.3)
+    return finish(figure, path)
