@@ -56,6 +56,9 @@ REQUIRED = {
     ("control", "tribotronic"): ["--cycles", "1e4"],
     ("control", "track"): ["--blocks", "1", "--cycles-per-block", "20"],
     ("platform",): [PLATFORM, "--target", "1um,0urad,0urad", "--calibration-periods", "2"],
+    ("ultrasonic", "tune"): ["--preset", "US-SPA", "--amplitudes", "2.78um,2.76um"],
+    ("ultrasonic", "size"): ["--bounds", "0.33mm,0.39mm"],
+    ("ultrasonic", "heat"): ["--preset", "US-SPA"],
 }
 MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", "admittance",
                                          "datasheet", "noise", "signals", "contact", "identify",
@@ -66,7 +69,8 @@ PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals
                                          ("contact", "hertz"), ("validate",), ("identify",), ("design",),
                                          ("modes", "import"), ("modes", "fem"),
                                          ("modes", "export"), ("run",), ("scan",),
-                                         ("capacity",), ("power",), ("wear",))]
+                                         ("capacity",), ("power",), ("wear",),
+                                         ("ultrasonic", "size"))]
 JSON = [c for c in REQUIRED
         if c not in (("datasheet",), ("tribology", "circuit"), ("validate",),
                      ("modes", "export"))]
