@@ -345,3 +345,50 @@ def test_long_term_layer_running_in_changes_force():
     assert test.force_forward.values[0] != pytest.approx(test.force_forward.values[-1], rel=0.02)
     with pytest.raises(ConfigError):
         long_term_test(fig_8_bench(0.0), checkpoints=0)
+
+
+# -- resonance tracking ----------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def us_spa():
+    return load_preset("US-SPA")
+
+
+def test_tracking_keeps_the_speed_when_the_second_mode_drifts(us_spa):
+    from stickslip.control.tracking import tracking_study
+
+    study = tracking_study(us_spa, drift=0.05, blocks=4, cycles_per_block=100, mode=1)
+    assert study.attrs["tracked_speed_ratio"] > 0.9
+    assert study.attrs["fixed_speed_ratio"] < 0.8
+    # The retuned harmonic weight grows as the harmonic falls off its drifting mode.
+    assert study["tracked_D"].values[-1] > study["tracked_D"].values[0]
+
+
+def test_tracking_a_first_mode_drift(us_spa):
+    from stickslip.control.tracking import tracking_study
+
+    study = tracking_study(us_spa, drift=0.02, blocks=3, cycles_per_block=100, mode=0)
+    assert abs(study.attrs["tracked_speed_ratio"] - 1) < 0.1
+    # The tracked drive follows the mode: the last block's frequency moved with the drift.
+    drifted = us_spa.drive.frequency * (1 + float(study["drift"].values[-1]))
+    assert study["tracked_frequency"].values[-1] == pytest.approx(drifted, rel=0.01)
+
+
+def test_measured_resonance_finds_a_drifted_mode(us_spa):
+    from stickslip.control.tracking import measured_resonance, with_mode_drift
+
+    base = measured_resonance(us_spa, 22.0e3)
+    shifted = measured_resonance(with_mode_drift(us_spa, 0.03), base)
+    assert shifted / base == pytest.approx(1.03, rel=2e-3)
+
+
+def test_tracking_needs_a_modal_motor_and_sane_settings(spa35xs, us_spa):
+    from stickslip.control.tracking import tracking_study, with_mode_drift
+
+    with pytest.raises(ConfigError, match="modal structure"):
+        with_mode_drift(spa35xs, 0.02)
+    with pytest.raises(ConfigError):
+        with_mode_drift(us_spa, 0.9)
+    with pytest.raises(ConfigError):
+        with_mode_drift(us_spa, 0.02, mode=7)
+    with pytest.raises(ConfigError):
+        tracking_study(us_spa, blocks=0)
