@@ -54,6 +54,9 @@ REQUIRED = {
     ("serve",): ["--port", "0"],
     ("modes", "export"): ["--geometry", "cantilever", "--out", "{tmp}/modes.vtu"],
     ("fmu", "export"): ["--out", "{tmp}/motor.fmu"],
+    ("control", "position"): ["--target", "5um"],
+    ("control", "tribotronic"): ["--cycles", "1e4"],
+    ("control", "track"): ["--blocks", "1", "--cycles-per-block", "20"],
     ("platform",): [PLATFORM, "--target", "1um,0urad,0urad", "--calibration-periods", "2"],
     ("ultrasonic", "tune"): ["--preset", "US-SPA", "--amplitudes", "2.78um,2.76um"],
     ("ultrasonic", "size"): ["--bounds", "0.33mm,0.39mm"],
@@ -61,7 +64,8 @@ REQUIRED = {
 }
 MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", "admittance",
                                          "datasheet", "noise", "signals", "contact", "identify",
-                                         "run", "scan", "capacity", "power", "fmu")]
+                                         "run", "scan", "capacity", "power", "fmu",
+                                         "control")]
 DRIVE = [("simulate",), ("loadcurve",), ("noise",), ("signals", "compare"), ("power",)]
 SIGNAL = DRIVE + [("map",)]
 PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals", "optimise"),
@@ -69,7 +73,7 @@ PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals
                                          ("modes", "import"), ("modes", "fem"),
                                          ("modes", "export"), ("run",), ("scan",),
                                          ("capacity",), ("power",), ("wear",),
-                                         ("fmu", "export"), ("serve",))]
+                                         ("fmu", "export"), ("serve",),
                                          ("ultrasonic", "size"))]
 JSON = [c for c in REQUIRED
         if c not in (("datasheet",), ("tribology", "circuit"), ("validate",),
