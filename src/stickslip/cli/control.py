@@ -46,7 +46,7 @@ def register(subparsers) -> None:
 
     track = commands.add_parser(
         "track", help="resonance tracking of a two-mode motor under a drifting mode (§8.4)",
-        description="Run a two-mode (ultrasonic) motor in blocks of cycles while one mode's "
+        description="Run a two-mode (ultrasonic) motor, e.g. --preset US-SPA, in blocks of cycles while one mode's "
                     "frequency drifts; compare the drive tuned once at the start with the drive "
                     "that measures the mode again after each block and retunes C, D and Φ "
                     "(Eq.6.11), and with the undrifted motor.")
@@ -57,11 +57,12 @@ def register(subparsers) -> None:
     track.add_argument("--cycles-per-block", type=int, default=200,
                        help="drive cycles per block (200)")
     add_output_options(track, out=(".nc", ".zarr"), out_help="write the per-block speeds")
-    track.set_defaults(handler=run_track, preset=None)
+    track.set_defaults(handler=run_track)
 
     tribotronic = commands.add_parser(
         "tribotronic", help="3rd-body layer over 1e6 cycles: open-loop signals vs the loop (§8.5)",
-        description="Compare open-loop sharp (x²), open-loop smooth (QST) and the tribotronic "
+        description="On a pin-on-pad motor (e.g. --preset SPA-tribometer), compare open-loop "
+                    "sharp (x²), open-loop smooth (QST) and the tribotronic "
                     "loop that forms the 3rd-body layer with the sharp signal, keeps it with "
                     "the smooth one and switches back when the speed drops (a surrogate of the "
                     "full model; the layer model's parameters are assumptions, see "
@@ -75,7 +76,7 @@ def register(subparsers) -> None:
     tribotronic.add_argument("--smooth", default="qst3", help="the smooth signal (qst3)")
     add_output_options(tribotronic, out=(".csv",),
                        out_help="write the per-block history of the three strategies")
-    tribotronic.set_defaults(handler=run_tribotronic, preset=None)
+    tribotronic.set_defaults(handler=run_tribotronic)
 
 
 def _load(args):
@@ -143,8 +144,6 @@ def run_track(args) -> int:
     from ..control.tracking import tracking_study
 
     targets = output_targets(args)
-    if args.preset is None and args.config is None:
-        args.preset = "US-SPA"  # the two-mode motor of §6.2.4
     motor = load_motor_from(args)
     if args.mode not in (1, 2):
         raise ConfigError(f"--mode: 1 or 2, got {args.mode}")
@@ -185,8 +184,6 @@ def run_tribotronic(args) -> int:
         raise ConfigError(f"--cycles: must be >= 1, got {args.cycles:g}")
     if not (math.isfinite(args.block) and 1 <= args.block <= args.cycles):
         raise ConfigError(f"--block: must be between 1 and --cycles, got {args.block:g}")
-    if args.preset is None and args.config is None:
-        args.preset = "SPA-tribometer"  # the lifetime tests' motor (chapter 4)
     motor = load_motor_from(args)
     studies = compare_strategies(motor, args.sharp, args.smooth, args.cycles, args.block)
     strategies = [key for key in studies if key != "surrogates"]
