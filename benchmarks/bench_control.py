@@ -26,18 +26,12 @@ from stickslip.control.tribotronic import (compare_strategies, lifetime_study,  
                                            speed_surrogate)
 from stickslip.simulate import simulate  # noqa: E402
 from stickslip.tribology.wear import OPERATING_CYCLE_PATH  # noqa: E402
+from timing import median_time  # noqa: E402
 
 REPEATS = 5
 CYCLES = 1e6
 
 
-def _median(function, repeats=REPEATS):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def main() -> None:
@@ -45,11 +39,12 @@ def main() -> None:
     simulate(tribometer, 2)  # JIT warm-up
     surrogates = {"sharp": speed_surrogate(tribometer, "x2"),
                   "smooth": speed_surrogate(tribometer, "qst3")}
-    build = _median(lambda: compare_strategies(tribometer, cycles=1e3), repeats=1)
-    study = _median(lambda: lifetime_study(tribometer, "loop", surrogates, cycles=CYCLES))
+    build = median_time(lambda: compare_strategies(tribometer, cycles=1e3), 1)
+    study = median_time(lambda: lifetime_study(tribometer, "loop", surrogates, cycles=CYCLES),
+                        REPEATS)
     # Baseline: the full model, 40 patterns, as operating cycles of 2 mm at its speed.
     speed = simulate(tribometer, 40).metrics()["mean_speed"]
-    full = _median(lambda: simulate(tribometer, 40))
+    full = median_time(lambda: simulate(tribometer, 40), REPEATS)
     patterns_per_cycle = OPERATING_CYCLE_PATH / speed * tribometer.drive.frequency
     full_cycles_per_second = 40 / patterns_per_cycle / full
     print(f"tribotronic study, SPA-tribometer, {CYCLES:.0e} operating cycles (medians of {REPEATS})")

@@ -11,8 +11,6 @@ hybrid / lumped. Run: python benchmarks/bench_modal.py
 from __future__ import annotations
 
 import os
-import statistics
-import time
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
@@ -24,6 +22,7 @@ from stickslip.fem.geometries import load_geometry  # noqa: E402
 from stickslip.simulate import run_compiled, simulate  # noqa: E402
 from stickslip.structure.modal import ModalModel, cempf  # noqa: E402
 from stickslip.structure.modal_structure import ModalStructure  # noqa: E402
+from timing import median_time  # noqa: E402
 
 PERIODS = 20
 REPEATS = 11
@@ -31,14 +30,6 @@ COMPUTED_MODES = 12
 RETAINED_MODES = 6
 
 
-def median_time(function) -> float:
-    function()  # warm-up (JIT, caches)
-    times = []
-    for _ in range(REPEATS):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def six_mode_structure() -> ModalStructure:
@@ -56,8 +47,9 @@ def main() -> None:
     rows = []
     for name, motor in (("lumped (preset)", lumped), (f"{RETAINED_MODES} modes", hybrid)):
         compiled = compile_motor(motor, PERIODS)
-        rows.append((name, median_time(lambda: simulate(motor, PERIODS)),
-                     median_time(lambda: run_compiled(compiled)), compiled.grid.step_set.size,
+        rows.append((name, median_time(lambda: simulate(motor, PERIODS), REPEATS, warm_up=True),
+                     median_time(lambda: run_compiled(compiled), REPEATS, warm_up=True),
+                     compiled.grid.step_set.size,
                      compiled.part.A.shape[0]))
     frequencies = ", ".join(f"{m.frequency:.0f}" for m in structure.retained_model.modes)
     print(f"SPA-tribometer, {PERIODS} periods of {lumped.drive.name} at "

@@ -41,17 +41,11 @@ from stickslip.compile import (_compile_motor, automatic_step, compile_motor,  #
                                drive_voltage, linear_part, time_grid)
 from stickslip.config import load_preset  # noqa: E402
 from stickslip.piezo import slew_corners, slew_windows  # noqa: E402
+from timing import median_time  # noqa: E402
 
 SECTIONS = ("blas", "voltage", "stream", "batch", "map", "cli")
 
 
-def median_time(function, repeats: int = 9) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def bench_blas(motor) -> None:
