@@ -392,3 +392,19 @@ def test_tracking_needs_a_modal_motor_and_sane_settings(spa35xs, us_spa):
         with_mode_drift(us_spa, 0.02, mode=7)
     with pytest.raises(ConfigError):
         tracking_study(us_spa, blocks=0)
+
+
+def test_a_speed_map_per_environment(capsys, tmp_path):
+    """§8.1: the same map command in another environment; the speeds change, the motor works."""
+    import xarray as xr
+
+    maps = {}
+    for name in ("ambient", "cold"):
+        out = tmp_path / f"{name}.nc"
+        code, _, err = _cli(capsys, "map", "--preset", "SPA-tribometer", "--environment", name,
+                            "--frequencies", "400Hz:800Hz:2", "--voltages", "150V:150V:1",
+                            "--directions", "1", "--workers", "1", "--quiet", "--out", str(out))
+        assert code == 0, err
+        with xr.open_dataset(out) as dataset:
+            maps[name] = dataset["mean_speed"].values.ravel()
+    assert np.all(maps["cold"] > 0) and np.all(maps["cold"] < maps["ambient"])
