@@ -131,6 +131,42 @@ def _normal_parameters(separation) -> np.ndarray:
     return vector
 
 
+def _generator(part: LinearPart) -> tuple[np.ndarray, int, int]:
+    """Augmented generator M of the linear part with inputs held up to second order, and
+    (q driving inputs, m inputs in all).
+
+    M = [[A, B, 0, 0], [0, 0, I, 0], [0, 0, 0, I], [0, 0, 0, 0]]: the top row of exp(M·h) is
+    [Φ, J0, J1, J2] with Jk = ∫0^h Φ(h - s)·B·s^k/k! ds, the responses to inputs constant,
+    linear and quadratic in time over the step. exp(M·2h) = exp(M·h)², which gives the halved
+    steps of the error-controlled kernel from one exponential.
+    """
+    n = part.A.shape[0]
+    driving = [part.B_piezo] if part.B_external is None else [part.B_piezo, part.B_external]
+    inputs = np.column_stack([*driving, part.B_contact, part.b_constant])
+    m = inputs.shape[1]
+    M = np.zeros((n + 3 * m, n + 3 * m))
+    M[:n, :n] = part.A
+    M[:n, n:n + m] = inputs
+    M[n:n + 2 * m, n + m:] = np.eye(2 * m)
+    return M, len(driving), m
+
+
+def _hold_matrices(part: LinearPart, E: np.ndarray, h: float, q: int, m: int):
+    """(Φ, Γp0, Γp1, Γp2, Γc0, Γc_hold, Γe) over a step h from E = exp(M·h) (:func:`_generator`).
+
+    An input u(σ) = a + b·σ + c·σ², σ = s/h in [0, 1], adds Γ0·a + Γ1·b + Γ2·c to the state:
+    Γ0 = J0, Γ1 = J1/h, Γ2 = 2·J2/h².
+    """
+    n = part.A.shape[0]
+    Phi = E[:n, :n]
+    G0 = E[:n, n:n + m]
+    G1 = E[:n, n + m:n + 2 * m] / h
+    G2 = E[:n, n + 2 * m:] * (2.0 / (h * h))
+    non_smooth = np.isin(part.law_ids, (COULOMB, NORMAL_CONTACT, END_STOP))
+    hold = np.where(non_smooth[None, :], G0[:, q:-1], G1[:, q:-1])
+    return Phi, G0[:, :q], G1[:, :q], G2[:, :q], G0[:, q:-1], hold, G0[:, -1]
+
+
 def discretise(part: LinearPart, h: float):
     """Exact discretisation over a step h: (Φ, Γp0, Γp1, Γc0, Γc_hold, Γe).
 
@@ -140,23 +176,28 @@ def discretise(part: LinearPart, h: float):
     (an end stop too) instead (zero-order), which keeps stick and separation exact and free of the ringing a linear
     hold gives a non-smooth force.
     """
-    n = part.A.shape[0]
-    driving = [part.B_piezo] if part.B_external is None else [part.B_piezo, part.B_external]
-    q = len(driving)
-    inputs = np.column_stack([*driving, part.B_contact, part.b_constant])
-    m = inputs.shape[1]
-    Z = np.zeros((n + 2 * m, n + 2 * m))
-    Z[:n, :n] = part.A * h
-    Z[:n, n:n + m] = inputs * h
-    Z[n:n + m, n + m:] = np.eye(m)
-    E = expm(Z)
-    Phi = E[:n, :n]
-    G0 = E[:n, n:n + m]
-    G1 = E[:n, n + m:]
-    non_smooth = np.isin(part.law_ids, (COULOMB, NORMAL_CONTACT, END_STOP))
-    hold = np.where(non_smooth[None, :], G0[:, q:-1], G1[:, q:-1])
-    drive0, drive1 = (G0[:, 0], G1[:, 0]) if q == 1 else (G0[:, :q], G1[:, :q])
-    return Phi, drive0, drive1, G0[:, q:-1], hold, G0[:, -1]
+    M, q, m = _generator(part)
+    Phi, drive0, drive1, _, contact0, hold, constant = _hold_matrices(part, expm(M * h), h, q, m)
+    if q == 1:
+        drive0, drive1 = drive0[:, 0], drive1[:, 0]
+    return Phi, drive0, drive1, contact0, hold, constant
+
+
+def discretise_levels(part: LinearPart, h_values, levels: int) -> tuple:
+    """The discretisations of the steps h·2^-l, l = 0..levels-1, for each h of ``h_values``:
+    (Φ, Γp0, Γp1, Γp2, Γc0, Γc_hold, Γe), each stacked (sets, levels, ...), driving inputs as
+    columns. One exponential per h, at the finest level; each coarser level is its square."""
+    M, q, m = _generator(part)
+    per_set = []
+    for h in h_values:
+        finest = h / 2 ** (levels - 1)
+        E = expm(M * finest)
+        ladder = []
+        for level in range(levels - 1, -1, -1):
+            ladder.append(_hold_matrices(part, E, h / 2 ** level, q, m))
+            E = E @ E
+        per_set.append([np.stack(parts) for parts in zip(*ladder[::-1])])
+    return tuple(np.ascontiguousarray(np.stack(parts)) for parts in zip(*per_set))
 
 
 # Contact stiffness standing for a stuck Coulomb contact, per kg of the lighter body [N/m/kg].
@@ -222,6 +263,48 @@ def automatic_step(motor: Motor, part: LinearPart) -> float:
             motor.amplifier.current_limit, motor.amplifier.limit(-1.0))
         h = min(h, slew_time / 4)  # the faster of the rising and falling ramps
     return h
+
+
+# Error control (issue 11). The kernel steps each grid step ("base step") in 2^-l fractions,
+# l = 0..levels-1, chosen by the local error estimate; the base steps end on the breakpoints.
+DEFAULT_TOLERANCE = 1e-4
+BASE_STEPS_PER_PATTERN = 40  # base steps per drive pattern (the longest step taken)
+FINEST_PER_CONTACT_STEP = 64  # the finest substep: automatic_step / this, or finer
+FIXED_STEP_LEVELS = 11  # halvings available to a given step whose contact solve fails
+
+
+def checked_tolerance(tolerance) -> float:
+    """A tolerance of the error-controlled kernel: a number in (0, 0.1]."""
+    if isinstance(tolerance, bool) or not isinstance(tolerance, numbers.Real):
+        raise ConfigError(f"tolerance: expected a number, got {tolerance!r:.60}")
+    tolerance = float(tolerance)
+    if not 0.0 < tolerance <= 0.1:  # NaN fails this too
+        raise ConfigError(f"tolerance must be in (0, 0.1], got {tolerance:.6g}")
+    return tolerance
+
+
+def longest_step(motor: Motor, part: LinearPart) -> float:
+    """Base step of the error-controlled kernel: 1/BASE_STEPS_PER_PATTERN of the pattern, and
+    no longer than :func:`automatic_step`'s Stribeck bound (a Coulomb slip equation with one
+    root at every step length)."""
+    h = motor.drive.pattern_duration / BASE_STEPS_PER_PATTERN
+    slope = (motor.contact.friction.stribeck_slope(motor.contact.normal_force)
+             if motor.contact.friction.name == "coulomb" else 0.0)
+    if slope > 0:
+        mobility = abs(float(part.C_relative[0] @ part.B_contact[:, 0]))
+        h = min(h, 0.5 / (slope * mobility))
+    return h
+
+
+def step_levels(longest: float, finest: float) -> int:
+    """Levels 0..L-1 of halvings from ``longest`` down to ``finest`` or below."""
+    return 1 + max(0, int(np.ceil(np.log2(longest / finest) - 1e-9)))
+
+
+def force_scales(motor: Motor, part: LinearPart) -> np.ndarray:
+    """Force of each contact the kernel's error estimate is relative to [N]: its nominal normal
+    force (the normal contact: the motor's preload)."""
+    return np.where(part.normal_force > 0, part.normal_force, motor.contact.normal_force)
 
 
 @dataclass
@@ -331,6 +414,16 @@ class CompiledMotor:
     matrices: tuple  # stacked (Φ, Γp0, Γp1, Γc0, Γc_hold, Γe) over h_values
     external_force: np.ndarray | None = None  # [N] on the grid, a time-varying slider load
     start: RunState | None = None  # the state the run continues from, None: from rest
+    # The error-controlled kernel's (None: the fixed-step kernel of integrate_batch): matrices
+    # per set and level (discretise_levels), the driving inputs at the grid's times and the
+    # midpoints of its steps (rows 0, 1/2, 1, 3/2, ...), the tolerance (inf: a given step,
+    # halved only where the contact solve does not converge) and each contact's force scale.
+    levels: tuple | None = None
+    inputs_midpoints: np.ndarray | None = None
+    tolerance: float = float("inf")
+    force_scale: np.ndarray | None = None
+    voltage_midpoints: np.ndarray | None = None  # the applied voltage there [V]
+    record_time: np.ndarray | None = None  # [s] of the last run's records (simulate.run_compiled)
 
     @property
     def inputs(self) -> np.ndarray:
@@ -384,12 +477,24 @@ def checked_step(step, drive) -> float:
 
 
 def compile_motor(motor: Motor, periods: int, step: float | None = None,
-                  start: RunState | None = None) -> CompiledMotor:
-    """Arrays for the kernel: ``periods`` drive periods, from rest or from ``start``."""
+                  start: RunState | None = None,
+                  tolerance: float | None = None) -> CompiledMotor:
+    """Arrays for the kernel: ``periods`` drive periods, from rest or from ``start``.
+
+    ``tolerance`` (relative local error of the contact forces per step, see
+    :data:`DEFAULT_TOLERANCE`): the error-controlled kernel, on base steps of
+    :func:`longest_step` halved where the error estimate asks. ``step``: that fixed step, halved
+    only where the contact solve does not converge. Neither: the fixed automatic step of the
+    batch kernel (:func:`stickslip.kernel.integrator.integrate_batch`).
+    """
     expect(motor, Motor, "motor")
     periods = checked_periods(periods)
+    if step is not None and tolerance is not None:
+        raise ConfigError("give a step or a tolerance, not both")
     if step is not None:
         checked_step(step, motor.drive)
+    if tolerance is not None:
+        tolerance = checked_tolerance(tolerance)
     check_amplifier(motor)
     part = linear_part(motor)
     start_voltage = 0.0
@@ -404,17 +509,49 @@ def compile_motor(motor: Motor, periods: int, step: float | None = None,
                               f"{start.contacts[0].shape[1]} contacts on {part.law_ids.size}")
         part.initial_state = np.array(start.state, dtype=float)
         start_voltage = float(start.voltage)
-    h_target = automatic_step(motor, part) if step is None else step
-    grid = time_grid(motor.drive, periods, h_target,
-                     slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance,
-                                  start_level=start_voltage))
-    command, voltage = drive_voltage(motor, grid, start_voltage)
+    automatic = automatic_step(motor, part)
+    if tolerance is not None:
+        h_target = longest_step(motor, part)
+        levels = step_levels(h_target, automatic / FINEST_PER_CONTACT_STEP)
+    else:
+        h_target = automatic if step is None else step
+        levels = FIXED_STEP_LEVELS
+    corners = slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance,
+                           start_level=start_voltage)
+    grid = time_grid(motor.drive, periods, h_target, corners)
+    ladder = step is not None or tolerance is not None
+    # The error-controlled kernel holds the inputs quadratic over a step: it needs them at the
+    # midpoints of the steps too (exact for the parabolic x² and the slew ramps).
+    sampled = _with_midpoints(grid) if ladder else grid
+    command, voltage = drive_voltage(motor, sampled, start_voltage)
     actuator = motor.actuator
     piezo_force = actuator.piezo_force(voltage, motor.drive.amplitude)
-    per_h = [discretise(part, h) for h in grid.h_values]
-    matrices = tuple(np.ascontiguousarray(np.stack(parts)) for parts in zip(*per_h))
     offset = 0.0 if start is None else float(start.time)  # a time-varying load runs on
-    external = (motor.slider.load.external_force(grid.time + offset)
+    external = (motor.slider.load.external_force(sampled.time + offset)
                 if part.B_external is not None else None)
+    inputs_midpoints = voltage_midpoints = None
+    if ladder:
+        voltage_midpoints = voltage[1::2]
+        inputs_midpoints = (piezo_force[:, None] if external is None
+                            else np.column_stack([piezo_force, external]))
+        command, voltage, piezo_force = command[::2], voltage[::2], piezo_force[::2]
+        external = None if external is None else external[::2]
+        matrices = ()
+        stacked = discretise_levels(part, grid.h_values, levels)
+    else:
+        per_h = [discretise(part, h) for h in grid.h_values]
+        matrices = tuple(np.ascontiguousarray(np.stack(parts)) for parts in zip(*per_h))
+        stacked = None
     return CompiledMotor(motor, part, grid, command, voltage, piezo_force, matrices, external,
-                         start)
+                         start, stacked, inputs_midpoints,
+                         float("inf") if tolerance is None else tolerance,
+                         force_scales(motor, part), voltage_midpoints)
+
+
+def _with_midpoints(grid: TimeGrid) -> TimeGrid:
+    """The grid with the midpoint of every step added (twice the steps, the same period)."""
+    middle = 0.5 * (grid.time[:-1] + grid.time[1:])
+    time = np.empty(2 * grid.time.size - 1)
+    time[0::2], time[1::2] = grid.time, middle
+    return TimeGrid(time, np.repeat(grid.step_set, 2), grid.h_values / 2,
+                    2 * grid.steps_per_period)

@@ -8,9 +8,10 @@ import numpy as np
 import xarray as xr
 
 from . import metrics
-from .compile import CompiledMotor, RunState, compile_motor, free_oscillation
+from .compile import (DEFAULT_TOLERANCE, CompiledMotor, RunState, compile_motor,
+                      free_oscillation)
 from .errors import SimulationError
-from .kernel.integrator import CONTACT_DIVERGED, NON_FINITE, integrate
+from .kernel.integrator import CONTACT_DIVERGED, NON_FINITE, integrate, integrate_levels
 from .motor import Motor
 
 DEFAULT_PERIODS = 20
@@ -53,13 +54,23 @@ class Result:
 
 
 def simulate(motor: Motor, periods: int = DEFAULT_PERIODS, step: float | None = None,
-             output_every: int = 1, progress=None, start: RunState | None = None) -> Result:
+             output_every: int = 1, progress=None, start: RunState | None = None,
+             tolerance: float | None = None) -> Result:
     """Simulate ``periods`` drive periods from rest, or from ``start`` (the ``final_state`` of
-    an earlier result: the run continues it exactly); ``step`` [s] None = automatic.
+    an earlier result: the run continues it exactly).
+
+    The step is error-controlled: ``tolerance`` (default
+    :data:`stickslip.compile.DEFAULT_TOLERANCE`) bounds each step's local error of the contact
+    forces relative to the normal force; the Dataset holds every step taken (its times are not
+    uniform: long steps while the moving mass sticks, short ones around slip). ``step`` [s]
+    instead: that fixed step, halved only where the contact solve does not converge (then no
+    tolerance). ``output_every``: every n-th step (and each period's end) is stored.
 
     ``progress``: called as ``progress(steps_done, steps)`` while the stepper runs (a progress
     bar; the stepper then runs in a thread of its own)."""
-    compiled = compile_motor(motor, periods, step, start)
+    if step is None and tolerance is None:
+        tolerance = DEFAULT_TOLERANCE
+    compiled = compile_motor(motor, periods, step, start, tolerance)
     x, force, z, contacts = run_compiled(compiled, output_every, progress, final_state=True)
     offset = 0.0 if start is None else start.time
     forces, stuck, x_end = contacts
@@ -94,28 +105,46 @@ PROGRESS_POLL = 0.1  # [s] between two reports of the steps done
 def run_compiled(compiled: CompiledMotor, output_every: int = 1, progress=None,
                  final_state: bool = False):
     """Run the kernel on a compiled motor: (x, force, z), and if asked the final state
-    (contact forces and states, stuck flags, x); ``progress`` as for :func:`simulate`."""
+    (contact forces and states, stuck flags, x); ``progress`` as for :func:`simulate`.
+
+    The error-controlled kernel (a compiled motor with ``levels``) stores the times of its
+    records in ``compiled.record_time`` (what :func:`to_dataset` puts on the time axis)."""
     part, grid = compiled.part, compiled.grid
     try:
         done = np.zeros(1, dtype=np.int64)
         contacts = None if compiled.start is None else compiled.start.contacts
-        arguments = (grid.step_set, grid.h_values, *compiled.matrices, part.C_relative,
-                     part.C_relative_position, compiled.inputs, part.initial_state,
-                     part.law_ids, part.law_params, part.normal_force, part.normal_source,
-                     output_every, done, contacts)
+        if compiled.levels is None:
+            function = integrate
+            arguments = (grid.step_set, grid.h_values, *compiled.matrices, part.C_relative,
+                         part.C_relative_position, compiled.inputs, part.initial_state,
+                         part.law_ids, part.law_params, part.normal_force, part.normal_source,
+                         output_every, done, contacts)
+        else:
+            function = integrate_levels
+            arguments = (grid.step_set, grid.h_values, grid.time, compiled.levels,
+                         compiled.inputs_midpoints, part.initial_state, part.C_relative,
+                         part.C_relative_position, part.law_ids, part.law_params,
+                         part.normal_force, part.normal_source, compiled.force_scale,
+                         compiled.tolerance, output_every, np.isfinite(compiled.tolerance),
+                         grid.steps_per_period, done, contacts)
         if progress is None:
-            x, force, z, status, failed, final = integrate(*arguments)
+            outcome = function(*arguments)
         else:  # the stepper releases the GIL: this thread reads `done` while it runs
             with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
-                future = pool.submit(integrate, *arguments)
+                future = pool.submit(function, *arguments)
                 while not future.done():
                     progress(int(done[0]), grid.step_set.size)
                     concurrent.futures.wait([future], timeout=PROGRESS_POLL)
-                x, force, z, status, failed, final = future.result()
+                outcome = future.result()
             progress(int(done[0]), grid.step_set.size)
     except ZeroDivisionError:  # the compiled kernel met a degenerate contact (zero gain, ...)
         raise SimulationError(f"{compiled.motor.name}: the contact solve divided by zero; the "
                               "contact parameters are degenerate for this step") from None
+    if compiled.levels is None:
+        x, force, z, status, failed, final = outcome
+        compiled.record_time = None
+    else:
+        compiled.record_time, x, force, z, status, failed, final = outcome
     raise_for_status(status, failed, compiled)
     return (x, force, z, final) if final_state else (x, force, z)
 
@@ -139,16 +168,24 @@ def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> x
     """The kernel's arrays as an xarray Dataset over time, with units and the run's attributes."""
     part, motor = compiled.part, compiled.motor
     index = slice(None, None, output_every)
-    time = compiled.grid.time[index]
-    voltage = compiled.voltage[index]
-    piezo = compiled.piezo_force[index]
+    record_time = compiled.record_time
+    if record_time is None:
+        time = compiled.grid.time[index]
+        voltage = compiled.voltage[index]
+        piezo = compiled.piezo_force[index]
+        command = compiled.command[index]
+    else:
+        time = record_time
+        voltage, piezo, command = _between_steps(compiled, time)
     friction = force[:, 0]
     structure_out = x @ part.C_out.T + np.outer(piezo, part.D_piezo) + np.outer(friction,
                                                                                 part.D_contact)
-    current = motor.actuator.capacitance * np.gradient(compiled.voltage, compiled.grid.time)[index]
+    current = motor.actuator.capacitance * (
+        np.gradient(compiled.voltage, compiled.grid.time)[index] if record_time is None
+        else np.gradient(voltage, time))
     names = dict(zip(part.state_names, x.T))
     variables = {
-        "command_voltage": (compiled.command[index], "V", "commanded voltage"),
+        "command_voltage": (command, "V", "commanded voltage"),
         "voltage": (voltage, "V", "voltage at the piezo terminals"),
         "current": (current, "A", "current into the piezo capacitance, C dV/dt"),
         "piezo_force": (piezo, "N", "actuator force source k·δ_free(V)"),
@@ -181,9 +218,40 @@ def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> x
         "direction": drive.direction,
         "period": drive.period,
         "periods": int(round((compiled.grid.time[-1]) / drive.period)),
-        "step": float(compiled.grid.h_values.max()),
+        "step": float(compiled.grid.h_values.max()),  # the longest step
+        "tolerance": compiled.tolerance if np.isfinite(compiled.tolerance) else 0.0,
         "friction_law": motor.contact.friction.name,
         "normal_force": motor.contact.normal_force,
         "free_oscillation_frequency": free_oscillation(motor, part),
     }
     return xr.Dataset(data, coords={"time": ("time", time, {"units": "s"})}, attrs=attrs)
+
+
+def _between_steps(compiled: CompiledMotor, time: np.ndarray):
+    """(applied voltage, piezo force, commanded voltage) at record times inside the base steps:
+    quadratic through each step's samples at its start, middle and end, as the kernel held them
+    (the piezo force is the kernel's input; the command is evaluated)."""
+    grid = compiled.grid
+    k = np.clip(np.searchsorted(grid.time, time, side="right") - 1, 0, grid.step_set.size - 1)
+    tau = (time - grid.time[k]) / grid.h_values[grid.step_set[k]]
+    on_grid = np.isclose(tau, 0.0, atol=1e-9) | np.isclose(tau, 1.0, atol=1e-9)
+
+    def quadratic(samples):  # samples at 0, 1/2, 1 of each base step: rows 2k, 2k+1, 2k+2
+        u0, um, u1 = samples[2 * k], samples[2 * k + 1], samples[2 * k + 2]
+        return u0 + tau * ((-3 * u0 + 4 * um - u1) + tau * (2 * u0 - 4 * um + 2 * u1))
+
+    voltage_samples = np.empty(2 * grid.time.size - 1)
+    voltage_samples[0::2] = compiled.voltage
+    voltage_samples[1::2] = compiled.voltage_midpoints
+    voltage = quadratic(voltage_samples)
+    piezo = quadratic(compiled.inputs_midpoints[:, 0])
+    per = grid.steps_per_period
+    offset = grid.time[k % per] + tau * grid.h_values[grid.step_set[k]]
+    command = compiled.motor.drive.voltage(offset)
+    # On a grid time the command is the grid's own sample (a breakpoint's side).
+    exact = np.clip(np.searchsorted(grid.time, time), 0, grid.time.size - 1)
+    same = on_grid & np.isclose(grid.time[exact], time, rtol=0, atol=1e-12 * grid.time[-1])
+    command[same] = compiled.command[exact[same]]
+    voltage[same] = compiled.voltage[exact[same]]
+    piezo[same] = compiled.piezo_force[exact[same]]
+    return voltage, piezo, command

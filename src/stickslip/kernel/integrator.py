@@ -49,6 +49,52 @@ KERNEL_FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
 PROGRESS_EVERY = 4096
 
 
+@njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True, inline="always")
+def _contact_forces(G_hold, gains, gains_x, Cv, Cx, xp, h, law_ids, params, normal_force,
+                    normal_source, velocity, z, force, guess, stuck, new_force, new_z,
+                    new_stuck):
+    """The contact forces at the end of a step: each contact's law solved implicitly for its
+    own force (friction.laws.contact_step), Gauss-Seidel sweeps between contacts.
+
+    ``xp``: the state at the end of the step with every contact force held at its start value
+    ``force``; ``G_hold`` (n, nc): the state's response to a change of each end force, ``gains``
+    / ``gains_x`` that of each contact's relative velocity / displacement to its own force;
+    ``guess``: each force's extrapolation (the implicit solve's start). The normal force of a
+    contact whose ``normal_source`` is another contact is that contact's force. Writes
+    ``new_force``, ``new_z``, ``new_stuck``; returns OK, CONTACT_DIVERGED or NON_FINITE.
+    """
+    n = xp.size
+    nc = law_ids.size
+    for j in range(nc):
+        new_force[j] = force[j]
+    for sweep in range(_SWEEPS):
+        change = 0.0
+        for j in range(nc):
+            v_pred = 0.0
+            x_pred = 0.0
+            for i in range(n):
+                shift = xp[i]
+                for m in range(nc):
+                    if m != j:
+                        shift += G_hold[i, m] * (new_force[m] - force[m])
+                v_pred += Cv[j, i] * shift
+                x_pred += Cx[j, i] * shift
+            source = normal_source[j]
+            scale = 1.0 if source < 0 else new_force[source] / normal_force[j]
+            f1, z1, v1, st1, converged = contact_step(
+                law_ids[j], params[j], normal_force[j], scale, h, velocity[j], v_pred, gains[j],
+                x_pred, gains_x[j], z[j], force[j], guess[j], stuck[j])
+            if not converged:
+                return CONTACT_DIVERGED if np.isfinite(v_pred) else NON_FINITE
+            change = max(change, abs(f1 - new_force[j]))
+            new_force[j] = f1
+            new_z[j] = z1
+            new_stuck[j] = st1
+        if nc == 1 or change <= 1e-12 * (1.0 + np.max(np.abs(new_force))):
+            break
+    return OK
+
+
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
 def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
          law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out,
@@ -76,6 +122,7 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
     new_force = np.zeros(nc)
     new_z = np.zeros(nc)
     new_stuck = np.ones(nc, dtype=np.bool_)
+    guess = np.zeros(nc)
     # Sensitivity of each contact's relative velocity/displacement to its own force, per set.
     gains = np.zeros((h_values.size, nc))
     gains_x = np.zeros((h_values.size, nc))
@@ -102,37 +149,13 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
             for j in range(nc):
                 acc += Gc0[s, i, j] * force[j]
             xp[i] = acc
-        for j in range(nc):
-            new_force[j] = force[j]
-        for sweep in range(_SWEEPS):
-            change = 0.0
-            for j in range(nc):
-                v_pred = 0.0
-                x_pred = 0.0
-                for i in range(n):
-                    shift = xp[i]
-                    for m in range(nc):
-                        if m != j:
-                            shift += G_hold[s, i, m] * (new_force[m] - force[m])
-                    v_pred += Cv[j, i] * shift
-                    x_pred += Cx[j, i] * shift
-                gain = gains[s, j]
-                gain_x = gains_x[s, j]
-                source = normal_source[j]
-                scale = 1.0 if source < 0 else new_force[source] / normal_force[j]
-                f1, z1, v1, st1, converged = contact_step(
-                    law_ids[j], params[j], normal_force[j], scale, h, velocity[j], v_pred, gain,
-                    x_pred, gain_x, z[j], force[j],
-                    3.0 * (force[j] - previous_force[j]) + older_force[j],  # quadratic guess
-                    stuck[j])
-                if not converged:
-                    return (CONTACT_DIVERGED if np.isfinite(v_pred) else NON_FINITE), k
-                change = max(change, abs(f1 - new_force[j]))
-                new_force[j] = f1
-                new_z[j] = z1
-                new_stuck[j] = st1
-            if nc == 1 or change <= 1e-12 * (1.0 + np.max(np.abs(new_force))):
-                break
+        for j in range(nc):  # quadratic extrapolation over equal steps
+            guess[j] = 3.0 * (force[j] - previous_force[j]) + older_force[j]
+        status = _contact_forces(G_hold[s], gains[s], gains_x[s], Cv, Cx, xp, h, law_ids,
+                                 params, normal_force, normal_source, velocity, z, force, guess,
+                                 stuck, new_force, new_z, new_stuck)
+        if status != OK:
+            return status, k
         for i in range(n):
             acc = xp[i]
             for j in range(nc):
@@ -168,9 +191,236 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
     return OK, n_steps
 
 
+# Rows of the contact state the error-controlled kernel keeps beyond the four of ``_run``: the
+# two previous step lengths (the force extrapolation's nodes) and the level last used.
+STEP_PREVIOUS, STEP_OLDER, LEVEL = 4, 5, 6
+CONTACT_STATE_ROWS = 7
+BUFFER_FULL = 3
+# A step's error estimate below this fraction of the tolerance lets the next step double (the
+# estimate scales with h³: a doubled step stays within the tolerance).
+COARSEN_BELOW = 0.1
+
+
+@njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True, inline="always")
+def _extrapolated(f0, f1, f2, h, h1, h2):
+    """Quadratic extrapolation to +h of the forces f0, f1, f2 at 0, -h1, -h1-h2 (a node with a
+    zero step is missing: linear, then constant)."""
+    if h1 <= 0.0:
+        return f0
+    if h2 <= 0.0:
+        return f0 + (f0 - f1) * h / h1
+    h12 = h1 + h2
+    return (f0 * (h + h1) * (h + h12) / (h1 * h12) - f1 * h * (h + h12) / (h1 * h2)
+            + f2 * h * (h + h1) / (h12 * h2))
+
+
+@njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
+def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, Ge, Cv, Cx,
+                inputs, x0, law_ids, params, normal_force, normal_source, force_scale,
+                tolerance, record_substeps, stride, period_steps, t_out, x_out, force_out,
+                z_out, contact_state, stuck_state, x_end, done):
+    """Integrate the base steps of ``step_set``, each in substeps of 2^-l of it (l < levels).
+
+    A substep's error estimate is the largest change of a contact force from its quadratic
+    extrapolation (Milne's device: both are third order) relative to ``force_scale``; above
+    ``tolerance`` the substep is halved and taken again, as is a substep whose contact solve
+    does not converge; below COARSEN_BELOW·tolerance the next one doubles. The inputs are held
+    quadratic over a base step through their samples at its start, middle and end
+    (``inputs`` rows 2k, 2k+1, 2k+2). ``record_substeps``: store every ``stride``-th substep
+    and each end of ``period_steps`` base steps; else every ``stride``-th base step's end.
+    Returns (status, base step, records).
+    """
+    n = x0.size
+    nc = law_ids.size
+    n_inputs = inputs.shape[1]
+    levels = Phi.shape[1]
+    finest = levels - 1
+    units = 1 << finest
+    n_steps = step_set.size
+    capacity = t_out.size
+    x = x0.copy()
+    x_new = np.empty(n)
+    xp = np.empty(n)
+    force = contact_state[0].copy()
+    previous_force = contact_state[1].copy()
+    older_force = contact_state[2].copy()
+    z = contact_state[3].copy()
+    h1 = contact_state[STEP_PREVIOUS, 0]
+    h2 = contact_state[STEP_OLDER, 0]
+    level = min(max(int(contact_state[LEVEL, 0]), 0), finest)
+    stuck = stuck_state.copy()
+    velocity = np.zeros(nc)
+    new_force = np.zeros(nc)
+    new_z = np.zeros(nc)
+    new_stuck = np.ones(nc, dtype=np.bool_)
+    guess = np.zeros(nc)
+    a = np.empty(n_inputs)
+    b = np.empty(n_inputs)
+    c = np.empty(n_inputs)
+    gains = np.zeros((h_values.size, levels, nc))
+    gains_x = np.zeros((h_values.size, levels, nc))
+    for s in range(h_values.size):
+        for l in range(levels):
+            for j in range(nc):
+                for i in range(n):
+                    gains[s, l, j] += Cv[j, i] * G_hold[s, l, i, j]
+                    gains_x[s, l, j] += Cx[j, i] * G_hold[s, l, i, j]
+    for j in range(nc):
+        velocity[j] = _dot(Cv[j], x)
+    t_out[0] = base_time[0]
+    x_out[0] = x
+    force_out[0] = force
+    z_out[0] = z
+    record = 1
+    accepted = 0
+    for k in range(n_steps):
+        s = step_set[k]
+        H = h_values[s]
+        for q in range(n_inputs):  # u(τ) = a + b·τ + c·τ² through the three samples
+            u0 = inputs[2 * k, q]
+            um = inputs[2 * k + 1, q]
+            u1 = inputs[2 * k + 2, q]
+            a[q] = u0
+            b[q] = -3.0 * u0 + 4.0 * um - u1
+            c[q] = 2.0 * u0 - 4.0 * um + 2.0 * u1
+        position = 0
+        while position < units:
+            size = 1 << (finest - level)
+            h = H / (1 << level)
+            tau = position / units
+            d = size / units
+            for i in range(n):
+                acc = Ge[s, level, i]
+                for q in range(n_inputs):
+                    acc += (Gp0[s, level, i, q] * (a[q] + (b[q] + c[q] * tau) * tau)
+                            + Gp1[s, level, i, q] * (b[q] + 2.0 * c[q] * tau) * d
+                            + Gp2[s, level, i, q] * c[q] * d * d)
+                for m in range(n):
+                    acc += Phi[s, level, i, m] * x[m]
+                for j in range(nc):
+                    acc += Gc0[s, level, i, j] * force[j]
+                xp[i] = acc
+            for j in range(nc):
+                guess[j] = _extrapolated(force[j], previous_force[j], older_force[j], h, h1, h2)
+            status = _contact_forces(G_hold[s, level], gains[s, level], gains_x[s, level], Cv,
+                                     Cx, xp, h, law_ids, params, normal_force, normal_source,
+                                     velocity, z, force, guess, stuck, new_force, new_z,
+                                     new_stuck)
+            error = 0.0
+            if status == OK:
+                for i in range(n):
+                    acc = xp[i]
+                    for j in range(nc):
+                        acc += G_hold[s, level, i, j] * (new_force[j] - force[j])
+                    x_new[i] = acc
+                    if not np.isfinite(acc):
+                        status = NON_FINITE
+                if h2 > 0.0:  # the estimate needs two previous steps
+                    for j in range(nc):
+                        error = max(error, abs(new_force[j] - guess[j]) / force_scale[j])
+                    error *= d  # per unit step: the velocity error h·δF/m lives on
+            if status != OK or error > tolerance:
+                if level < finest:
+                    level += 1  # halve the substep and take it again
+                    continue
+                if status != OK:
+                    return status, k, record
+            for i in range(n):
+                x[i] = x_new[i]
+            for j in range(nc):
+                older_force[j] = previous_force[j]
+                previous_force[j] = force[j]
+                force[j] = new_force[j]
+                z[j] = new_z[j]
+                stuck[j] = new_stuck[j]
+                velocity[j] = _dot(Cv[j], x)
+            h2 = h1
+            h1 = h
+            position += size
+            accepted += 1
+            if record_substeps and (accepted % stride == 0 or (
+                    position == units and (k + 1) % period_steps == 0)):
+                if record >= capacity:
+                    return BUFFER_FULL, k, record
+                t_out[record] = base_time[k] + H * tau + h if position < units else base_time[k + 1]
+                x_out[record] = x
+                force_out[record] = force
+                z_out[record] = z
+                record += 1
+            if level > 0 and error < COARSEN_BELOW * tolerance and position % (2 * size) == 0:
+                level -= 1
+        if not record_substeps and (k + 1) % stride == 0:
+            t_out[record] = base_time[k + 1]
+            x_out[record] = x
+            force_out[record] = force
+            z_out[record] = z
+            record += 1
+        if (k + 1) % PROGRESS_EVERY == 0:
+            done[0] = k + 1
+    if record_substeps and t_out[record - 1] != base_time[n_steps]:  # the final state
+        if record >= capacity:
+            return BUFFER_FULL, n_steps, record
+        t_out[record] = base_time[n_steps]
+        x_out[record] = x
+        force_out[record] = force
+        z_out[record] = z
+        record += 1
+    done[0] = n_steps
+    contact_state[0] = force
+    contact_state[1] = previous_force
+    contact_state[2] = older_force
+    contact_state[3] = z
+    contact_state[STEP_PREVIOUS] = h1
+    contact_state[STEP_OLDER] = h2
+    contact_state[LEVEL] = level
+    stuck_state[:] = stuck
+    x_end[:] = x
+    return OK, n_steps, record
+
+
+def integrate_levels(step_set, h_values, base_time, levels, inputs, x0, Cv, Cx, law_ids, params,
+                     normal_force, normal_source, force_scale, tolerance, stride=1,
+                     record_substeps=True, period_steps=1, done=None, contact_state=None):
+    """Integrate one compiled motor with the error-controlled kernel (see :func:`_run_levels`).
+
+    ``levels``: the stacked (Φ, Γp0, Γp1, Γp2, Γc0, Γc_hold, Γe) of
+    :func:`stickslip.compile.discretise_levels`; ``inputs`` (2·steps + 1, inputs): the driving
+    inputs at the base steps' ends and midpoints; ``tolerance`` inf: no error control (a given
+    step, halved only where the contact solve does not converge). Returns
+    (t, x, force, z, status, failed_step, contact_state) with the records' times ``t``.
+    """
+    n_steps = step_set.size
+    done = np.zeros(1, dtype=np.int64) if done is None else done
+    if contact_state is None:
+        contact_state = initial_contact_state(law_ids.size)
+    forces = np.zeros((CONTACT_STATE_ROWS, law_ids.size))
+    given = np.asarray(contact_state[0], dtype=float)
+    forces[:given.shape[0]] = given  # a state of the fixed-step kernel has no step history
+    stuck = np.array(contact_state[1], dtype=np.bool_)
+    inputs = np.ascontiguousarray(np.asarray(inputs, dtype=float).reshape(2 * n_steps + 1, -1))
+    capacity = (n_steps // stride + 2) if not record_substeps else 4 * (n_steps + 2) // stride
+    while True:
+        t_out = np.empty(capacity)
+        x_out = np.empty((capacity, x0.size))
+        force_out = np.empty((capacity, law_ids.size))
+        z_out = np.empty((capacity, law_ids.size))
+        state, flags, x_end = forces.copy(), stuck.copy(), x0.copy()
+        status, step, records = _run_levels(
+            step_set, h_values, base_time, *levels, Cv, Cx, inputs, x0, law_ids, params,
+            normal_force, normal_source, force_scale, float(tolerance), record_substeps,
+            stride, period_steps, t_out, x_out, force_out, z_out, state, flags, x_end, done)
+        if status != BUFFER_FULL:
+            break
+        capacity *= 4  # rare: more substeps than the first guess; run again with room
+    keep = slice(0, records)
+    return (t_out[keep], x_out[keep], force_out[keep], z_out[keep], status, step,
+            (state, flags, x_end))
+
+
 def initial_contact_state(contacts: int) -> tuple[np.ndarray, np.ndarray]:
-    """Contact state at rest: no force, no bristle deflection, every contact stuck."""
-    return np.zeros((4, contacts)), np.ones(contacts, dtype=np.bool_)
+    """Contact state at rest: no force, no bristle deflection, every contact stuck (rows: see
+    ``_run`` and, for the step history of the error-controlled kernel, CONTACT_STATE_ROWS)."""
+    return np.zeros((CONTACT_STATE_ROWS, contacts)), np.ones(contacts, dtype=np.bool_)
 
 
 def _input_columns(piezo, Gp0, Gp1, piezo_rank):
