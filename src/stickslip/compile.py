@@ -301,10 +301,18 @@ def step_levels(longest: float, finest: float) -> int:
     return 1 + max(0, int(np.ceil(np.log2(longest / finest) - 1e-9)))
 
 
-def force_scales(motor: Motor, part: LinearPart) -> np.ndarray:
-    """Force of each contact the kernel's error estimate is relative to [N]: its nominal normal
-    force (the normal contact: the motor's preload)."""
-    return np.where(part.normal_force > 0, part.normal_force, motor.contact.normal_force)
+def error_weights(motor: Motor, part: LinearPart, longest: float) -> np.ndarray:
+    """Weights of the state in the kernel's error estimate: the moving mass's displacement
+    over the actuator's stroke at the drive amplitude (Eq.1.6) and its velocity times the base
+    step over that stroke (a velocity error becomes a displacement error while the mass slips);
+    the structure follows the contact force exactly and needs no weight of its own."""
+    actuator = motor.actuator
+    stroke = actuator.free_stroke * max(motor.drive.amplitude / actuator.max_voltage, 1e-3)
+    weights = np.zeros(part.A.shape[0])
+    index = part.state_names.index("moving_displacement")
+    weights[index] = 1.0 / stroke
+    weights[index + 1] = longest / stroke
+    return weights
 
 
 @dataclass
@@ -417,11 +425,11 @@ class CompiledMotor:
     # The error-controlled kernel's (None: the fixed-step kernel of integrate_batch): matrices
     # per set and level (discretise_levels), the driving inputs at the grid's times and the
     # midpoints of its steps (rows 0, 1/2, 1, 3/2, ...), the tolerance (inf: a given step,
-    # halved only where the contact solve does not converge) and each contact's force scale.
+    # halved only where the contact solve does not converge) and the error estimate's weights.
     levels: tuple | None = None
     inputs_midpoints: np.ndarray | None = None
     tolerance: float = float("inf")
-    force_scale: np.ndarray | None = None
+    error_weights: np.ndarray | None = None
     voltage_midpoints: np.ndarray | None = None  # the applied voltage there [V]
     record_time: np.ndarray | None = None  # [s] of the last run's records (simulate.run_compiled)
 
@@ -545,7 +553,7 @@ def compile_motor(motor: Motor, periods: int, step: float | None = None,
     return CompiledMotor(motor, part, grid, command, voltage, piezo_force, matrices, external,
                          start, stacked, inputs_midpoints,
                          float("inf") if tolerance is None else tolerance,
-                         force_scales(motor, part), voltage_midpoints)
+                         error_weights(motor, part, h_target), voltage_midpoints)
 
 
 def _with_midpoints(grid: TimeGrid) -> TimeGrid:

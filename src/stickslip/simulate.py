@@ -124,7 +124,7 @@ def run_compiled(compiled: CompiledMotor, output_every: int = 1, progress=None,
             arguments = (grid.step_set, grid.h_values, grid.time, compiled.levels,
                          compiled.inputs_midpoints, part.initial_state, part.C_relative,
                          part.C_relative_position, part.law_ids, part.law_params,
-                         part.normal_force, part.normal_source, compiled.force_scale,
+                         part.normal_force, part.normal_source, compiled.error_weights,
                          compiled.tolerance, output_every, np.isfinite(compiled.tolerance),
                          grid.steps_per_period, done, contacts)
         if progress is None:

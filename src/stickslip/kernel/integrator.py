@@ -196,9 +196,9 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
 STEP_PREVIOUS, STEP_OLDER, LEVEL = 4, 5, 6
 CONTACT_STATE_ROWS = 7
 BUFFER_FULL = 3
-# A step's error estimate below this fraction of the tolerance lets the next step double (the
-# estimate scales with h³: a doubled step stays within the tolerance).
-COARSEN_BELOW = 0.1
+# A pair's error estimate (per unit step, O(h²)) below this fraction of the tolerance lets the
+# next pair double: the doubled one then stays within the tolerance.
+COARSEN_BELOW = 0.2
 
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True, inline="always")
@@ -215,20 +215,93 @@ def _extrapolated(f0, f1, f2, h, h1, h2):
 
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
+def _substep(s, level, H, tau, d, a, b, c, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, Ge, gains, gains_x,
+             Cv, Cx, law_ids, params, normal_force, normal_source, x, history, h_history, z,
+             stuck, xp, velocity, guess, x_new, new_force, new_z, new_stuck):
+    """One step of level ``level`` (h = H·2^-level) over the fraction [τ, τ + d] of a base
+    step, from the state (x, history = forces at the last three step ends, their step lengths
+    h_history, z, stuck) into (x_new, new_force, new_z, new_stuck); the inputs are
+    u(τ) = a + b·τ + c·τ² over the base step. Returns the contact solve's status."""
+    n = x.size
+    nc = law_ids.size
+    h = H / (1 << level)
+    for i in range(n):
+        acc = Ge[s, level, i]
+        for q in range(a.size):
+            acc += (Gp0[s, level, i, q] * (a[q] + (b[q] + c[q] * tau) * tau)
+                    + Gp1[s, level, i, q] * (b[q] + 2.0 * c[q] * tau) * d
+                    + Gp2[s, level, i, q] * c[q] * d * d)
+        for m in range(n):
+            acc += Phi[s, level, i, m] * x[m]
+        for j in range(nc):
+            acc += Gc0[s, level, i, j] * history[0, j]
+        xp[i] = acc
+    for j in range(nc):
+        velocity[j] = _dot(Cv[j], x)
+        guess[j] = _extrapolated(history[0, j], history[1, j], history[2, j], h, h_history[0],
+                                 h_history[1])
+    status = _contact_forces(G_hold[s, level], gains[s, level], gains_x[s, level], Cv, Cx, xp,
+                             h, law_ids, params, normal_force, normal_source, velocity, z,
+                             history[0], guess, stuck, new_force, new_z, new_stuck)
+    if status != OK:
+        return status
+    for i in range(n):
+        acc = xp[i]
+        for j in range(nc):
+            acc += G_hold[s, level, i, j] * (new_force[j] - history[0, j])
+        x_new[i] = acc
+        if not np.isfinite(acc):
+            return NON_FINITE
+    return OK
+
+
+@njit(cache=True, nogil=True)
+def _accept(h, x, history, h_history, z, stuck, x_new, new_force, new_z, new_stuck):
+    """Make a step's end the present state (the force history shifts by one)."""
+    x[:] = x_new
+    history[2] = history[1]
+    history[1] = history[0]
+    history[0] = new_force
+    h_history[1] = h_history[0]
+    h_history[0] = h
+    z[:] = new_z
+    stuck[:] = new_stuck
+
+
+@njit(cache=True, nogil=True)
+def _copy_state(x, history, h_history, z, stuck, x_to, history_to, h_history_to, z_to, stuck_to):
+    x_to[:] = x
+    history_to[:] = history
+    h_history_to[:] = h_history
+    z_to[:] = z
+    stuck_to[:] = stuck
+
+
+@njit(cache=True, nogil=True)
+def _store(record, t, x, force, z, t_out, x_out, force_out, z_out):
+    t_out[record] = t
+    x_out[record] = x
+    force_out[record] = force
+    z_out[record] = z
+
+
+@njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
 def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, Ge, Cv, Cx,
-                inputs, x0, law_ids, params, normal_force, normal_source, force_scale,
-                tolerance, record_substeps, stride, period_steps, t_out, x_out, force_out,
-                z_out, contact_state, stuck_state, x_end, done):
+                inputs, x0, law_ids, params, normal_force, normal_source, weights, tolerance,
+                record_substeps, stride, period_steps, t_out, x_out, force_out, z_out,
+                contact_state, stuck_state, x_end, done):
     """Integrate the base steps of ``step_set``, each in substeps of 2^-l of it (l < levels).
 
-    A substep's error estimate is the largest change of a contact force from its quadratic
-    extrapolation (Milne's device: both are third order) relative to ``force_scale``; above
-    ``tolerance`` the substep is halved and taken again, as is a substep whose contact solve
-    does not converge; below COARSEN_BELOW·tolerance the next one doubles. The inputs are held
-    quadratic over a base step through their samples at its start, middle and end
-    (``inputs`` rows 2k, 2k+1, 2k+2). ``record_substeps``: store every ``stride``-th substep
-    and each end of ``period_steps`` base steps; else every ``stride``-th base step's end.
-    Returns (status, base step, records).
+    Error control (``tolerance`` finite): each pair of substeps of level l + 1 is compared with
+    the one substep of level l over the same interval (step doubling); the weighted difference
+    max_i weights_i·|Δx_i| per unit base step (the fraction d of it) is the error estimate.
+    Above ``tolerance`` the pair is halved and taken again; below COARSEN_BELOW·tolerance the
+    next one doubles. The pair's two substeps are kept. ``tolerance`` inf: single substeps at
+    the level-0 step, halved only where the contact solve does not converge (as is any substep,
+    down to the finest level). The inputs are held quadratic over a base step through their
+    samples at its start, middle and end (``inputs`` rows 2k, 2k+1, 2k+2).
+    ``record_substeps``: store every ``stride``-th substep and each end of ``period_steps``
+    base steps; else every ``stride``-th base step's end. Returns (status, base step, records).
     """
     n = x0.size
     nc = law_ids.size
@@ -238,17 +311,19 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     units = 1 << finest
     n_steps = step_set.size
     capacity = t_out.size
+    controlled = np.isfinite(tolerance)
     x = x0.copy()
-    x_new = np.empty(n)
-    xp = np.empty(n)
-    force = contact_state[0].copy()
-    previous_force = contact_state[1].copy()
-    older_force = contact_state[2].copy()
+    history = contact_state[:3].copy()
+    h_history = np.array([contact_state[STEP_PREVIOUS, 0], contact_state[STEP_OLDER, 0]])
     z = contact_state[3].copy()
-    h1 = contact_state[STEP_PREVIOUS, 0]
-    h2 = contact_state[STEP_OLDER, 0]
-    level = min(max(int(contact_state[LEVEL, 0]), 0), finest)
     stuck = stuck_state.copy()
+    level = min(max(int(contact_state[LEVEL, 0]), 0), finest - 1 if controlled else finest)
+    # the state after a pair's first substep, and scratch for each substep's result
+    x_mid, history_mid, h_mid = np.empty(n), np.empty((3, nc)), np.empty(2)
+    z_mid, stuck_mid = np.empty(nc), np.empty(nc, dtype=np.bool_)
+    x_full = np.empty(n)
+    xp = np.empty(n)
+    x_new = np.empty(n)
     velocity = np.zeros(nc)
     new_force = np.zeros(nc)
     new_z = np.zeros(nc)
@@ -265,12 +340,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                 for i in range(n):
                     gains[s, l, j] += Cv[j, i] * G_hold[s, l, i, j]
                     gains_x[s, l, j] += Cx[j, i] * G_hold[s, l, i, j]
-    for j in range(nc):
-        velocity[j] = _dot(Cv[j], x)
-    t_out[0] = base_time[0]
-    x_out[0] = x
-    force_out[0] = force
-    z_out[0] = z
+    _store(0, base_time[0], x, history[0], z, t_out, x_out, force_out, z_out)
     record = 1
     accepted = 0
     for k in range(n_steps):
@@ -286,92 +356,97 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
         position = 0
         while position < units:
             size = 1 << (finest - level)
-            h = H / (1 << level)
             tau = position / units
             d = size / units
-            for i in range(n):
-                acc = Ge[s, level, i]
-                for q in range(n_inputs):
-                    acc += (Gp0[s, level, i, q] * (a[q] + (b[q] + c[q] * tau) * tau)
-                            + Gp1[s, level, i, q] * (b[q] + 2.0 * c[q] * tau) * d
-                            + Gp2[s, level, i, q] * c[q] * d * d)
-                for m in range(n):
-                    acc += Phi[s, level, i, m] * x[m]
-                for j in range(nc):
-                    acc += Gc0[s, level, i, j] * force[j]
-                xp[i] = acc
-            for j in range(nc):
-                guess[j] = _extrapolated(force[j], previous_force[j], older_force[j], h, h1, h2)
-            status = _contact_forces(G_hold[s, level], gains[s, level], gains_x[s, level], Cv,
-                                     Cx, xp, h, law_ids, params, normal_force, normal_source,
-                                     velocity, z, force, guess, stuck, new_force, new_z,
-                                     new_stuck)
-            error = 0.0
-            if status == OK:
-                for i in range(n):
-                    acc = xp[i]
-                    for j in range(nc):
-                        acc += G_hold[s, level, i, j] * (new_force[j] - force[j])
-                    x_new[i] = acc
-                    if not np.isfinite(acc):
-                        status = NON_FINITE
-                if h2 > 0.0:  # the estimate needs two previous steps
-                    for j in range(nc):
-                        error = max(error, abs(new_force[j] - guess[j]) / force_scale[j])
-                    error *= d  # per unit step: the velocity error h·δF/m lives on
-            if status != OK or error > tolerance:
-                if level < finest:
-                    level += 1  # halve the substep and take it again
+            h = H / (1 << level)
+            if not controlled:
+                status = _substep(s, level, H, tau, d, a, b, c, Phi, Gp0, Gp1, Gp2, Gc0, G_hold,
+                                  Ge, gains, gains_x, Cv, Cx, law_ids, params, normal_force,
+                                  normal_source, x, history, h_history, z, stuck, xp, velocity,
+                                  guess, x_new, new_force, new_z, new_stuck)
+                if status != OK:
+                    if level < finest:
+                        level += 1  # halve the substep and take it again
+                        continue
+                    return status, k, record
+                _accept(h, x, history, h_history, z, stuck, x_new, new_force, new_z,
+                        new_stuck)
+                position += size
+                accepted += 1
+                if level > 0 and position % (2 * size) == 0:
+                    level -= 1
+            else:
+                # the pair: two substeps of level + 1, and the one substep of level to compare
+                half = 0.5 * d
+                status = _substep(s, level, H, tau, d, a, b, c, Phi, Gp0, Gp1, Gp2, Gc0,
+                                  G_hold, Ge, gains, gains_x, Cv, Cx, law_ids, params,
+                                  normal_force, normal_source, x, history, h_history, z, stuck,
+                                  xp, velocity, guess, x_full, new_force, new_z, new_stuck)
+                if status == OK:
+                    _copy_state(x, history, h_history, z, stuck, x_mid, history_mid, h_mid,
+                                z_mid, stuck_mid)
+                    status = _substep(s, level + 1, H, tau, half, a, b, c, Phi, Gp0, Gp1, Gp2,
+                                      Gc0, G_hold, Ge, gains, gains_x, Cv, Cx, law_ids, params,
+                                      normal_force, normal_source, x_mid, history_mid, h_mid,
+                                      z_mid, stuck_mid, xp, velocity, guess, x_new, new_force,
+                                      new_z, new_stuck)
+                if status == OK:
+                    _accept(0.5 * h, x_mid, history_mid, h_mid, z_mid, stuck_mid, x_new,
+                            new_force, new_z, new_stuck)
+                    status = _substep(s, level + 1, H, tau + half, half, a, b, c, Phi, Gp0,
+                                      Gp1, Gp2, Gc0, G_hold, Ge, gains, gains_x, Cv, Cx,
+                                      law_ids, params, normal_force, normal_source, x_mid,
+                                      history_mid, h_mid, z_mid, stuck_mid, xp, velocity, guess,
+                                      x_new, new_force, new_z, new_stuck)
+                error = 0.0
+                if status == OK:
+                    for i in range(n):
+                        error = max(error, weights[i] * abs(x_new[i] - x_full[i]))
+                    error /= d
+                if (status != OK or error > tolerance) and level < finest - 1:
+                    level += 1  # halve the pair and take it again
                     continue
                 if status != OK:
                     return status, k, record
-            for i in range(n):
-                x[i] = x_new[i]
-            for j in range(nc):
-                older_force[j] = previous_force[j]
-                previous_force[j] = force[j]
-                force[j] = new_force[j]
-                z[j] = new_z[j]
-                stuck[j] = new_stuck[j]
-                velocity[j] = _dot(Cv[j], x)
-            h2 = h1
-            h1 = h
-            position += size
-            accepted += 1
+                # keep the pair (x_mid: the state after its first substep, recorded if asked)
+                if record_substeps:
+                    accepted += 1
+                    if accepted % stride == 0:
+                        if record >= capacity:
+                            return BUFFER_FULL, k, record
+                        _store(record, base_time[k] + H * (tau + half), x_mid, history_mid[0],
+                               z_mid, t_out, x_out, force_out, z_out)
+                        record += 1
+                _accept(0.5 * h, x_mid, history_mid, h_mid, z_mid, stuck_mid, x_new,
+                        new_force, new_z, new_stuck)
+                _copy_state(x_mid, history_mid, h_mid, z_mid, stuck_mid, x, history,
+                            h_history, z, stuck)
+                position += size
+                accepted += 1
+                if level > 0 and error < COARSEN_BELOW * tolerance and position % (2 * size) == 0:
+                    level -= 1
             if record_substeps and (accepted % stride == 0 or (
                     position == units and (k + 1) % period_steps == 0)):
                 if record >= capacity:
                     return BUFFER_FULL, k, record
-                t_out[record] = base_time[k] + H * tau + h if position < units else base_time[k + 1]
-                x_out[record] = x
-                force_out[record] = force
-                z_out[record] = z
+                _store(record, base_time[k] + H * (tau + d) if position < units
+                       else base_time[k + 1], x, history[0], z, t_out, x_out, force_out, z_out)
                 record += 1
-            if level > 0 and error < COARSEN_BELOW * tolerance and position % (2 * size) == 0:
-                level -= 1
         if not record_substeps and (k + 1) % stride == 0:
-            t_out[record] = base_time[k + 1]
-            x_out[record] = x
-            force_out[record] = force
-            z_out[record] = z
+            _store(record, base_time[k + 1], x, history[0], z, t_out, x_out, force_out, z_out)
             record += 1
         if (k + 1) % PROGRESS_EVERY == 0:
             done[0] = k + 1
     if record_substeps and t_out[record - 1] != base_time[n_steps]:  # the final state
         if record >= capacity:
             return BUFFER_FULL, n_steps, record
-        t_out[record] = base_time[n_steps]
-        x_out[record] = x
-        force_out[record] = force
-        z_out[record] = z
+        _store(record, base_time[n_steps], x, history[0], z, t_out, x_out, force_out, z_out)
         record += 1
     done[0] = n_steps
-    contact_state[0] = force
-    contact_state[1] = previous_force
-    contact_state[2] = older_force
+    contact_state[:3] = history
     contact_state[3] = z
-    contact_state[STEP_PREVIOUS] = h1
-    contact_state[STEP_OLDER] = h2
+    contact_state[STEP_PREVIOUS] = h_history[0]
+    contact_state[STEP_OLDER] = h_history[1]
     contact_state[LEVEL] = level
     stuck_state[:] = stuck
     x_end[:] = x
@@ -379,7 +454,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
 
 
 def integrate_levels(step_set, h_values, base_time, levels, inputs, x0, Cv, Cx, law_ids, params,
-                     normal_force, normal_source, force_scale, tolerance, stride=1,
+                     normal_force, normal_source, weights, tolerance, stride=1,
                      record_substeps=True, period_steps=1, done=None, contact_state=None):
     """Integrate one compiled motor with the error-controlled kernel (see :func:`_run_levels`).
 
@@ -407,7 +482,7 @@ def integrate_levels(step_set, h_values, base_time, levels, inputs, x0, Cv, Cx, 
         state, flags, x_end = forces.copy(), stuck.copy(), x0.copy()
         status, step, records = _run_levels(
             step_set, h_values, base_time, *levels, Cv, Cx, inputs, x0, law_ids, params,
-            normal_force, normal_source, force_scale, float(tolerance), record_substeps,
+            normal_force, normal_source, weights, float(tolerance), record_substeps,
             stride, period_steps, t_out, x_out, force_out, z_out, state, flags, x_end, done)
         if status != BUFFER_FULL:
             break
