@@ -18,6 +18,8 @@ and error messages are the same everywhere.
 * **outputs**: ``--out``, ``--plot`` (the formats the command writes, checked before anything
   runs), ``--json``, ``--overwrite``; each written file is reported as ``wrote PATH`` (on stderr
   with ``--json``, so that stdout stays one JSON object).
+* **accuracy**: ``--tolerance`` (the error-controlled time step's tolerance, one meaning
+  everywhere: :data:`stickslip.compile.DEFAULT_TOLERANCE` when not given).
 * **quantities**: a bare number where a unit is expected is taken in SI only when plausible for
   the quantity (:data:`QUANTITIES`), else a one-line error suggesting the unit.
 """
@@ -284,6 +286,33 @@ def report_written(args, *paths) -> None:
     for path in paths:
         if path is not None:
             print(f"wrote {path}", file=stream)
+
+
+# -- accuracy ----------------------------------------------------------------------------------
+def add_tolerance_option(parser) -> None:
+    """``--tolerance TOL``: the error-controlled kernel's tolerance (stickslip.compile)."""
+    from ..compile import DEFAULT_TOLERANCE
+
+    parser.add_argument("--tolerance", metavar="TOL",
+                        help="local error tolerance of the error-controlled time step, relative "
+                             "to the actuator's stroke (default "
+                             f"{DEFAULT_TOLERANCE:g}; smaller is more accurate and slower)")
+
+
+def tolerance(args) -> float | None:
+    """``--tolerance`` as a number in (0, 0.1] (None: not given, the library's default)."""
+    from ..compile import checked_tolerance
+
+    if getattr(args, "tolerance", None) is None:
+        return None
+    try:
+        value = float(args.tolerance)
+    except ValueError:
+        raise ConfigError(f"--tolerance: expected a number, got {args.tolerance!r:.60}") from None
+    try:
+        return checked_tolerance(value)
+    except ConfigError as error:
+        raise ConfigError(f"--{error}") from None
 
 
 # -- progress ----------------------------------------------------------------------------------

@@ -9,9 +9,9 @@ from ..structure.modal_structure import COUPLINGS, ModalStructure, load_modal_st
 from ..units import positive
 from .common import print_json, shown, write_dataset
 from .options import (DATASET_FORMATS, add_drive_options, add_motor_options, add_output_options,
-                      add_progress_option, motor_source, motor_with_drive, output_targets,
-                      progress_callback, read_quantity, report_written,
-                      warn_if_against_direction)
+                      add_progress_option, add_tolerance_option, motor_source, motor_with_drive,
+                      output_targets, progress_callback, read_quantity, report_written,
+                      tolerance, warn_if_against_direction)
 
 
 def register(subparsers) -> None:
@@ -22,7 +22,9 @@ def register(subparsers) -> None:
     add_motor_options(parser)
     add_drive_options(parser)
     parser.add_argument("--periods", type=int, default=20, help="drive periods (default 20)")
-    parser.add_argument("--step", help="time step, e.g. 1us (default: automatic)")
+    parser.add_argument("--step", help="fixed time step, e.g. 1us (default: error-controlled, "
+                                       "see --tolerance)")
+    add_tolerance_option(parser)
     parser.add_argument("--modal", metavar="MODES.json",
                         help="run on the modes of this file instead of the motor's structure "
                              "(hybrid FEM-lumped model, §5.1.2)")
@@ -70,10 +72,14 @@ def run(args) -> int:
         raise ConfigError(f"--periods must be >= 1, got {args.periods}")
     step = None if args.step is None else positive(read_quantity(args.step, "time", "--step"),
                                                    "--step")
+    accuracy = tolerance(args)
+    if step is not None and accuracy is not None:
+        raise ConfigError("--step and --tolerance: give one of them")
     targets = output_targets(args)
     motor = with_contact_separation(with_modal_structure(motor_with_drive(args), args), args)
     with progress_callback(args, "simulate") as report:
-        result = simulate(motor, periods=args.periods, step=step, progress=report)
+        result = simulate(motor, periods=args.periods, step=step, progress=report,
+                          tolerance=accuracy)
     metrics = result.metrics()
     if targets["out"] is not None:
         write_dataset(result.dataset, targets["out"], f"stickslip simulation of {motor.name}",

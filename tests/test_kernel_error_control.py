@@ -1,0 +1,142 @@
+"""The error-controlled kernel: convergence at every step length, error vs tolerance, the
+adaptive reference (scipy LSODA at tight tolerance)."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from stickslip import load_preset, simulate
+from stickslip.compile import (DEFAULT_TOLERANCE, MIN_STEPS_PER_PATTERN_GIVEN, automatic_step,
+                               checked_tolerance, compile_motor, discretise, discretise_levels,
+                               linear_part)
+from stickslip.config import preset_names
+from stickslip.errors import ConfigError
+from stickslip.reference import moving_displacement
+from stickslip.simulate import run_compiled
+
+STEP_FACTORS = np.geomspace(0.05, 20.0, 50)
+
+
+def relative_error(motor, periods, reference, **options):
+    """Largest |x_kernel - x_reference| at the kernel's own steps over max |x_reference|."""
+    time, x = reference
+    dataset = simulate(motor, periods, **options).dataset
+    own = np.interp(dataset["time"].values, time, x)
+    return float(np.max(np.abs(dataset["moving_displacement"].values - own)) / np.max(np.abs(x)))
+
+
+@pytest.fixture(scope="module")
+def spa35xs_reference():
+    motor = load_preset("SPA35XS")
+    return motor, moving_displacement(motor, 4, rtol=1e-10, atol=1e-14, samples_per_period=20000)
+
+
+@pytest.mark.parametrize("name", preset_names())
+def test_every_step_factor_converges_on_every_preset(name):
+    # 50 fixed steps from 0.05x to 20x the automatic step (the longest a given step may be:
+    # 1/10 of the pattern): a step whose contact solve does not converge is halved, so every run
+    # ends, and each lands near the finest run (the coarsest steps are 20x too long for the
+    # accuracy, not for the solve).
+    motor = load_preset(name)
+    h = automatic_step(motor, linear_part(motor))
+    longest = motor.drive.pattern_duration / MIN_STEPS_PER_PATTERN_GIVEN
+    travel = []
+    for factor in STEP_FACTORS:
+        dataset = simulate(motor, 1, step=min(factor * h, longest)).dataset
+        x = dataset["moving_displacement"].values
+        assert np.all(np.isfinite(x))
+        travel.append(x[-1])
+    travel = np.array(travel)
+    stroke = motor.actuator.free_stroke * motor.drive.amplitude / motor.actuator.max_voltage
+    assert np.all(np.abs(travel - travel[0]) <= 0.5 * stroke)
+
+
+def test_the_halved_steps_are_the_exact_discretisation():
+    # Each level squared is the coarser level: the ladder from one exponential equals the
+    # discretisation computed directly at every level.
+    motor = load_preset("SPA35XS")
+    part = linear_part(motor)
+    h = 12.5e-6
+    levels = discretise_levels(part, [h], 9)
+    for level in (0, 4, 8):
+        direct = discretise(part, h / 2 ** level)
+        for ladder, exact in zip((levels[0], levels[1], levels[2], levels[4], levels[5],
+                                  levels[6]), direct):
+            scale = np.max(np.abs(exact))
+            np.testing.assert_allclose(ladder[0, level].reshape(exact.shape), exact, rtol=0,
+                                       atol=1e-9 * scale)
+
+
+def test_error_decreases_monotonically_with_the_tolerance(spa35xs_reference):
+    motor, reference = spa35xs_reference
+    tolerances = [1e-3, 3e-4, 1e-4, 3e-5, 1e-5]
+    errors = [relative_error(motor, 4, reference, tolerance=t) for t in tolerances]
+    assert all(a > b for a, b in zip(errors[:-1], errors[1:])), errors
+    # And the cost rises as it falls: more steps for a smaller tolerance.
+    steps = [simulate(motor, 4, tolerance=t).dataset.sizes["time"] for t in tolerances]
+    assert all(a < b for a, b in zip(steps[:-1], steps[1:])), steps
+
+
+def test_default_tolerance_is_at_least_as_accurate_as_the_automatic_step(spa35xs_reference):
+    motor, reference = spa35xs_reference
+    automatic = relative_error(motor, 4, reference,
+                               step=automatic_step(motor, linear_part(motor)))
+    controlled = relative_error(motor, 4, reference)
+    assert controlled <= automatic
+    assert controlled < 1e-3  # the thesis motor's 4 periods within 0.1 % of LSODA
+
+
+def test_fixed_step_converges_towards_the_reference(spa35xs_reference):
+    # The implicit contact force (linear over the step) with exact linear propagation: the
+    # error falls by 2-4x per halving (observed order 1-2: second order between the
+    # stick-slip transitions, less across them) towards the reference.
+    motor, reference = spa35xs_reference
+    h = automatic_step(motor, linear_part(motor))
+    errors = [relative_error(motor, 4, reference, step=h / 2**k) for k in range(3)]
+    orders = [math.log2(a / b) for a, b in zip(errors[:-1], errors[1:])]
+    assert min(orders) > 1.0, (errors, orders)
+
+
+def test_error_controlled_steps_are_long_in_stick_and_short_around_slip():
+    motor = load_preset("SPA35XS")
+    dataset = simulate(motor, 4).dataset
+    time = dataset["time"].values
+    steps = np.diff(time)
+    slipping = np.abs(np.diff(dataset["moving_displacement"].values)
+                      - np.diff(dataset["oscillating_displacement"].values)) / steps > 1e-3
+    assert steps.max() / steps.min() >= 16
+    assert np.median(steps[slipping]) < np.median(steps[~slipping])
+
+
+def test_step_and_tolerance_together_are_refused():
+    motor = load_preset("SPA35XS")
+    with pytest.raises(ConfigError, match="step or a tolerance"):
+        compile_motor(motor, 2, step=1e-6, tolerance=1e-4)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(), st.text(),
+                 st.booleans(), st.none()))
+def test_any_tolerance_is_accepted_in_range_or_a_config_error(value):
+    try:
+        tolerance = checked_tolerance(value)
+    except ConfigError as error:
+        assert "tolerance" in str(error) and "\n" not in str(error)
+        return
+    assert 0 < tolerance <= 0.1 and math.isfinite(tolerance)
+    assert float(value) == tolerance
+
+
+def test_default_tolerance_and_progress_count_the_base_steps():
+    motor = load_preset("SPA35XS")
+    compiled = compile_motor(motor, 2, tolerance=DEFAULT_TOLERANCE)
+    seen = []
+    result = simulate(motor, 2, progress=lambda done, total: seen.append((done, total)))
+    assert seen[-1] == (compiled.grid.step_set.size, compiled.grid.step_set.size)
+    assert result.dataset.attrs["tolerance"] == DEFAULT_TOLERANCE
+    x, _, _ = run_compiled(compiled)
+    column = compiled.part.state_names.index("moving_velocity")
+    np.testing.assert_array_equal(x[:, column], result.dataset["moving_velocity"].values)
