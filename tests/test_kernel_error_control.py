@@ -14,24 +14,17 @@ from stickslip.compile import (DEFAULT_TOLERANCE, MIN_STEPS_PER_PATTERN_GIVEN, a
                                linear_part)
 from stickslip.config import preset_names
 from stickslip.errors import ConfigError
-from stickslip.reference import moving_displacement
 from stickslip.simulate import run_compiled
+from stickslip.validation import REGISTRY, evaluate
+from stickslip.validation.kernel import error_against_reference, lsoda_reference
 
 STEP_FACTORS = np.geomspace(0.05, 20.0, 50)
-
-
-def relative_error(motor, periods, reference, **options):
-    """Largest |x_kernel - x_reference| at the kernel's own steps over max |x_reference|."""
-    time, x = reference
-    dataset = simulate(motor, periods, **options).dataset
-    own = np.interp(dataset["time"].values, time, x)
-    return float(np.max(np.abs(dataset["moving_displacement"].values - own)) / np.max(np.abs(x)))
 
 
 @pytest.fixture(scope="module")
 def spa35xs_reference():
     motor = load_preset("SPA35XS")
-    return motor, moving_displacement(motor, 4, rtol=1e-10, atol=1e-14, samples_per_period=20000)
+    return motor, lsoda_reference(motor, 4)
 
 
 @pytest.mark.parametrize("name", preset_names())
@@ -73,7 +66,7 @@ def test_the_halved_steps_are_the_exact_discretisation():
 def test_error_decreases_monotonically_with_the_tolerance(spa35xs_reference):
     motor, reference = spa35xs_reference
     tolerances = [1e-3, 3e-4, 1e-4, 3e-5, 1e-5]
-    errors = [relative_error(motor, 4, reference, tolerance=t) for t in tolerances]
+    errors = [error_against_reference(motor, 4, reference, tolerance=t) for t in tolerances]
     assert all(a > b for a, b in zip(errors[:-1], errors[1:])), errors
     # And the cost rises as it falls: more steps for a smaller tolerance.
     steps = [simulate(motor, 4, tolerance=t).dataset.sizes["time"] for t in tolerances]
@@ -82,22 +75,20 @@ def test_error_decreases_monotonically_with_the_tolerance(spa35xs_reference):
 
 def test_default_tolerance_is_at_least_as_accurate_as_the_automatic_step(spa35xs_reference):
     motor, reference = spa35xs_reference
-    automatic = relative_error(motor, 4, reference,
+    automatic = error_against_reference(motor, 4, reference,
                                step=automatic_step(motor, linear_part(motor)))
-    controlled = relative_error(motor, 4, reference)
+    controlled = error_against_reference(motor, 4, reference)
     assert controlled <= automatic
     assert controlled < 1e-3  # the thesis motor's 4 periods within 0.1 % of LSODA
 
 
-def test_fixed_step_converges_towards_the_reference(spa35xs_reference):
-    # The implicit contact force (linear over the step) with exact linear propagation: the
-    # error falls by 2-4x per halving (observed order 1-2: second order between the
-    # stick-slip transitions, less across them) towards the reference.
-    motor, reference = spa35xs_reference
-    h = automatic_step(motor, linear_part(motor))
-    errors = [relative_error(motor, 4, reference, step=h / 2**k) for k in range(3)]
-    orders = [math.log2(a / b) for a, b in zip(errors[:-1], errors[1:])]
-    assert min(orders) > 1.0, (errors, orders)
+def test_fixed_step_order_check_passes():
+    # The fixed step's error against LSODA falls by 2-4x per halving (order 1-2: second order
+    # between the stick-slip transitions, less across them).
+    import stickslip.validation.kernel  # noqa: F401 - registers the kernel's checks
+
+    outcome = evaluate(REGISTRY["kernel-fixed-step-order"])
+    assert outcome.status == "pass", outcome
 
 
 def test_error_controlled_steps_are_long_in_stick_and_short_around_slip():
