@@ -1,10 +1,18 @@
-"""Kernel vs scipy LSODA on the SPA35XS preset, 20 drive periods (one core, after JIT warm-up).
+"""Kernel accuracy and cost (issue 11): SPA35XS, 20 drive periods, one core, after JIT warm-up.
 
-Prints wall time and error on the moving-mass displacement for
-  * the stickslip kernel at its automatic step,
-  * LSODA at tight tolerance (rtol 1e-10, the reference; numba-compiled right-hand side),
-  * LSODA at a loose tolerance (rtol 1e-6), for a comparison at similar accuracy,
-and the ratios against the kernel. Run: python benchmarks/bench_kernel.py
+Every solver integrates the same model (reference.py's right-hand side for the ODE solvers).
+The error is the largest |x - x_ref| of the moving mass over max |x_ref|, at each solver's own
+output times, against scipy LSODA at rtol 1e-10 sampled every 50 ns. Rows:
+
+  * the error-controlled kernel at several tolerances (and the default),
+  * the fixed automatic step of the batch kernel (the kernel before error control),
+  * numbalsoda (compiled LSODA, numba cfunc right-hand side) at several rtol, if installed,
+  * scipy LSODA with the numba right-hand side at several rtol.
+
+For each target accuracy (0.1 %, 0.01 %) it prints the cheapest run of each solver within it,
+the kernel's ratios against them and whether the issue's targets are met: the kernel
+<= 0.5 ms at <= 0.1 % and <= 1.5 ms at <= 0.01 %, >= 10x numbalsoda, >= 200x scipy LSODA.
+Times are medians; run it on an idle core (``python benchmarks/bench_kernel.py``).
 """
 
 from __future__ import annotations
@@ -14,58 +22,165 @@ import statistics
 import time
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
 
 import numpy as np  # noqa: E402
+from scipy.integrate import solve_ivp  # noqa: E402
 
-from stickslip.compile import compile_motor  # noqa: E402
+from stickslip.compile import DEFAULT_TOLERANCE, compile_motor  # noqa: E402
 from stickslip.config import load_preset  # noqa: E402
-from stickslip.reference import moving_displacement  # noqa: E402
+from stickslip.reference import _rhs, reference_problem  # noqa: E402
 from stickslip.simulate import run_compiled, to_dataset  # noqa: E402
+from stickslip.validation.kernel import lsoda_reference  # noqa: E402
 
 PERIODS = 20
-REPEATS = 21
+REPEATS = 15
+TOLERANCES = (3e-4, 1e-4, 3e-5, 1e-5, 3e-6)
+ODE_RTOLS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8)
+TARGETS = ((1e-3, 0.5e-3), (1e-4, 1.5e-3))  # (max error, kernel time [s])
+SPEEDUP_NUMBALSODA, SPEEDUP_LSODA = 10.0, 200.0
+SAMPLES_PER_PERIOD = 400  # output of the ODE solvers
 
 
-def kernel_run(motor):
-    compiled = compile_motor(motor, PERIODS)
-    run_compiled(compiled)  # JIT warm-up
+def median_time(function, repeats=REPEATS):
+    function()  # warm-up (JIT)
     times = []
-    for _ in range(REPEATS):
+    for _ in range(repeats):
         start = time.perf_counter()
-        x, force, z = run_compiled(compiled)
+        function()
         times.append(time.perf_counter() - start)
-    dataset = to_dataset(compiled, x, force, z)
-    return statistics.median(times), dataset["time"].values, dataset["moving_displacement"].values
+    return statistics.median(times)
 
 
-def lsoda_run(motor, rtol, atol):
-    moving_displacement(motor, 1, rtol=rtol, atol=atol)  # JIT warm-up of the right-hand side
-    start = time.perf_counter()
-    t, x = moving_displacement(motor, PERIODS, method="LSODA", rtol=rtol, atol=atol)
-    return time.perf_counter() - start, t, x
+def kernel_row(motor, **options):
+    compiled = compile_motor(motor, PERIODS, **options)
+    seconds = median_time(lambda: run_compiled(compiled))
+    dataset = to_dataset(compiled, *run_compiled(compiled))
+    return seconds, dataset["time"].values, dataset["moving_displacement"].values
+
+
+def segments(motor):
+    """(t_eval per segment) for the ODE solvers, 400 samples per period."""
+    _, edges, _, _ = reference_problem(motor, PERIODS)
+    period = motor.drive.period
+    return [np.linspace(t0, t1, max(2, int(round((t1 - t0) / period * SAMPLES_PER_PERIOD)) + 1))
+            for t0, t1 in zip(edges[:-1], edges[1:])]
+
+
+def scipy_row(motor, rtol):
+    args, _, y0, part = reference_problem(motor, PERIODS)
+    pieces = segments(motor)
+
+    def run():
+        y, out_t, out_x = y0, [np.zeros(1)], [y0[None, part.A.shape[0] - 2]]
+        for t_eval in pieces:
+            solution = solve_ivp(_rhs, (t_eval[0], t_eval[-1]), y, method="LSODA",
+                                 t_eval=t_eval, rtol=rtol, atol=rtol * 1e-5, args=args)
+            y = solution.y[:, -1]
+            out_t.append(solution.t[1:])
+            out_x.append(solution.y[part.A.shape[0] - 2, 1:])
+        return np.concatenate(out_t), np.concatenate(out_x)
+
+    seconds = median_time(run, repeats=3)
+    return (seconds, *run())
+
+
+def numbalsoda_row(motor, rtol):
+    """Compiled LSODA on the same right-hand side, or None when numbalsoda is not installed."""
+    try:
+        from numba import carray, cfunc
+        from numbalsoda import lsoda, lsoda_sig
+    except ImportError:
+        return None
+    args, _, y0, part = reference_problem(motor, PERIODS)
+    size = y0.size
+    A, B_piezo, B_contact, b_constant, C_relative, law_ids, params, normal, table_t, table_f = args
+
+    @cfunc(lsoda_sig)
+    def rhs(t, u, du, p):
+        derivative = _rhs(t, carray(u, (size,)), A, B_piezo, B_contact, b_constant, C_relative,
+                          law_ids, params, normal, table_t, table_f)
+        for i in range(size):
+            du[i] = derivative[i]
+
+    pointer = rhs.address
+    pieces = segments(motor)
+    index = part.A.shape[0] - 2
+
+    def run():
+        y, out_t, out_x = y0.copy(), [np.zeros(1)], [np.zeros(1)]
+        for t_eval in pieces:
+            solution, ok = lsoda(pointer, y, t_eval, rtol=rtol, atol=rtol * 1e-5,
+                                 mxstep=1_000_000)
+            y = solution[-1].copy()
+            out_t.append(t_eval[1:])
+            out_x.append(solution[1:, index])
+        return np.concatenate(out_t), np.concatenate(out_x)
+
+    seconds = median_time(run, repeats=5)
+    return (seconds, *run())
 
 
 def main() -> None:
     motor = load_preset("SPA35XS")
-    kernel_time, kernel_t, kernel_x = kernel_run(motor)
-    reference_time, t, reference = lsoda_run(motor, 1e-10, 1e-14)
-    loose_time, loose_t, loose_x = lsoda_run(motor, 1e-6, 1e-10)
-    scale = np.max(np.abs(reference))
+    reference_t, reference_x = lsoda_reference(motor, PERIODS)
+    scale = np.max(np.abs(reference_x))
 
     def error(times, values):
-        return np.max(np.abs(np.interp(t, times, values) - reference)) / scale
+        return float(np.max(np.abs(values - np.interp(times, reference_t, reference_x))) / scale)
 
-    rows = [
-        ("stickslip kernel", kernel_time, error(kernel_t, kernel_x)),
-        ("LSODA rtol 1e-10 (reference)", reference_time, 0.0),
-        ("LSODA rtol 1e-6", loose_time, error(loose_t, loose_x)),
-    ]
+    rows = {"kernel": [], "fixed": [], "numbalsoda": [], "scipy": []}
+    for tolerance in TOLERANCES:
+        seconds, t, x = kernel_row(motor, tolerance=tolerance)
+        label = f"kernel tol {tolerance:g}" + (" (default)" if tolerance == DEFAULT_TOLERANCE
+                                               else "")
+        rows["kernel"].append((label, seconds, error(t, x), t.size))
+    seconds, t, x = kernel_row(motor)
+    rows["fixed"].append(("fixed automatic step (before)", seconds, error(t, x), t.size))
+    for rtol in ODE_RTOLS:
+        row = numbalsoda_row(motor, rtol)
+        if row is not None:
+            rows["numbalsoda"].append((f"numbalsoda rtol {rtol:g}", row[0], error(*row[1:]),
+                                       row[1].size))
+        row = scipy_row(motor, rtol)
+        rows["scipy"].append((f"scipy LSODA rtol {rtol:g}", row[0], error(*row[1:]),
+                              row[1].size))
     print(f"SPA35XS, {PERIODS} periods of {motor.drive.name} at {motor.drive.frequency:g} Hz "
-          f"(+{motor.drive.dead_time * 1e3:g} ms dead time)")
-    print(f"{'solver':32s} {'time [ms]':>11s} {'max error':>11s} {'time / kernel':>14s}")
-    for name, seconds, err in rows:
-        print(f"{name:32s} {seconds * 1e3:11.2f} {err:11.2e} {seconds / kernel_time:14.1f}")
-    print("target: kernel <= 2 ms at <= 0.2 % error, >= 50x faster than the LSODA reference")
+          f"(+{motor.drive.dead_time * 1e3:g} ms dead time); error at each solver's own samples "
+          f"against LSODA rtol 1e-10")
+    print(f"{'solver':34s} {'time [ms]':>10s} {'max error':>10s} {'samples':>8s}")
+    for group in rows.values():
+        for label, seconds, err, samples in group:
+            print(f"{label:34s} {seconds * 1e3:10.3f} {err:10.2e} {samples:8d}")
+    if not rows["numbalsoda"]:
+        print("numbalsoda is not installed (pip install numbalsoda; it needs gfortran)")
+    print()
+    for accuracy, budget in TARGETS:
+        best = {}
+        for name, group in rows.items():
+            within = [r for r in group if r[2] <= accuracy]
+            best[name] = min(within, key=lambda r: r[1]) if within else None
+        kernel = best["kernel"]
+        print(f"at <= {accuracy:.2%} max error:")
+        for name, row in best.items():
+            text = "none of its runs" if row is None else f"{row[0]}: {row[1] * 1e3:.3f} ms"
+            print(f"  cheapest {name:10s} {text}")
+        if kernel is None:
+            print("  target not met: no kernel tolerance reaches this accuracy")
+            continue
+        print(f"  target kernel <= {budget * 1e3:g} ms: "
+              f"{'met' if kernel[1] <= budget else 'not met'} ({kernel[1] * 1e3:.3f} ms)")
+        for name, factor in (("fixed", 1.0), ("numbalsoda", SPEEDUP_NUMBALSODA),
+                             ("scipy", SPEEDUP_LSODA)):
+            other = best[name]
+            if other is None:
+                print(f"  vs {name}: no run within the accuracy")
+                continue
+            ratio = other[1] / kernel[1]
+            goal = "" if factor == 1.0 else (
+                f" (target >= {factor:g}x: {'met' if ratio >= factor else 'not met'})")
+            print(f"  vs {name}: {ratio:.1f}x faster{goal}")
 
 
 if __name__ == "__main__":

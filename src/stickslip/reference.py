@@ -44,9 +44,9 @@ def _rhs(t, y, A, B_piezo, B_contact, b_constant, C_relative, law_ids, params, n
     return dy
 
 
-def reference_solution(motor: Motor, periods: int, method: str = "LSODA", rtol: float = 1e-9,
-                       atol: float = 1e-13, samples_per_period: int = 400):
-    """Integrate adaptively; returns (time, state, part) with state rows [x..., z...]."""
+def reference_problem(motor: Motor, periods: int):
+    """The reference's ODE: (arguments of the right-hand side ``_rhs`` after (t, y), segment
+    edges (signal breakpoints, where the integration restarts), state at rest, linear part)."""
     part: LinearPart = linear_part(motor)
     if np.any(part.law_ids == COULOMB):
         raise ConfigError("the adaptive reference needs a bristle friction law (not coulomb)")
@@ -67,8 +67,14 @@ def reference_solution(motor: Motor, periods: int, method: str = "LSODA", rtol: 
     edges = np.unique(np.concatenate([k * period + breaks for k in range(periods)]
                                      + [[periods * period]]))
     edges = edges[np.concatenate([[True], np.diff(edges) > 1e-9 * period])]  # no empty segment
-    n = part.A.shape[0]
-    y = np.zeros(n + part.law_ids.size)
+    return args, edges, np.zeros(part.A.shape[0] + part.law_ids.size), part
+
+
+def reference_solution(motor: Motor, periods: int, method: str = "LSODA", rtol: float = 1e-9,
+                       atol: float = 1e-13, samples_per_period: int = 400):
+    """Integrate adaptively; returns (time, state, part) with state rows [x..., z...]."""
+    args, edges, y, part = reference_problem(motor, periods)
+    period = motor.drive.period
     times, states = [np.zeros(1)], [y[None, :]]
     for t0, t1 in zip(edges[:-1], edges[1:]):
         count = max(2, int(round((t1 - t0) / period * samples_per_period)) + 1)
