@@ -215,77 +215,6 @@ def _extrapolated(f0, f1, f2, h, h1, h2):
 
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
-def _substep(s, level, H, tau, d, a, b, c, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, Ge, gains, gains_x,
-             Cv, Cx, law_ids, params, normal_force, normal_source, x, history, h_history, z,
-             stuck, xp, velocity, guess, x_new, new_force, new_z, new_stuck):
-    """One step of level ``level`` (h = H·2^-level) over the fraction [τ, τ + d] of a base
-    step, from the state (x, history = forces at the last three step ends, their step lengths
-    h_history, z, stuck) into (x_new, new_force, new_z, new_stuck); the inputs are
-    u(τ) = a + b·τ + c·τ² over the base step. Returns the contact solve's status."""
-    n = x.size
-    nc = law_ids.size
-    h = H / (1 << level)
-    for i in range(n):
-        acc = Ge[s, level, i]
-        for q in range(a.size):
-            acc += (Gp0[s, level, i, q] * (a[q] + (b[q] + c[q] * tau) * tau)
-                    + Gp1[s, level, i, q] * (b[q] + 2.0 * c[q] * tau) * d
-                    + Gp2[s, level, i, q] * c[q] * d * d)
-        for m in range(n):
-            acc += Phi[s, level, i, m] * x[m]
-        for j in range(nc):
-            acc += Gc0[s, level, i, j] * history[0, j]
-        xp[i] = acc
-    for j in range(nc):
-        velocity[j] = _dot(Cv[j], x)
-        guess[j] = _extrapolated(history[0, j], history[1, j], history[2, j], h, h_history[0],
-                                 h_history[1])
-    status = _contact_forces(G_hold[s, level], gains[s, level], gains_x[s, level], Cv, Cx, xp,
-                             h, law_ids, params, normal_force, normal_source, velocity, z,
-                             history[0], guess, stuck, new_force, new_z, new_stuck)
-    if status != OK:
-        return status
-    for i in range(n):
-        acc = xp[i]
-        for j in range(nc):
-            acc += G_hold[s, level, i, j] * (new_force[j] - history[0, j])
-        x_new[i] = acc
-        if not np.isfinite(acc):
-            return NON_FINITE
-    return OK
-
-
-@njit(cache=True, nogil=True)
-def _accept(h, x, history, h_history, z, stuck, x_new, new_force, new_z, new_stuck):
-    """Make a step's end the present state (the force history shifts by one)."""
-    x[:] = x_new
-    history[2] = history[1]
-    history[1] = history[0]
-    history[0] = new_force
-    h_history[1] = h_history[0]
-    h_history[0] = h
-    z[:] = new_z
-    stuck[:] = new_stuck
-
-
-@njit(cache=True, nogil=True)
-def _copy_state(x, history, h_history, z, stuck, x_to, history_to, h_history_to, z_to, stuck_to):
-    x_to[:] = x
-    history_to[:] = history
-    h_history_to[:] = h_history
-    z_to[:] = z
-    stuck_to[:] = stuck
-
-
-@njit(cache=True, nogil=True)
-def _store(record, t, x, force, z, t_out, x_out, force_out, z_out):
-    t_out[record] = t
-    x_out[record] = x
-    force_out[record] = force
-    z_out[record] = z
-
-
-@njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
 def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, Ge, Cv, Cx,
                 inputs, x0, law_ids, params, normal_force, normal_source, weights, tolerance,
                 record_substeps, stride, period_steps, t_out, x_out, force_out, z_out,
@@ -302,6 +231,10 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     samples at its start, middle and end (``inputs`` rows 2k, 2k+1, 2k+2).
     ``record_substeps``: store every ``stride``-th substep and each end of ``period_steps``
     base steps; else every ``stride``-th base step's end. Returns (status, base step, records).
+
+    The state lives in two slots: 0 is the accepted one, 1 the pair's (or single substep's)
+    result; each holds x, the forces at the last three step ends, their two step lengths, z
+    and the stuck flags.
     """
     n = x0.size
     nc = law_ids.size
@@ -312,15 +245,21 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     n_steps = step_set.size
     capacity = t_out.size
     controlled = np.isfinite(tolerance)
-    x = x0.copy()
-    history = contact_state[:3].copy()
-    h_history = np.array([contact_state[STEP_PREVIOUS, 0], contact_state[STEP_OLDER, 0]])
-    z = contact_state[3].copy()
-    stuck = stuck_state.copy()
+    X = np.empty((2, n))
+    F = np.empty((2, 3, nc))  # forces at the last three step ends
+    L = np.empty((2, 2))  # the two previous step lengths
+    Z = np.empty((2, nc))
+    S = np.empty((2, nc), dtype=np.bool_)
+    X[0] = x0
+    F[0] = contact_state[:3]
+    L[0, 0] = contact_state[STEP_PREVIOUS, 0]
+    L[0, 1] = contact_state[STEP_OLDER, 0]
+    Z[0] = contact_state[3]
+    S[0] = stuck_state
     level = min(max(int(contact_state[LEVEL, 0]), 0), finest - 1 if controlled else finest)
-    # the state after a pair's first substep, and scratch for each substep's result
-    x_mid, history_mid, h_mid = np.empty(n), np.empty((3, nc)), np.empty(2)
-    z_mid, stuck_mid = np.empty(nc), np.empty(nc, dtype=np.bool_)
+    x_mid = np.empty(n)
+    force_mid = np.empty(nc)
+    z_mid = np.empty(nc)
     x_full = np.empty(n)
     xp = np.empty(n)
     x_new = np.empty(n)
@@ -340,9 +279,13 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                 for i in range(n):
                     gains[s, l, j] += Cv[j, i] * G_hold[s, l, i, j]
                     gains_x[s, l, j] += Cx[j, i] * G_hold[s, l, i, j]
-    _store(0, base_time[0], x, history[0], z, t_out, x_out, force_out, z_out)
+    t_out[0] = base_time[0]
+    x_out[0] = X[0]
+    force_out[0] = F[0, 0]
+    z_out[0] = Z[0]
     record = 1
     accepted = 0
+    first_part = 0 if controlled else 1
     for k in range(n_steps):
         s = step_set[k]
         H = h_values[s]
@@ -358,98 +301,127 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
             size = 1 << (finest - level)
             tau = position / units
             d = size / units
-            h = H / (1 << level)
-            if not controlled:
-                status = _substep(s, level, H, tau, d, a, b, c, Phi, Gp0, Gp1, Gp2, Gc0, G_hold,
-                                  Ge, gains, gains_x, Cv, Cx, law_ids, params, normal_force,
-                                  normal_source, x, history, h_history, z, stuck, xp, velocity,
-                                  guess, x_new, new_force, new_z, new_stuck)
+            status = OK
+            # part 0: the one substep of the pair's length (into x_full); 1 and 2: the pair's
+            # halves (uncontrolled: part 1 alone, the whole substep), into slot 1
+            for part in range(first_part, 3 if controlled else 2):
+                fine = level + 1 if (controlled and part > 0) else level
+                src = 1 if part == 2 else 0
+                h = H / (1 << fine)
+                width = d if fine == level else 0.5 * d
+                start = tau + (0.5 * d if part == 2 else 0.0)
+                for i in range(n):
+                    acc = Ge[s, fine, i]
+                    for q in range(n_inputs):
+                        acc += (Gp0[s, fine, i, q] * (a[q] + (b[q] + c[q] * start) * start)
+                                + Gp1[s, fine, i, q] * (b[q] + 2.0 * c[q] * start) * width
+                                + Gp2[s, fine, i, q] * c[q] * width * width)
+                    for m in range(n):
+                        acc += Phi[s, fine, i, m] * X[src, m]
+                    for j in range(nc):
+                        acc += Gc0[s, fine, i, j] * F[src, 0, j]
+                    xp[i] = acc
+                for j in range(nc):
+                    velocity[j] = _dot(Cv[j], X[src])
+                    guess[j] = _extrapolated(F[src, 0, j], F[src, 1, j], F[src, 2, j], h,
+                                             L[src, 0], L[src, 1])
+                status = _contact_forces(G_hold[s, fine], gains[s, fine], gains_x[s, fine], Cv,
+                                         Cx, xp, h, law_ids, params, normal_force,
+                                         normal_source, velocity, Z[src], F[src, 0], guess,
+                                         S[src], new_force, new_z, new_stuck)
                 if status != OK:
-                    if level < finest:
-                        level += 1  # halve the substep and take it again
-                        continue
-                    return status, k, record
-                _accept(h, x, history, h_history, z, stuck, x_new, new_force, new_z,
-                        new_stuck)
-                position += size
-                accepted += 1
-                if level > 0 and position % (2 * size) == 0:
-                    level -= 1
-            else:
-                # the pair: two substeps of level + 1, and the one substep of level to compare
-                half = 0.5 * d
-                status = _substep(s, level, H, tau, d, a, b, c, Phi, Gp0, Gp1, Gp2, Gc0,
-                                  G_hold, Ge, gains, gains_x, Cv, Cx, law_ids, params,
-                                  normal_force, normal_source, x, history, h_history, z, stuck,
-                                  xp, velocity, guess, x_full, new_force, new_z, new_stuck)
-                if status == OK:
-                    _copy_state(x, history, h_history, z, stuck, x_mid, history_mid, h_mid,
-                                z_mid, stuck_mid)
-                    status = _substep(s, level + 1, H, tau, half, a, b, c, Phi, Gp0, Gp1, Gp2,
-                                      Gc0, G_hold, Ge, gains, gains_x, Cv, Cx, law_ids, params,
-                                      normal_force, normal_source, x_mid, history_mid, h_mid,
-                                      z_mid, stuck_mid, xp, velocity, guess, x_new, new_force,
-                                      new_z, new_stuck)
-                if status == OK:
-                    _accept(0.5 * h, x_mid, history_mid, h_mid, z_mid, stuck_mid, x_new,
-                            new_force, new_z, new_stuck)
-                    status = _substep(s, level + 1, H, tau + half, half, a, b, c, Phi, Gp0,
-                                      Gp1, Gp2, Gc0, G_hold, Ge, gains, gains_x, Cv, Cx,
-                                      law_ids, params, normal_force, normal_source, x_mid,
-                                      history_mid, h_mid, z_mid, stuck_mid, xp, velocity, guess,
-                                      x_new, new_force, new_z, new_stuck)
-                error = 0.0
-                if status == OK:
-                    for i in range(n):
-                        error = max(error, weights[i] * abs(x_new[i] - x_full[i]))
-                    error /= d
-                if (status != OK or error > tolerance) and level < finest - 1:
-                    level += 1  # halve the pair and take it again
+                    break
+                for i in range(n):
+                    acc = xp[i]
+                    for j in range(nc):
+                        acc += G_hold[s, fine, i, j] * (new_force[j] - F[src, 0, j])
+                    x_new[i] = acc
+                    if not np.isfinite(acc):
+                        status = NON_FINITE
+                if status != OK:
+                    break
+                if part == 0:
+                    x_full[:] = x_new
+                    continue
+                if part == 1:  # slot 1 starts as the accepted state
+                    F[1] = F[0]
+                    L[1] = L[0]
+                F[1, 2] = F[1, 1]
+                F[1, 1] = F[1, 0]
+                F[1, 0] = new_force
+                L[1, 1] = L[1, 0]
+                L[1, 0] = h
+                X[1] = x_new
+                Z[1] = new_z
+                S[1] = new_stuck
+                if part == 1 and controlled:  # the pair's middle, to record if it is kept
+                    x_mid[:] = x_new
+                    force_mid[:] = new_force
+                    z_mid[:] = new_z
+            error = 0.0
+            if controlled and status == OK:
+                for i in range(n):
+                    error = max(error, weights[i] * abs(X[1, i] - x_full[i]))
+                error /= d  # per unit base step
+            if status != OK or error > tolerance:
+                if level < (finest - 1 if controlled else finest):
+                    level += 1  # halve and take it again
                     continue
                 if status != OK:
                     return status, k, record
-                # keep the pair (x_mid: the state after its first substep, recorded if asked)
-                if record_substeps:
-                    accepted += 1
-                    if accepted % stride == 0:
-                        if record >= capacity:
-                            return BUFFER_FULL, k, record
-                        _store(record, base_time[k] + H * (tau + half), x_mid, history_mid[0],
-                               z_mid, t_out, x_out, force_out, z_out)
-                        record += 1
-                _accept(0.5 * h, x_mid, history_mid, h_mid, z_mid, stuck_mid, x_new,
-                        new_force, new_z, new_stuck)
-                _copy_state(x_mid, history_mid, h_mid, z_mid, stuck_mid, x, history,
-                            h_history, z, stuck)
-                position += size
+            X[0] = X[1]
+            F[0] = F[1]
+            L[0] = L[1]
+            Z[0] = Z[1]
+            S[0] = S[1]
+            position += size
+            if record_substeps and controlled:
                 accepted += 1
-                if level > 0 and error < COARSEN_BELOW * tolerance and position % (2 * size) == 0:
-                    level -= 1
+                if accepted % stride == 0:
+                    if record >= capacity:
+                        return BUFFER_FULL, k, record
+                    t_out[record] = base_time[k] + H * (tau + 0.5 * d)
+                    x_out[record] = x_mid
+                    force_out[record] = force_mid
+                    z_out[record] = z_mid
+                    record += 1
+            accepted += 1
+            if level > 0 and error <= COARSEN_BELOW * tolerance and position % (2 * size) == 0:
+                level -= 1
             if record_substeps and (accepted % stride == 0 or (
                     position == units and (k + 1) % period_steps == 0)):
                 if record >= capacity:
                     return BUFFER_FULL, k, record
-                _store(record, base_time[k] + H * (tau + d) if position < units
-                       else base_time[k + 1], x, history[0], z, t_out, x_out, force_out, z_out)
+                t_out[record] = (base_time[k] + H * (tau + d) if position < units
+                                 else base_time[k + 1])
+                x_out[record] = X[0]
+                force_out[record] = F[0, 0]
+                z_out[record] = Z[0]
                 record += 1
         if not record_substeps and (k + 1) % stride == 0:
-            _store(record, base_time[k + 1], x, history[0], z, t_out, x_out, force_out, z_out)
+            t_out[record] = base_time[k + 1]
+            x_out[record] = X[0]
+            force_out[record] = F[0, 0]
+            z_out[record] = Z[0]
             record += 1
         if (k + 1) % PROGRESS_EVERY == 0:
             done[0] = k + 1
     if record_substeps and t_out[record - 1] != base_time[n_steps]:  # the final state
         if record >= capacity:
             return BUFFER_FULL, n_steps, record
-        _store(record, base_time[n_steps], x, history[0], z, t_out, x_out, force_out, z_out)
+        t_out[record] = base_time[n_steps]
+        x_out[record] = X[0]
+        force_out[record] = F[0, 0]
+        z_out[record] = Z[0]
         record += 1
     done[0] = n_steps
-    contact_state[:3] = history
-    contact_state[3] = z
-    contact_state[STEP_PREVIOUS] = h_history[0]
-    contact_state[STEP_OLDER] = h_history[1]
+    contact_state[:3] = F[0]
+    contact_state[3] = Z[0]
+    contact_state[STEP_PREVIOUS] = L[0, 0]
+    contact_state[STEP_OLDER] = L[0, 1]
     contact_state[LEVEL] = level
-    stuck_state[:] = stuck
-    x_end[:] = x
+    stuck_state[:] = S[0]
+    x_end[:] = X[0]
     return OK, n_steps, record
 
 
@@ -473,7 +445,7 @@ def integrate_levels(step_set, h_values, base_time, levels, inputs, x0, Cv, Cx, 
     forces[:given.shape[0]] = given  # a state of the fixed-step kernel has no step history
     stuck = np.array(contact_state[1], dtype=np.bool_)
     inputs = np.ascontiguousarray(np.asarray(inputs, dtype=float).reshape(2 * n_steps + 1, -1))
-    capacity = (n_steps // stride + 2) if not record_substeps else 4 * (n_steps + 2) // stride
+    capacity = (n_steps // stride + 2) if not record_substeps else 16 * (n_steps + 2) // stride
     while True:
         t_out = np.empty(capacity)
         x_out = np.empty((capacity, x0.size))
