@@ -461,7 +461,10 @@ def test_a_simulation_reports_its_steps_and_the_report_changes_nothing():
                        progress=lambda done, total: reports.append((done, total))).dataset
     for name in plain.data_vars:
         np.testing.assert_array_equal(watched[name].values, plain[name].values)
-    steps = plain.sizes["time"] - 1
+    # the error-controlled kernel counts its base steps (each taken in one or more substeps)
+    from stickslip.compile import DEFAULT_TOLERANCE, compile_motor
+
+    steps = compile_motor(spa35xs(), 200, tolerance=DEFAULT_TOLERANCE).grid.step_set.size
     assert reports[-1] == (steps, steps)
     done = [d for d, _ in reports]
     assert done == sorted(done) and all(t == steps for _, t in reports)
