@@ -22,6 +22,7 @@ PAIR = ["--geometry", "cylinder", "--radius", "30mm", "--length", "10mm", "--pai
 
 # Every command with the arguments it needs to start ("{tmp}" is a fresh folder).
 SPEC = str(resources.files("stickslip") / "data" / "specs" / "tribometer.toml")
+PLATFORM = str(resources.files("stickslip") / "data" / "platforms" / "MSPA-3dof.toml")
 REQUIRED = {
     ("simulate",): ["--periods", "2"],
     ("presets",): [],
@@ -50,21 +51,25 @@ REQUIRED = {
     ("capacity",): ["--loads", "0:0.1N:2", "--periods", "2"],
     ("power",): [],
     ("wear",): ["--force", "5N", "--distance", "2km", "--wear-rate", "1e-15m^3/N/m"],
+    ("serve",): ["--port", "0"],
     ("modes", "export"): ["--geometry", "cantilever", "--out", "{tmp}/modes.vtu"],
+    ("fmu", "export"): ["--out", "{tmp}/motor.fmu"],
+    ("platform",): [PLATFORM, "--target", "1um,0urad,0urad", "--calibration-periods", "2"],
 }
 MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", "admittance",
                                          "datasheet", "noise", "signals", "contact", "identify",
-                                         "run", "scan", "capacity", "power")]
+                                         "run", "scan", "capacity", "power", "fmu")]
 DRIVE = [("simulate",), ("loadcurve",), ("noise",), ("signals", "compare"), ("power",)]
 SIGNAL = DRIVE + [("map",)]
 PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals", "optimise"),
                                          ("contact", "hertz"), ("validate",), ("identify",), ("design",),
                                          ("modes", "import"), ("modes", "fem"),
                                          ("modes", "export"), ("run",), ("scan",),
-                                         ("capacity",), ("power",), ("wear",))]
+                                         ("capacity",), ("power",), ("wear",),
+                                         ("fmu", "export"), ("serve",))]
 JSON = [c for c in REQUIRED
         if c not in (("datasheet",), ("tribology", "circuit"), ("validate",),
-                     ("modes", "export"))]
+                     ("modes", "export"), ("serve",))]
 # Cheap enough to run to the end in the suite (< ~1 s each once compiled).
 CHEAP = [("simulate",), ("frf",), ("admittance",), ("noise",),
          ("signals", "compare"), ("map",), ("tribology", "circuit")]
@@ -461,10 +466,7 @@ def test_a_simulation_reports_its_steps_and_the_report_changes_nothing():
                        progress=lambda done, total: reports.append((done, total))).dataset
     for name in plain.data_vars:
         np.testing.assert_array_equal(watched[name].values, plain[name].values)
-    # the error-controlled kernel counts its base steps (each taken in one or more substeps)
-    from stickslip.compile import DEFAULT_TOLERANCE, compile_motor
-
-    steps = compile_motor(spa35xs(), 200, tolerance=DEFAULT_TOLERANCE).grid.step_set.size
+    steps = plain.sizes["time"] - 1
     assert reports[-1] == (steps, steps)
     done = [d for d, _ in reports]
     assert done == sorted(done) and all(t == steps for _, t in reports)

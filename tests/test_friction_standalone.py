@@ -192,14 +192,9 @@ def test_motor_slider_takes_a_time_varying_external_force(tmp_path):
     run = stickslip.simulate(pushed, periods=16).dataset
     time = run["time"].values
     position = run["moving_displacement"].values
-    free_run = stickslip.simulate(motor, periods=16).dataset
-    free = free_run["moving_displacement"].values
+    free = stickslip.simulate(motor, periods=16).dataset["moving_displacement"].values
     early = time <= 4e-3
-    # the error-controlled steps are the free run's as long as the force is 0
-    free_early = free_run["time"].values <= 4e-3
-    np.testing.assert_array_equal(time[early], free_run["time"].values[free_early])
-    np.testing.assert_allclose(position[early], free[free_early], rtol=0,
-                               atol=1e-12 * np.max(np.abs(free)))
+    np.testing.assert_array_equal(position[early], free[early])
     assert position[-1] < position[np.argmin(np.abs(time - 4e-3))]
     data["slider"]["load"] = {"kind": "external"}
     with pytest.raises(ConfigError, match="external"):

@@ -77,7 +77,7 @@ def test_default_tolerance_is_at_least_as_accurate_as_the_automatic_step(spa35xs
     motor, reference = spa35xs_reference
     automatic = error_against_reference(motor, 4, reference,
                                step=automatic_step(motor, linear_part(motor)))
-    controlled = error_against_reference(motor, 4, reference)
+    controlled = error_against_reference(motor, 4, reference, tolerance=DEFAULT_TOLERANCE)
     assert controlled <= automatic
     assert controlled < 1e-3  # the thesis motor's 4 periods within 0.1 % of LSODA
 
@@ -93,13 +93,29 @@ def test_fixed_step_order_check_passes():
 
 def test_error_controlled_steps_are_long_in_stick_and_short_around_slip():
     motor = load_preset("SPA35XS")
-    dataset = simulate(motor, 4).dataset
+    dataset = simulate(motor, 4, tolerance=DEFAULT_TOLERANCE).dataset
     time = dataset["time"].values
     steps = np.diff(time)
     slipping = np.abs(np.diff(dataset["moving_displacement"].values)
                       - np.diff(dataset["oscillating_displacement"].values)) / steps > 1e-3
     assert steps.max() / steps.min() >= 16
     assert np.median(steps[slipping]) < np.median(steps[~slipping])
+
+
+def test_continuing_an_error_controlled_run_is_the_longer_run():
+    # The kernel's step history (the last two step lengths, the level) travels in the run
+    # state: 3 + 3 periods take the 6-period run's steps, to rounding.
+    motor = load_preset("SPA35XS")
+    first = simulate(motor, 3, tolerance=DEFAULT_TOLERANCE)
+    second = simulate(motor, 3, tolerance=DEFAULT_TOLERANCE, start=first.final_state)
+    single = simulate(motor, 6, tolerance=DEFAULT_TOLERANCE).dataset
+    time = np.concatenate([first.dataset["time"].values,
+                           second.dataset["time"].values[1:] + 3 * motor.drive.period])
+    joined = np.concatenate([first.dataset["moving_displacement"].values,
+                             second.dataset["moving_displacement"].values[1:]])
+    np.testing.assert_allclose(time, single["time"].values, rtol=0, atol=1e-15)
+    scale = float(np.max(np.abs(joined)))
+    np.testing.assert_allclose(joined, single["moving_displacement"], rtol=0, atol=1e-9 * scale)
 
 
 def test_step_and_tolerance_together_are_refused():
@@ -125,7 +141,8 @@ def test_default_tolerance_and_progress_count_the_base_steps():
     motor = load_preset("SPA35XS")
     compiled = compile_motor(motor, 2, tolerance=DEFAULT_TOLERANCE)
     seen = []
-    result = simulate(motor, 2, progress=lambda done, total: seen.append((done, total)))
+    result = simulate(motor, 2, tolerance=DEFAULT_TOLERANCE,
+                      progress=lambda done, total: seen.append((done, total)))
     assert seen[-1] == (compiled.grid.step_set.size, compiled.grid.step_set.size)
     assert result.dataset.attrs["tolerance"] == DEFAULT_TOLERANCE
     x, _, _ = run_compiled(compiled)

@@ -32,9 +32,7 @@ def test_two_runs_of_ten_periods_are_one_run_of_twenty():
                                    err_msg=name)
     assert list(protocol["step_periods"].values) == [10, 10]
     first = protocol["step"].values == 0
-    # the first step's samples are the single run's up to its end (the period boundary)
-    assert first.sum() == np.count_nonzero(single["time"].values <= 10 * MOTOR.drive.period
-                                           * (1 + 1e-12))
+    assert first.sum() == single.sizes["time"] // 2 + 1
 
 
 def test_continuing_by_hand_matches_too():

@@ -267,8 +267,8 @@ def automatic_step(motor: Motor, part: LinearPart) -> float:
 
 # Error control (issue 11). The kernel steps each grid step ("base step") in 2^-l fractions,
 # l = 0..levels-1, chosen by the local error estimate; the base steps end on the breakpoints.
-# The default: SPA35XS's 20 periods within 2e-4 of LSODA at rtol 1e-10 (the automatic fixed
-# step: 1e-3) with fewer steps (benchmarks/bench_kernel.py).
+# The recommended tolerance: SPA35XS's 20 periods within 2e-4 of LSODA at rtol 1e-10 (the
+# automatic fixed step, simulate's default: 1e-3) with fewer steps (benchmarks/bench_kernel.py).
 DEFAULT_TOLERANCE = 3e-5
 BASE_STEPS_PER_PATTERN = 40  # base steps per drive pattern (the longest step taken)
 FINEST_PER_CONTACT_STEP = 64  # the finest substep: automatic_step / this, or finer

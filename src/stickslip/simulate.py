@@ -8,8 +8,7 @@ import numpy as np
 import xarray as xr
 
 from . import metrics
-from .compile import (DEFAULT_TOLERANCE, CompiledMotor, RunState, compile_motor,
-                      free_oscillation)
+from .compile import CompiledMotor, RunState, compile_motor, free_oscillation
 from .errors import SimulationError
 from .kernel.integrator import CONTACT_DIVERGED, NON_FINITE, integrate, integrate_levels
 from .motor import Motor
@@ -59,17 +58,16 @@ def simulate(motor: Motor, periods: int = DEFAULT_PERIODS, step: float | None = 
     """Simulate ``periods`` drive periods from rest, or from ``start`` (the ``final_state`` of
     an earlier result: the run continues it exactly).
 
-    The step is error-controlled: ``tolerance`` (default
-    :data:`stickslip.compile.DEFAULT_TOLERANCE`) bounds each step's local error of the contact
-    forces relative to the normal force; the Dataset holds every step taken (its times are not
-    uniform: long steps while the moving mass sticks, short ones around slip). ``step`` [s]
-    instead: that fixed step, halved only where the contact solve does not converge (then no
-    tolerance). ``output_every``: every n-th step (and each period's end) is stored.
+    By default the step is the fixed automatic step (compile.automatic_step), the Dataset
+    uniform per segment. ``tolerance`` (e.g. :data:`stickslip.compile.DEFAULT_TOLERANCE`):
+    the error-controlled kernel, which bounds each step's local error of the moving mass
+    relative to the actuator's stroke; the Dataset then holds every step taken (non-uniform
+    times: long steps while the moving mass sticks, short ones around slip). ``step`` [s]: that
+    fixed step, halved only where the contact solve does not converge (then no tolerance).
+    ``output_every``: every n-th step (and, error-controlled, each period's end) is stored.
 
     ``progress``: called as ``progress(steps_done, steps)`` while the stepper runs (a progress
     bar; the stepper then runs in a thread of its own)."""
-    if step is None and tolerance is None:
-        tolerance = DEFAULT_TOLERANCE
     compiled = compile_motor(motor, periods, step, start, tolerance)
     x, force, z, contacts = run_compiled(compiled, output_every, progress, final_state=True)
     offset = 0.0 if start is None else start.time

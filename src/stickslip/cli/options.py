@@ -19,7 +19,7 @@ and error messages are the same everywhere.
   runs), ``--json``, ``--overwrite``; each written file is reported as ``wrote PATH`` (on stderr
   with ``--json``, so that stdout stays one JSON object).
 * **accuracy**: ``--tolerance`` (the error-controlled time step's tolerance, one meaning
-  everywhere: :data:`stickslip.compile.DEFAULT_TOLERANCE` when not given).
+  everywhere; not given: the fixed automatic step).
 * **quantities**: a bare number where a unit is expected is taken in SI only when plausible for
   the quantity (:data:`QUANTITIES`), else a one-line error suggesting the unit.
 """
@@ -294,13 +294,14 @@ def add_tolerance_option(parser) -> None:
     from ..compile import DEFAULT_TOLERANCE
 
     parser.add_argument("--tolerance", metavar="TOL",
-                        help="local error tolerance of the error-controlled time step, relative "
-                             "to the actuator's stroke (default "
-                             f"{DEFAULT_TOLERANCE:g}; smaller is more accurate and slower)")
+                        help="error-controlled time step with this local error tolerance, "
+                             "relative to the actuator's stroke (e.g. "
+                             f"{DEFAULT_TOLERANCE:g}; smaller is more accurate and slower; "
+                             "default: the fixed automatic step)")
 
 
 def tolerance(args) -> float | None:
-    """``--tolerance`` as a number in (0, 0.1] (None: not given, the library's default)."""
+    """``--tolerance`` as a number in (0, 0.1] (None: not given, the fixed automatic step)."""
     from ..compile import checked_tolerance
 
     if getattr(args, "tolerance", None) is None:
