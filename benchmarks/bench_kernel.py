@@ -5,7 +5,8 @@ The error is the largest |x - x_ref| of the moving mass over max |x_ref|, at eac
 output times, against scipy LSODA at rtol 1e-10 sampled every 50 ns. Rows:
 
   * the error-controlled kernel at several tolerances (and the default),
-  * the fixed automatic step of the batch kernel (the kernel before error control),
+  * the fixed automatic step (simulate's default, the batch kernel's, the kernel before
+    error control),
   * numbalsoda (compiled LSODA, numba cfunc right-hand side) at several rtol, if installed,
   * scipy LSODA with the numba right-hand side at several rtol.
 
@@ -133,11 +134,11 @@ def main() -> None:
     rows = {"kernel": [], "fixed": [], "numbalsoda": [], "scipy": []}
     for tolerance in TOLERANCES:
         seconds, t, x = kernel_row(motor, tolerance=tolerance)
-        label = f"kernel tol {tolerance:g}" + (" (default)" if tolerance == DEFAULT_TOLERANCE
+        label = f"kernel tol {tolerance:g}" + (" (recommended)" if tolerance == DEFAULT_TOLERANCE
                                                else "")
         rows["kernel"].append((label, seconds, error(t, x), t.size))
     seconds, t, x = kernel_row(motor)
-    rows["fixed"].append(("fixed automatic step (before)", seconds, error(t, x), t.size))
+    rows["fixed"].append(("fixed automatic step (default)", seconds, error(t, x), t.size))
     for rtol in ODE_RTOLS:
         row = numbalsoda_row(motor, rtol)
         if row is not None:
