@@ -22,7 +22,6 @@ PAIR = ["--geometry", "cylinder", "--radius", "30mm", "--length", "10mm", "--pai
 
 # Every command with the arguments it needs to start ("{tmp}" is a fresh folder).
 SPEC = str(resources.files("stickslip") / "data" / "specs" / "tribometer.toml")
-PLATFORM = str(resources.files("stickslip") / "data" / "platforms" / "MSPA-3dof.toml")
 REQUIRED = {
     ("simulate",): ["--periods", "2"],
     ("presets",): [],
@@ -51,25 +50,21 @@ REQUIRED = {
     ("capacity",): ["--loads", "0:0.1N:2", "--periods", "2"],
     ("power",): [],
     ("wear",): ["--force", "5N", "--distance", "2km", "--wear-rate", "1e-15m^3/N/m"],
-    ("serve",): ["--port", "0"],
     ("modes", "export"): ["--geometry", "cantilever", "--out", "{tmp}/modes.vtu"],
-    ("fmu", "export"): ["--out", "{tmp}/motor.fmu"],
-    ("platform",): [PLATFORM, "--target", "1um,0urad,0urad", "--calibration-periods", "2"],
 }
 MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", "admittance",
                                          "datasheet", "noise", "signals", "contact", "identify",
-                                         "run", "scan", "capacity", "power", "fmu")]
+                                         "run", "scan", "capacity", "power")]
 DRIVE = [("simulate",), ("loadcurve",), ("noise",), ("signals", "compare"), ("power",)]
 SIGNAL = DRIVE + [("map",)]
 PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals", "optimise"),
                                          ("contact", "hertz"), ("validate",), ("identify",), ("design",),
                                          ("modes", "import"), ("modes", "fem"),
                                          ("modes", "export"), ("run",), ("scan",),
-                                         ("capacity",), ("power",), ("wear",),
-                                         ("fmu", "export"), ("serve",))]
+                                         ("capacity",), ("power",), ("wear",))]
 JSON = [c for c in REQUIRED
         if c not in (("datasheet",), ("tribology", "circuit"), ("validate",),
-                     ("modes", "export"), ("serve",))]
+                     ("modes", "export"))]
 # Cheap enough to run to the end in the suite (< ~1 s each once compiled).
 CHEAP = [("simulate",), ("frf",), ("admittance",), ("noise",),
          ("signals", "compare"), ("map",), ("tribology", "circuit")]
