@@ -1,0 +1,150 @@
+"""The error-controlled kernel: convergence at every step length, error vs tolerance, the
+adaptive reference (scipy LSODA at tight tolerance)."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from stickslip import load_preset, simulate
+from stickslip.compile import (DEFAULT_TOLERANCE, MIN_STEPS_PER_PATTERN_GIVEN, automatic_step,
+                               checked_tolerance, compile_motor, discretise, discretise_levels,
+                               linear_part)
+from stickslip.config import preset_names
+from stickslip.errors import ConfigError
+from stickslip.simulate import run_compiled
+from stickslip.validation import REGISTRY, evaluate
+from stickslip.validation.kernel import error_against_reference, lsoda_reference
+
+STEP_FACTORS = np.geomspace(0.05, 20.0, 50)
+
+
+@pytest.fixture(scope="module")
+def spa35xs_reference():
+    motor = load_preset("SPA35XS")
+    return motor, lsoda_reference(motor, 4)
+
+
+@pytest.mark.parametrize("name", preset_names())
+def test_every_step_factor_converges_on_every_preset(name):
+    # 50 fixed steps from 0.05x to 20x the automatic step (the longest a given step may be:
+    # 1/10 of the pattern): a step whose contact solve does not converge is halved, so every run
+    # ends, and each lands near the finest run (the coarsest steps are 20x too long for the
+    # accuracy, not for the solve).
+    motor = load_preset(name)
+    h = automatic_step(motor, linear_part(motor))
+    longest = motor.drive.pattern_duration / MIN_STEPS_PER_PATTERN_GIVEN
+    travel = []
+    for factor in STEP_FACTORS:
+        dataset = simulate(motor, 1, step=min(factor * h, longest)).dataset
+        x = dataset["moving_displacement"].values
+        assert np.all(np.isfinite(x))
+        travel.append(x[-1])
+    travel = np.array(travel)
+    stroke = motor.actuator.free_stroke * motor.drive.amplitude / motor.actuator.max_voltage
+    assert np.all(np.abs(travel - travel[0]) <= 0.5 * stroke)
+
+
+def test_the_halved_steps_are_the_exact_discretisation():
+    # Each level squared is the coarser level: the ladder from one exponential equals the
+    # discretisation computed directly at every level.
+    motor = load_preset("SPA35XS")
+    part = linear_part(motor)
+    h = 12.5e-6
+    levels = discretise_levels(part, [h], 9)
+    for level in (0, 4, 8):
+        direct = discretise(part, h / 2 ** level)
+        for ladder, exact in zip((levels[0], levels[1], levels[2], levels[4], levels[5],
+                                  levels[6]), direct):
+            scale = np.max(np.abs(exact))
+            np.testing.assert_allclose(ladder[0, level].reshape(exact.shape), exact, rtol=0,
+                                       atol=1e-9 * scale)
+
+
+def test_error_decreases_monotonically_with_the_tolerance(spa35xs_reference):
+    motor, reference = spa35xs_reference
+    tolerances = [1e-3, 3e-4, 1e-4, 3e-5, 1e-5]
+    errors = [error_against_reference(motor, 4, reference, tolerance=t) for t in tolerances]
+    assert all(a > b for a, b in zip(errors[:-1], errors[1:])), errors
+    # And the cost rises as it falls: more steps for a smaller tolerance.
+    steps = [simulate(motor, 4, tolerance=t).dataset.sizes["time"] for t in tolerances]
+    assert all(a < b for a, b in zip(steps[:-1], steps[1:])), steps
+
+
+def test_default_tolerance_is_at_least_as_accurate_as_the_automatic_step(spa35xs_reference):
+    motor, reference = spa35xs_reference
+    automatic = error_against_reference(motor, 4, reference,
+                               step=automatic_step(motor, linear_part(motor)))
+    controlled = error_against_reference(motor, 4, reference, tolerance=DEFAULT_TOLERANCE)
+    assert controlled <= automatic
+    assert controlled < 1e-3  # the thesis motor's 4 periods within 0.1 % of LSODA
+
+
+def test_fixed_step_order_check_passes():
+    # The fixed step's error against LSODA falls by 2-4x per halving (order 1-2: second order
+    # between the stick-slip transitions, less across them).
+    import stickslip.validation.kernel  # noqa: F401 - registers the kernel's checks
+
+    outcome = evaluate(REGISTRY["kernel-fixed-step-order"])
+    assert outcome.status == "pass", outcome
+
+
+def test_error_controlled_steps_are_long_in_stick_and_short_around_slip():
+    motor = load_preset("SPA35XS")
+    dataset = simulate(motor, 4, tolerance=DEFAULT_TOLERANCE).dataset
+    time = dataset["time"].values
+    steps = np.diff(time)
+    slipping = np.abs(np.diff(dataset["moving_displacement"].values)
+                      - np.diff(dataset["oscillating_displacement"].values)) / steps > 1e-3
+    assert steps.max() / steps.min() >= 16
+    assert np.median(steps[slipping]) < np.median(steps[~slipping])
+
+
+def test_continuing_an_error_controlled_run_is_the_longer_run():
+    # The kernel's step history (the last two step lengths, the level) travels in the run
+    # state: 3 + 3 periods take the 6-period run's steps, to rounding.
+    motor = load_preset("SPA35XS")
+    first = simulate(motor, 3, tolerance=DEFAULT_TOLERANCE)
+    second = simulate(motor, 3, tolerance=DEFAULT_TOLERANCE, start=first.final_state)
+    single = simulate(motor, 6, tolerance=DEFAULT_TOLERANCE).dataset
+    time = np.concatenate([first.dataset["time"].values,
+                           second.dataset["time"].values[1:] + 3 * motor.drive.period])
+    joined = np.concatenate([first.dataset["moving_displacement"].values,
+                             second.dataset["moving_displacement"].values[1:]])
+    np.testing.assert_allclose(time, single["time"].values, rtol=0, atol=1e-15)
+    scale = float(np.max(np.abs(joined)))
+    np.testing.assert_allclose(joined, single["moving_displacement"], rtol=0, atol=1e-9 * scale)
+
+
+def test_step_and_tolerance_together_are_refused():
+    motor = load_preset("SPA35XS")
+    with pytest.raises(ConfigError, match="step or a tolerance"):
+        compile_motor(motor, 2, step=1e-6, tolerance=1e-4)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(), st.text(),
+                 st.booleans(), st.none()))
+def test_any_tolerance_is_accepted_in_range_or_a_config_error(value):
+    try:
+        tolerance = checked_tolerance(value)
+    except ConfigError as error:
+        assert "tolerance" in str(error) and "\n" not in str(error)
+        return
+    assert 0 < tolerance <= 0.1 and math.isfinite(tolerance)
+    assert float(value) == tolerance
+
+
+def test_default_tolerance_and_progress_count_the_base_steps():
+    motor = load_preset("SPA35XS")
+    compiled = compile_motor(motor, 2, tolerance=DEFAULT_TOLERANCE)
+    seen = []
+    result = simulate(motor, 2, tolerance=DEFAULT_TOLERANCE,
+                      progress=lambda done, total: seen.append((done, total)))
+    assert seen[-1] == (compiled.grid.step_set.size, compiled.grid.step_set.size)
+    assert result.dataset.attrs["tolerance"] == DEFAULT_TOLERANCE
+    x, _, _ = run_compiled(compiled)
+    column = compiled.part.state_names.index("moving_velocity")
+    np.testing.assert_array_equal(x[:, column], result.dataset["moving_velocity"].values)
