@@ -179,7 +179,7 @@ def test_vacuum_replaces_the_tribometers_air_bearing_by_a_rolling_one():
     assert vacuum.slider.guidance_friction == pytest.approx(rolling * 5.35)
     assert in_environment(tribometer, "cold").mechanism.guidance.kind == "air"
     with pytest.raises(ConfigError, match="unknown environment"):
-        in_environment(spa35xs, "moon")
+        in_environment(tribometer, "moon")
 
 
 def test_the_motor_works_in_every_environment_and_its_speed_changes():
