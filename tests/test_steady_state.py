@@ -11,6 +11,9 @@ from stickslip.experiments.speedmap import drive_at, speed_map
 from stickslip.experiments.steady import brute_force_step, periodic_orbit, steady_walk
 
 BRUTE_FORCE_PERIODS = 150  # > 25 decay times of the slowest stuck mode of every preset
+# In slip-slip (US-SPA) the moving mass never sticks: its speed relaxes through the viscous σ2
+# with m/σ2 = 1.7 ms, 38 patterns at 22 kHz, so the brute force runs 1500 (39 of those).
+SLIP_SLIP_PERIODS = 1500
 
 
 @pytest.mark.parametrize("name", preset_names())
@@ -19,7 +22,8 @@ def test_shooting_equals_a_long_brute_force_run(name):
     for frequency, voltage in ((motor.drive.frequency, motor.drive.amplitude), (700.0, 90.0)):
         point = drive_at(motor, frequency, voltage, 1)
         orbit = periodic_orbit(point)
-        reference = brute_force_step(point, BRUTE_FORCE_PERIODS)
+        reference = brute_force_step(point, SLIP_SLIP_PERIODS if name == "US-SPA"
+                                     else BRUTE_FORCE_PERIODS)
         assert orbit.converged and orbit.spectral_radius < 1
         assert orbit.step_size == pytest.approx(reference, rel=1e-3)  # the 0.1 %
         assert orbit.step_size == pytest.approx(reference, rel=1e-6)  # what it reaches

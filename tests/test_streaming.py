@@ -111,7 +111,7 @@ def test_any_record_text_is_a_record_or_a_config_error(text):
 @given(st.integers(1, 10_000), st.integers(0, 10_000), st.integers(1, 10_000))
 @settings(max_examples=100, deadline=None)
 def test_recorded_patterns_follow_the_syntax(every, start, length):
-    patterns = np.arange(20_000)
+    patterns = np.arange(20_001)  # the window may end at the last pattern
     assert np.array_equal(parse_record(f"every:{every}").recorded(patterns),
                           patterns % every == 0)
     window = parse_record(f"window:{start}:{start + length}").recorded(patterns)

@@ -119,16 +119,15 @@ def separations(dataset: xr.Dataset) -> dict:
 STUCK_VELOCITY_SHARE = 1e-3
 
 
-def stuck_fractions(dataset: xr.Dataset) -> np.ndarray:
-    """Fraction of each drive period during which the moving mass sticks to the oscillating
-    mass (|v_MM − v_OM| below STUCK_VELOCITY_SHARE of that period's peak |v_OM| at both ends of
-    a step: a sample that only passes through zero relative velocity is no stick), time-weighted:
-    near 0 in slip-slip (§6.2.4, Fig.2.7), a large share in stick-slip."""
-    time = dataset["time"].values
-    relative = np.abs(dataset["moving_velocity"].values - dataset["oscillating_velocity"].values)
-    shaft = np.abs(dataset["oscillating_velocity"].values)
-    period = float(dataset.attrs["period"])
-    periods = int(dataset.attrs["periods"])
+def stuck_shares(time, moving_velocity, oscillating_velocity, period: float,
+                 periods: int) -> np.ndarray:
+    """Fraction of each of ``periods`` drive periods (from ``time`` 0) during which the moving
+    mass sticks to the oscillating mass: |v_MM − v_OM| below STUCK_VELOCITY_SHARE of that
+    period's peak |v_OM| at both ends of a step (a sample that only passes through zero relative
+    velocity is no stick), time-weighted."""
+    time = np.asarray(time)
+    relative = np.abs(np.asarray(moving_velocity) - np.asarray(oscillating_velocity))
+    shaft = np.abs(np.asarray(oscillating_velocity))
     dt = np.diff(time)
     cycle = np.minimum((time[:-1] / period + 1e-9).astype(np.int64), periods - 1)
     peak = np.zeros(periods)
@@ -138,6 +137,17 @@ def stuck_fractions(dataset: xr.Dataset) -> np.ndarray:
     total = np.bincount(cycle, weights=dt, minlength=periods)
     stuck_time = np.bincount(cycle, weights=dt * stuck, minlength=periods)
     return np.divide(stuck_time, total, out=np.zeros(periods), where=total > 0)
+
+
+def stuck_fractions(dataset: xr.Dataset) -> np.ndarray:
+    """Fraction of each drive period the moving mass sticks (:func:`stuck_shares`): near 0 in
+    slip-slip (§6.2.4, Fig.2.7), a large share in stick-slip. A streamed run keeps it per
+    pattern."""
+    if "pattern_stuck_fraction" in dataset:
+        return dataset["pattern_stuck_fraction"].values
+    return stuck_shares(dataset["time"].values, dataset["moving_velocity"].values,
+                        dataset["oscillating_velocity"].values, float(dataset.attrs["period"]),
+                        int(dataset.attrs["periods"]))
 
 
 def summary(dataset: xr.Dataset) -> dict:
@@ -153,8 +163,6 @@ def summary(dataset: xr.Dataset) -> dict:
         "free_oscillation_frequency": free_oscillation_frequency(dataset),
         "peak_current": peak_current(dataset),
         "peak_housing_force": _peak(dataset, "housing_force"),
-        # A streamed run keeps per-pattern values only: no full-rate velocities to tell sticking.
-        **({} if "pattern_peak_housing_force" in dataset else
-           {"stuck_fraction": float(np.mean(stuck_fractions(dataset)[-window.size:]))}),
+        "stuck_fraction": float(np.mean(stuck_fractions(dataset)[-window.size:])),
         **(separations(dataset) if "normal_force" in dataset else {}),
     }

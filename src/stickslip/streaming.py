@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from . import metrics
 from .compile import CompiledMotor, RunState, compile_motor
 from .errors import ConfigError
 from .threads import one_blas_thread
@@ -147,6 +148,7 @@ def _stream(motor, periods, record, step, start, progress, periods_per_chunk):
     displacement = np.empty(periods + 1)
     peak_current = np.empty(periods)
     peak_housing = np.empty(periods)
+    stuck_share = np.empty(periods)
     pieces, empty = [], None
     previous = None  # (time, voltage) of the last chunk's last sample but one
     state, done = start, 0
@@ -167,7 +169,11 @@ def _stream(motor, periods, record, step, start, progress, periods_per_chunk):
                                   np.concatenate([[previous[0]], time]))[1:]
         current = capacitance * current
         previous = (time[-2], voltage[-2])
-        housing = structure_outputs(compiled.part, x, compiled.piezo_force, force[:, 0])[:, 2]
+        outputs = structure_outputs(compiled.part, x, compiled.piezo_force, force[:, 0])
+        housing = outputs[:, 2]
+        moving_velocity = x[:, compiled.part.state_names.index("moving_velocity")]
+        stuck_share[done:done + count] = metrics.stuck_shares(
+            compiled.grid.time, moving_velocity, outputs[:, 1], period, count)
         displacement[done:done + count] = x[:count * per:per, moving]
         for peaks, values in ((peak_current, current), (peak_housing, housing)):
             per_pattern = np.abs(values[:count * per]).reshape(count, per).max(axis=1)
@@ -200,6 +206,8 @@ def _stream(motor, periods, record, step, start, progress, periods_per_chunk):
         "pattern_peak_housing_force": (("pattern",), peak_housing,
                                        {"units": "N",
                                         "long_name": "largest |housing force| per pattern"}),
+        "pattern_stuck_fraction": (("pattern",), stuck_share,
+                                   {"units": "1", "long_name": "share of each pattern stuck"}),
     }
     # No coordinate arrays over the patterns (pattern k starts at k·T, attribute ``period``):
     # with their indexes they would double the memory of a 10^6-pattern record.

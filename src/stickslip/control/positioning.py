@@ -102,6 +102,7 @@ class PositioningController:
             raise ConfigError(f"stepping: unknown settings {', '.join(sorted(unknown))}")
 
     def start(self, plant, sensor) -> None:
+        """Read the motor once: its static gain, scanning timing and voltage range."""
         from ..experiments.frf import static_displacement_per_volt
 
         motor = plant.motor
@@ -140,6 +141,7 @@ class PositioningController:
         return Scanning(voltage, ramp, self.hold)
 
     def decide(self, reading):
+        """The next action after ``reading`` (None: settled)."""
         if isinstance(reading.action, Stepping):
             # A burst ends with the structure ringing: the moving mass rides on the oscillating
             # mass until it settles, so the position is read after a hold.
@@ -180,6 +182,7 @@ class PositioningController:
         return Stepping(periods, direction, **self.stepping)
 
     def summary(self, plant, readings) -> dict:
+        """The run's result (module docstring)."""
         final = plant.position - self.target
         converged = self.settled_at is not None
         return {

@@ -164,10 +164,11 @@ def with_drive(data: dict, drive: dict) -> dict:
 
 
 def motor_of(data: dict, origin: str = "workbench"):
-    """The Motor of a parsed motor file, through the config loader."""
-    from ..config import motor_from_dict
+    """The Motor of a parsed motor file, through the config loader; a modal structure's modes
+    file is looked up beside the presets (a preset's own, e.g. US-SPA.modes.json)."""
+    from ..config import _presets_folder, motor_from_dict
 
-    return motor_from_dict(data, origin=origin)
+    return motor_from_dict(data, origin=origin, folder=_presets_folder())
 
 
 def field_of(message: str, paths) -> str | None:
