@@ -447,8 +447,10 @@ class NoiseEstimate:
             "housing": self.housing,
             "dba": self.dba,
             "db": self.level("Z"),
-            "audible_dba": self.audible_dba,
-            "ultrasonic_dba": self.ultrasonic_dba,
+            # A range without any line has no level (−∞ dB): its key is left out.
+            **{key: level for key, level in (("audible_dba", self.audible_dba),
+                                             ("ultrasonic_dba", self.ultrasonic_dba))
+               if math.isfinite(level)},
             "inaudible": self.inaudible,
             "path_dba": self.path_levels(),
             "acoustic_fundamental": self.acoustic_fundamental,

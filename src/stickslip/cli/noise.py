@@ -7,6 +7,8 @@
 
 from __future__ import annotations
 
+import math
+
 from ..units import bounded, positive
 from .common import print_json, shown
 from .options import (add_drive_options, add_motor_options, add_output_options,
@@ -98,7 +100,8 @@ def run(args) -> int:
         if estimate.inaudible:  # §6.2.4: every line above the hearing limit
             print(f"  {signal['type']:<12} {shown(signal['frequency'], 'Hz', '7.4g')}{delay:<10} "
                   f"inaudible: {estimate.ultrasonic_dba:.1f} {estimate.unit} above 20 kHz, "
-                  f"{estimate.audible_dba:.1f} below")
+                  + (f"{estimate.audible_dba:.1f} below" if math.isfinite(estimate.audible_dba)
+                     else "no line below"))
             continue
         print(f"  {signal['type']:<12} {shown(signal['frequency'], 'Hz', '7.4g')}{delay:<10} "
               f"{estimate.dba:6.1f} {estimate.unit}{paths}; fundamental "

@@ -67,12 +67,12 @@ def require_dask(option: str = "--scheduler"):
 
 
 def single_threaded() -> None:
-    """One BLAS thread in this process and one numba thread in the calling one (a cluster's
-    parallelism is its worker processes)."""
+    """One thread in every thread pool loaded in this process (BLAS, OpenMP) and one numba
+    thread in the calling one (a cluster's parallelism is its worker processes)."""
     from threadpoolctl import threadpool_limits
 
-    threadpool_limits(1)  # process-wide, kept (not a context)
-    _single_threaded()  # numba's setting is per thread: every task calls it too
+    _single_threaded()  # loads numpy's and scipy's BLAS first; numba's setting is per thread
+    threadpool_limits(1)  # every pool loaded so far, process-wide, kept (not a context)
 
 
 def warm() -> None:
@@ -102,6 +102,7 @@ def _plugin_class():
         def setup(self, worker) -> None:
             single_threaded()
             warm()
+            single_threaded()  # the pools the warm-up loaded (threadpoolctl sees loaded ones)
 
     return WarmKernels
 
