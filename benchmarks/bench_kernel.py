@@ -19,8 +19,6 @@ Times are medians; run it on an idle core (``python benchmarks/bench_kernel.py``
 from __future__ import annotations
 
 import os
-import statistics
-import time
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -34,6 +32,7 @@ from stickslip.config import load_preset  # noqa: E402
 from stickslip.reference import _rhs, reference_problem  # noqa: E402
 from stickslip.simulate import run_compiled, to_dataset  # noqa: E402
 from stickslip.validation.kernel import lsoda_reference  # noqa: E402
+from timing import median_time  # noqa: E402
 
 PERIODS = 20
 REPEATS = 15
@@ -44,19 +43,9 @@ SPEEDUP_NUMBALSODA, SPEEDUP_LSODA = 10.0, 200.0
 SAMPLES_PER_PERIOD = 400  # output of the ODE solvers
 
 
-def median_time(function, repeats=REPEATS):
-    function()  # warm-up (JIT)
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
-
-
 def kernel_row(motor, **options):
     compiled = compile_motor(motor, PERIODS, **options)
-    seconds = median_time(lambda: run_compiled(compiled))
+    seconds = median_time(lambda: run_compiled(compiled), REPEATS, warm_up=True)
     dataset = to_dataset(compiled, *run_compiled(compiled))
     return seconds, dataset["time"].values, dataset["moving_displacement"].values
 
@@ -83,7 +72,7 @@ def scipy_row(motor, rtol):
             out_x.append(solution.y[part.A.shape[0] - 2, 1:])
         return np.concatenate(out_t), np.concatenate(out_x)
 
-    seconds = median_time(run, repeats=3)
+    seconds = median_time(run, 3, warm_up=True)
     return (seconds, *run())
 
 
@@ -119,7 +108,7 @@ def numbalsoda_row(motor, rtol):
             out_x.append(solution[1:, index])
         return np.concatenate(out_t), np.concatenate(out_x)
 
-    seconds = median_time(run, repeats=5)
+    seconds = median_time(run, 5, warm_up=True)
     return (seconds, *run())
 
 
