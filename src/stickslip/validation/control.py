@@ -3,6 +3,8 @@ the environments of §8.1, the tribotronic layer model and its surrogate (§8.5)
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from . import check
@@ -53,6 +55,7 @@ def _():
     return plant.position / 60.0
 
 
+@functools.lru_cache(maxsize=None)  # the ambient speed serves each environment's check
 def _environment_speed(name: str) -> float:
     from ..config import load_preset
     from ..control.environments import in_environment
@@ -134,6 +137,7 @@ def fig_8_bench(offset: float = BENCH_OFFSET):
     return tribometer.replace(contact=contact, name="Fig.8.1 bench (tribometer, 50 N)")
 
 
+@functools.lru_cache(maxsize=None)  # one long-term test serves its four checks
 def _long_term(offset: float):
     from ..control.longterm import long_term_test
 
