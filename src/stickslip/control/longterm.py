@@ -23,7 +23,7 @@ import xarray as xr
 from ..errors import ConfigError
 from ..motor import Motor
 from ..units import positive
-from .tribotronic import LayerModel, LayerState, _with_friction_factor, advance
+from .tribotronic import LayerModel, LayerState, with_friction_factor, advance
 
 MAX_CHECKPOINTS = 200
 
@@ -56,7 +56,7 @@ def long_term_test(motor: Motor, cycles: float = 1e6, checkpoints: int = 6, role
         state = advance(state, model, role, c - previous, 0.0, 0.0) if c > previous else state
         previous = c
         factor = model.friction_factor(state.coverage) if layer else 1.0
-        worn = _with_friction_factor(motor, factor) if layer else motor
+        worn = with_friction_factor(motor, factor) if layer else motor
         forward = load_curve(worn, 1, spring_stiffness)
         backward = load_curve(worn, -1, spring_stiffness)
         rows.append((state.coverage, forward.direction * forward.no_load_speed,

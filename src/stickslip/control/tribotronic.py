@@ -101,7 +101,8 @@ class LayerModel:
         return self.fresh_friction + (self.layer_friction - self.fresh_friction) * coverage
 
 
-def _with_friction_factor(motor: Motor, factor: float) -> Motor:
+def with_friction_factor(motor: Motor, factor: float) -> Motor:
+    """``motor`` with its static and dynamic friction coefficients scaled by ``factor``."""
     from ..identify.paths import get_value, with_values
 
     paths = ("contact.friction.static_coefficient", "contact.friction.dynamic_coefficient")
@@ -133,7 +134,7 @@ def steady_speed(motor: Motor, signal: str, factor: float,
     from ..signals import changed_signal
     from ..simulate import simulate
 
-    driven = _with_friction_factor(motor.with_drive(changed_signal(motor.drive, signal)), factor)
+    driven = with_friction_factor(motor.with_drive(changed_signal(motor.drive, signal)), factor)
     dataset = simulate(driven, periods).dataset
     time, moving = dataset["time"].values, dataset["moving_displacement"].values
     half = time >= time[-1] / 2
