@@ -32,6 +32,17 @@ With amplitudes only (no phases, as the thesis measured), each tone is taken at 
 it is the 45.1 vs 44.0 kHz mismatch (the harmonic driven below its mode lags less than 90°) that
 moves it off that symmetry (docs/ultrasonic.md).
 
+Reversing the drive (:func:`reversed_drive`, :func:`directions`). Two ways: the harmonic's
+phase Φ → Φ + π, which shifts the displacement by half a period and negates it (the exact mirror
+image for linear modes and an odd friction law), or the voltage pattern mirrored in time (the
+signal's ``direction = -1``), which is Φ → π − Φ and moves the displacement phase to
+π − Φ_x + 2δ, δ = ψ2 − 2ψ1 (:func:`modal_phase_offset`): a drive phase chosen for one direction
+leaves the time-mirrored one mistuned by 2δ. The two coincide at Φ = 0 and Φ = π (the thesis'
+Φ). With the thrust-axis offset of ``[contact.thrust_offset]`` (F_N = F_N0 + κF, the same
+contact law as every motor's) the friction is stronger in one sliding sense than in the other
+and the directions differ: the US-SPA preset's measured asymmetry (docs/ultrasonic.md);
+:func:`co_located` removes it (the thesis' hybrid model of Fig.6.18).
+
 Regimes (:func:`regime`): slip-slip when the moving mass never sticks to the shaft in steady
 state (fraction of time stuck per cycle, :func:`stickslip.metrics.stuck_fractions`), stick-slip
 otherwise. Start-up (:func:`startup`): the cycles until the shaft's displacement pattern settles
@@ -41,6 +52,7 @@ peak current C·max|dV/dt| (≈ C·ω·V per harmonic) against the amplifier's l
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -48,7 +60,7 @@ from pathlib import Path
 import numpy as np
 
 from . import metrics
-from .errors import ConfigError, FileFormatError
+from .errors import ConfigError, FileFormatError, unknown_name
 from .motor import Motor
 from .signals import UltrasonicQstSignal, make_signal
 from .tabular import header_cell, read_rows
@@ -259,6 +271,57 @@ def optimise_qst(motor: Motor, objective: str = "speed", ratios=(0.2, 0.27, 1 / 
             "forward": best[4][0], "backward": best[4][1], "forward_speed": best[2],
             "backward_speed": best[3], "asymmetry": metrics.asymmetry(best[2], best[3]),
             "candidates": [c[:4] for c in candidates]}
+
+
+# ---------------------------------------------------------------------- the two directions
+REVERSALS = ("harmonic", "time")
+
+
+def modal_phase_offset(motor: Motor, frequency: float | None = None) -> float:
+    """δ = ψ2 − 2ψ1 [rad]: the displacement phase Φ_x = Φ + δ of a drive phase Φ, from the
+    model's tones at f and 2f (default f: the motor's drive). −π/2 + π = π/2 for two modes
+    driven at their resonances; the mismatch of the second mode moves it."""
+    frequency = motor.drive.frequency if frequency is None else float(frequency)
+    first, second = model_tone(motor, frequency), model_tone(motor, 2 * frequency)
+    return wrap(second.phase - 2 * first.phase)
+
+
+def reversed_drive(drive: UltrasonicQstSignal, reversal: str = "harmonic"
+                   ) -> UltrasonicQstSignal:
+    """The ultrasonic QST driving the other way: ``"harmonic"`` Φ → Φ + π, or ``"time"`` the
+    pattern mirrored in time (the signal's ``direction = -1``, equivalent to Φ → π − Φ)."""
+    if reversal not in REVERSALS:
+        raise unknown_name("reversal", str(reversal), REVERSALS)
+    if not isinstance(drive, UltrasonicQstSignal):
+        raise ConfigError(f"reversal: the drive must be the ultrasonic QST (Eq.6.11), got "
+                          f"{getattr(drive, 'name', type(drive).__name__)!r}")
+    if reversal == "time":
+        return drive.reversed()
+    return dataclasses.replace(drive, harmonic_phase=wrap(drive.harmonic_phase + math.pi))
+
+
+def co_located(motor: Motor) -> Motor:
+    """``motor`` with the friction line on the thrust axis (no ``[contact.thrust_offset]``):
+    the thesis' hybrid model (Fig.6.18), whose directions are mirror images."""
+    return motor.replace(contact=dataclasses.replace(motor.contact, thrust_offset=None))
+
+
+def directions(motor: Motor, reversal: str = "harmonic", periods: int = OPTIMISE_PERIODS
+               ) -> dict:
+    """``motor``'s drive and its reversal (:func:`reversed_drive`) simulated for ``periods``:
+    the two mean speeds, the asymmetry (|v+| − |v−|)/mean (:func:`stickslip.metrics.asymmetry`)
+    and each run's displacement phase Φ_x and largest stuck fraction."""
+    from .simulate import simulate
+
+    runs = [simulate(m, periods=periods) for m in
+            (motor, motor.with_drive(reversed_drive(motor.drive, reversal)))]
+    speeds = [run.metrics()["mean_speed"] for run in runs]
+    report = {"reversal": reversal, "forward_speed": speeds[0], "backward_speed": speeds[1],
+              "asymmetry": metrics.asymmetry(*speeds)}
+    for key, run in zip(("forward", "backward"), runs):
+        report[f"{key}_displacement_phase"] = harmonic_content(run.dataset)["displacement_phase"]
+        report[f"{key}_largest_stuck_fraction"] = regime(run.dataset)["largest_stuck_fraction"]
+    return report
 
 
 # ---------------------------------------------------------------------- analysis of a run

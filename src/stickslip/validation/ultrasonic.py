@@ -28,9 +28,18 @@ def _preset():
 
 @functools.lru_cache(maxsize=None)
 def _tuned(direction: int):
-    motor = _preset()
+    """The automatic tuning on the thesis' hybrid model (Fig.6.18: the friction line on the
+    thrust axis, no offset)."""
+    motor = us.co_located(_preset())
     return simulate(us.tuned_motor(motor, us.tune_from_model(motor, direction=direction)),
                     periods=PERIODS)
+
+
+@functools.lru_cache(maxsize=None)
+def _directions(offset: bool, reversal: str):
+    """The thesis' C = 1, D = 0.34, Φ = π and its reversal, with or without the thrust offset."""
+    motor = _preset() if offset else us.co_located(_preset())
+    return us.directions(motor, reversal, periods=PERIODS)
 
 
 @check("table6.3-us-spa-f1", quantity="US-SPA first actuation mode (us-spa geometry, "
@@ -90,43 +99,67 @@ def _():
 
 
 @check("fig6.18-us-spa-model-speed", quantity="US-SPA no-load speed, QST displacement "
-       "(automatic tuning)", source="thesis Fig.6.18 (hybrid model, ≈ 25 mm/s)",
+       "(automatic tuning), the thesis' hybrid model: no thrust offset",
+       source="thesis Fig.6.18 (hybrid model, ≈ 25 mm/s)",
        reference=25e-3, unit="mm/s", rel_tol=0.30)
 def _():
     return _tuned(1).metrics()["mean_speed"]
 
 
 @check("fig6.21-us-spa-measured-speed", quantity="US-SPA forward speed, the thesis' C = 1, "
-       "D = 0.34 with the 44.0 vs 45.1 kHz mismatch", source="thesis Fig.6.21 (measured "
-       "30 mm/s forward)", reference=30e-3, unit="mm/s", rel_tol=0.30)
+       "D = 0.34 with the 44.0 vs 45.1 kHz mismatch and the thrust-axis offset",
+       source="thesis Fig.6.21 (measured 30 mm/s forward)", reference=30e-3, unit="mm/s",
+       rel_tol=0.30)
 def _():
-    return simulate(_preset(), periods=PERIODS).metrics()["mean_speed"]
+    return _directions(True, "harmonic")["forward_speed"]
 
 
 @check("fig6.21-us-spa-asymmetry", quantity="US-SPA asymmetry (|v+| − |v−|)/mean, thesis "
-       "C, D with Φ and Φ + π", source="thesis Fig.6.21 (30/10 mm/s: +1.0)", reference=1.0,
-       unit="", abs_tol=0.5,
-       departure="the two-mode model is linear and the LuGre law odd: reversing the harmonic "
-                 "(Φ → Φ + π) shifts the displacement by half a period and negates it, so the "
-                 "directions are mirror images whatever the mode mismatch; the measured 30/10 "
-                 "needs an asymmetric source the thesis does not quantify (§6.2.4: 'asymmetry "
-                 "has not been optimised in this design')")
+       "C, D with Φ and Φ + π, the friction line 0.16 mm off the thrust axis (preset)",
+       source="thesis Fig.6.21 (30/10 mm/s: +1.0), §6.2.4 'as previously, an asymmetry "
+       "occurs' (the thrust-axis offset of §3.1.1.4)", reference=1.0, unit="", abs_tol=0.5)
 def _():
-    from ..metrics import asymmetry
-
-    motor = _preset()
-    backward = us.QstTuning(1.0, 0.34, motor.drive.harmonic_phase + math.pi, 1 / 3, 0.0, False)
-    speeds = [simulate(m, periods=PERIODS).metrics()["mean_speed"] for m in
-              (motor, motor.with_drive(backward.signal(motor.drive.frequency,
-                                                       motor.drive.amplitude)))]
-    return asymmetry(*speeds)
+    result = _directions(True, "harmonic")
+    return Measured(result["asymmetry"], detail=f"{result['forward_speed'] * 1e3:.1f} / "
+                    f"{result['backward_speed'] * 1e3:.1f} mm/s")
 
 
-@check("s6.2.4-us-spa-slip-slip", quantity="US-SPA: largest fraction of a steady cycle stuck",
+@check("s6.2.4-us-spa-colocated-mirror", quantity="US-SPA asymmetry without the thrust "
+       "offset, thesis C, D, Φ = π reversed in time (= Φ + π at Φ = π)",
+       source="closed form: linear modes and an odd friction law give mirror-image "
+       "directions, the 45.1/44.0 kHz mismatch included", reference=0.0, unit="",
+       abs_tol=0.01)
+def _():
+    result = _directions(False, "time")
+    return Measured(result["asymmetry"], detail=f"{result['forward_speed'] * 1e3:.2f} / "
+                    f"{result['backward_speed'] * 1e3:.2f} mm/s")
+
+
+@check("s6.2.4-us-spa-time-reversal-mistuning", quantity="US-SPA: displacement phase of the "
+       "time-mirrored tuned drive less π − Φ_x + 2δ (δ = ψ2 − 2ψ1 from the tones at 22/44 kHz)",
+       source="closed form: the time mirror maps Φ to π − Φ, so Φ_x = Φ + δ to π − Φ_x + 2δ",
+       reference=0.0, unit="rad", abs_tol=0.02, quick=False)
+def _():
+    motor = us.co_located(_preset())
+    tuned = us.tuned_motor(motor, us.tune_from_model(motor))
+    result = us.directions(tuned, "time", periods=PERIODS)
+    expected = math.pi - result["forward_displacement_phase"] + 2 * us.modal_phase_offset(motor)
+    return Measured(us.wrap(result["backward_displacement_phase"] - expected),
+                    detail=f"2δ = {math.degrees(2 * us.modal_phase_offset(motor)):.1f}°; "
+                    f"{result['forward_speed'] * 1e3:.1f} / "
+                    f"{result['backward_speed'] * 1e3:.1f} mm/s, asymmetry "
+                    f"{result['asymmetry']:+.3f}")
+
+
+@check("s6.2.4-us-spa-slip-slip", quantity="US-SPA: largest fraction of a steady cycle stuck (tuned, and "
+       "the preset both ways)",
        source="§6.2.4: 'no more stick-slip is expected but only slip-slip'", reference=0.0,
        unit="", abs_tol=0.01)
 def _():
-    return us.regime(_tuned(1).dataset)["largest_stuck_fraction"]
+    preset = _directions(True, "harmonic")  # both directions with the thrust offset
+    return max(us.regime(_tuned(1).dataset)["largest_stuck_fraction"],
+               preset["forward_largest_stuck_fraction"],
+               preset["backward_largest_stuck_fraction"])
 
 
 @check("fig6.20-us-spa-temperature", quantity="US-SPA steady temperature at 22 kHz, 150 V, "
