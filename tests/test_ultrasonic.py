@@ -30,11 +30,17 @@ def preset():
 
 
 @pytest.fixture(scope="module")
-def tuned_runs(preset):
+def co_located(preset):
+    """The thesis' hybrid model (Fig.6.18): the preset without its thrust-axis offset."""
+    return us.co_located(preset)
+
+
+@pytest.fixture(scope="module")
+def tuned_runs(co_located):
     runs = {}
     for direction in (1, -1):
-        tuning = us.tune_from_model(preset, direction=direction)
-        runs[direction] = (tuning, simulate(us.tuned_motor(preset, tuning), periods=PERIODS))
+        tuning = us.tune_from_model(co_located, direction=direction)
+        runs[direction] = (tuning, simulate(us.tuned_motor(co_located, tuning), periods=PERIODS))
     return runs
 
 
@@ -136,7 +142,8 @@ def test_a_bad_tone_file_is_one_line(tmp_path, text, message):
     assert "\n" not in str(error.value)
 
 
-def test_optimising_for_speed_beats_the_fixed_qst(preset, tuned_runs):
+def test_optimising_for_speed_beats_the_fixed_qst(co_located, tuned_runs):
+    preset = co_located
     result = us.optimise_qst(preset, "speed", ratios=(1 / 3, 0.5), phase_offsets=(-0.3, 0.0))
     fixed = tuned_runs[1][1].metrics()["mean_speed"]
     assert result["forward_speed"] >= fixed * 0.999  # the 1/3, δ = 0 candidate is in the grid
@@ -322,14 +329,94 @@ def test_the_preset_speeds_against_fig_6_18_and_6_21(preset, tuned_runs):
     assert us.regime(thesis.dataset)["regime"] == "slip-slip"
 
 
-def test_reversing_the_harmonic_negates_the_speed_exactly(preset):
+def test_reversing_the_harmonic_negates_the_speed_exactly(co_located):
     # Φ → Φ + π shifts the displacement by half a period and negates it: with linear modes
     # and an odd friction law the two directions are mirror images, mismatch or not.
     speeds = []
     for phase in (math.pi, 0.0):
         drive = us.QstTuning(1.0, 0.34, phase, 1 / 3, 0.0, False).signal(22e3, 150.0)
-        speeds.append(simulate(preset.with_drive(drive), periods=PERIODS).metrics()["mean_speed"])
+        speeds.append(simulate(co_located.with_drive(drive), periods=PERIODS).metrics()[
+            "mean_speed"])
     assert speeds[0] == pytest.approx(-speeds[1], rel=0.02)
+
+
+def _harmonic_phase_of(signal) -> float:
+    """Φ = φ2 − 2φ1 of a signal's first two Fourier lines (V ∋ R_k sin(kωt + φ_k))."""
+    _, a, b = signal.fourier(2)
+    first, second = (math.atan2(a[k], b[k]) for k in (0, 1))
+    return us.wrap(second - 2 * first)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(0.2, 1.0), st.floats(0.1, 1.0), st.floats(-math.pi, math.pi))
+def test_the_two_reversals_map_the_phase_as_their_closed_forms(c, d, phase):
+    drive = us.QstTuning(c, d, phase, 1 / 3, 0.0, False).signal(22e3, 150.0)
+    harmonic = us.reversed_drive(drive, "harmonic")
+    mirrored = us.reversed_drive(drive, "time")
+    assert abs(us.wrap(_harmonic_phase_of(harmonic) - phase - math.pi)) < 1e-9  # Φ + π
+    assert abs(us.wrap(_harmonic_phase_of(mirrored) - math.pi + phase)) < 1e-9  # π − Φ
+    t = np.linspace(0.0, 2 / 22e3, 997)
+    assert np.allclose(mirrored.voltage(t), drive.voltage(-t % drive.period), atol=1e-9)
+
+
+def test_at_the_thesis_phase_both_reversals_are_one_signal(preset):
+    t = np.linspace(0.0, 1 / 22e3, 1001)
+    harmonic, mirrored = (us.reversed_drive(preset.drive, r) for r in us.REVERSALS)
+    assert preset.drive.harmonic_phase == pytest.approx(math.pi)
+    assert np.allclose(harmonic.voltage(t), mirrored.voltage(t), atol=1e-9)
+    # The unipolar drive's offset B and its peak current C·max|dV/dt| are the same both ways.
+    assert harmonic.voltage(t).mean() == pytest.approx(preset.drive.voltage(t).mean())
+    assert us.amplifier_demand(preset.with_drive(harmonic))["peak_current"] == pytest.approx(
+        us.amplifier_demand(preset)["peak_current"])
+
+
+def test_the_time_mirror_of_a_tuned_drive_is_mistuned_by_two_modal_lags(co_located,
+                                                                          tuned_runs):
+    tuned = tuned_runs[1][1].motor
+    delta = us.modal_phase_offset(co_located)
+    assert abs(us.wrap(tuned.drive.harmonic_phase + delta - math.pi)) < 1e-6  # Φ_x = Φ + δ = π
+    result = us.directions(tuned, "time", periods=PERIODS)
+    assert abs(us.wrap(result["backward_displacement_phase"] - 2 * delta)) < 0.02  # π − π + 2δ
+    mirror_speed = tuned_runs[-1][1].metrics()["mean_speed"]  # the exact mirror, Φ_x = 0
+    assert mirror_speed < result["backward_speed"] < 0  # mistuned: slower, still backward
+    assert result["asymmetry"] > 0.05
+
+
+def test_the_thrust_offset_gives_fig_6_21s_asymmetry_through_the_modal_path(preset):
+    assert preset.contact.thrust_coupling == pytest.approx(-0.16 / 4.1)
+    thesis = us.directions(preset, "harmonic", periods=PERIODS)  # C = 1, D = 0.34, Φ = π, 0
+    assert thesis["forward_speed"] == pytest.approx(30e-3, rel=0.30)  # Fig.6.21: 30 mm/s
+    assert thesis["backward_speed"] < 0  # reversing Φ reverses the motion
+    assert thesis["asymmetry"] == pytest.approx(1.0, abs=0.5)  # 30/10 mm/s: +1.0, its sign
+    assert max(thesis["forward_largest_stuck_fraction"],
+               thesis["backward_largest_stuck_fraction"]) < 0.01  # slip-slip both ways
+    tuned = us.tuned_motor(preset, us.tune_from_model(preset))
+    both = us.directions(tuned, "harmonic", periods=PERIODS)
+    assert both["forward_speed"] > 0 > both["backward_speed"] and both["asymmetry"] > 0.5
+
+
+def test_the_other_side_of_the_shaft_mirrors_the_directions(preset):
+    # x → −x maps F_N0 + κF to F_N0 − κF: the offset on the other face swaps the directions
+    # (to the step's error: 0.24 % at a pattern/400 step, 0.02 % at /800).
+    from stickslip.motor import ThrustOffset
+
+    offset = preset.contact.thrust_offset
+    other = preset.replace(contact=dataclasses.replace(preset.contact, thrust_offset=ThrustOffset(
+        -offset.offset, offset.arm)))
+    step = 1 / 22e3 / 400
+    speeds = [simulate(m, periods=PERIODS, step=step).metrics()["mean_speed"] for m in (
+        preset, preset.with_drive(us.reversed_drive(preset.drive)), other,
+        other.with_drive(us.reversed_drive(preset.drive)))]
+    assert speeds[2] == pytest.approx(-speeds[1], rel=0.01)
+    assert speeds[3] == pytest.approx(-speeds[0], rel=0.01)
+    assert speeds[0] > 2 * abs(speeds[1])
+
+
+def test_a_bad_reversal_is_one_line(preset):
+    with pytest.raises(ConfigError, match="unknown reversal 'mirror'; known: harmonic, time"):
+        us.reversed_drive(preset.drive, "mirror")
+    with pytest.raises(ConfigError, match="the drive must be the ultrasonic QST"):
+        us.reversed_drive(make_signal("x2", frequency=1e3, amplitude=100.0), "time")
 
 
 def test_noise_says_the_ultrasonic_spa_is_inaudible(preset):
