@@ -6,7 +6,8 @@
    then C, D, Φ computed from the model at 22.0 and 44.0 kHz (automatic, with the phases).
 3. Fig.6.18: the tuned drive's displacements (shaft and moving mass), the start-up until the QST
    pattern settles, and the no-load speed (thesis: ≈ 25 mm/s).
-4. Fig.6.21: the thesis' C = 1, D = 0.34 drive, both ways (measured 30/10 mm/s).
+4. Fig.6.21: the thesis' C = 1, D = 0.34 drive, both ways (measured 30/10 mm/s), with the
+   preset's thrust-axis offset and without it (the mirror-image co-located model).
 
     python examples/ultrasonic_spa.py
 """
@@ -32,7 +33,8 @@ print(f"Eq.6.11 from 2.78/2.76 µm: C = {by_hand.first_mode_weight:g}, "
       f"D = {by_hand.second_mode_weight:.3f} (0.34); literal 'D × 1/3' reading: "
       f"D = {by_hand.literal_second_weight:.3f}")
 
-motor = stickslip.load_preset("US-SPA")
+preset = stickslip.load_preset("US-SPA")
+motor = us.co_located(preset)  # the thesis' hybrid model: no thrust-axis offset
 tuning = us.tune_from_model(motor)
 print(f"automatic tuning at 22.0/44.0 kHz: C = {tuning.first_mode_weight:.3f}, "
       f"D = {tuning.second_mode_weight:.3f}, Φ = {math.degrees(tuning.harmonic_phase):.1f}°")
@@ -43,14 +45,13 @@ print(f"Fig.6.18: {summary['mean_speed'] * 1e3:.1f} mm/s (≈ 25), {summary['reg
       f"{summary['pattern_settled_cycle']} cycles "
       f"({summary['pattern_settled_time'] * 1e3:.2f} ms)")
 
-speeds = {}
-for label, phase in (("forward", motor.drive.harmonic_phase),
-                     ("backward", motor.drive.harmonic_phase + math.pi)):
-    drive = us.QstTuning(1.0, 0.34, phase, 1 / 3, 0.0, False).signal(22.0e3, 150.0)
-    speeds[label] = stickslip.simulate(motor.with_drive(drive), periods=300).metrics()[
-        "mean_speed"]
-print(f"Fig.6.21 (C = 1, D = 0.34): {speeds['forward'] * 1e3:+.1f} / "
-      f"{speeds['backward'] * 1e3:+.1f} mm/s (measured +30 / -10 mm/s)")
+thesis = us.directions(preset, "harmonic")  # C = 1, D = 0.34, Φ = π and Φ + π
+mirror = us.directions(motor, "harmonic")
+print(f"Fig.6.21 (C = 1, D = 0.34): {thesis['forward_speed'] * 1e3:+.1f} / "
+      f"{thesis['backward_speed'] * 1e3:+.1f} mm/s, asymmetry {thesis['asymmetry']:+.2f} "
+      f"(measured +30 / -10 mm/s, +1.0) with the friction line "
+      f"{abs(preset.contact.thrust_offset.offset) * 1e3:.2f} mm off the thrust axis; "
+      f"co-located {mirror['forward_speed'] * 1e3:+.1f} / {mirror['backward_speed'] * 1e3:+.1f}")
 
 data = tuned.dataset
 figure, axes = plt.subplots(2, 1, figsize=(7, 6))
