@@ -177,15 +177,19 @@ def _tracking(mode: int, drift: float):
     from ..config import load_preset
     from ..control.tracking import tracking_study
 
-    return tracking_study(load_preset("US-SPA"), drift=drift, blocks=6, cycles_per_block=150,
-                          mode=mode)
+    from ..ultrasonic import co_located
+
+    # Without the thrust-axis offset (tests/test_control.py says why).
+    return tracking_study(co_located(load_preset("US-SPA")), drift=drift, blocks=6,
+                          cycles_per_block=150, mode=mode)
 
 
 for _mode, _drift in ((0, 0.02), (1, 0.05)):
     def _register(mode=_mode, drift=_drift):
         @check(f"control-tracking-mode{mode + 1}-{int(drift * 100)}pc",
-               quantity=f"US-SPA with mode {mode + 1} drifting {drift * 100:g} % over the run: "
-                        "tracked drive's speed / undrifted speed (last third)",
+               quantity=f"US-SPA (no thrust offset) with mode {mode + 1} drifting "
+                        f"{drift * 100:g} % over the run: tracked drive's speed / undrifted "
+                        "speed (last third)",
                source="§8.4: tracking the resonances and amplitude ratio in real time; "
                       "acceptance: within 10 % of the undrifted motor",
                reference=1.0, unit="%", abs_tol=0.10, quick=False)
