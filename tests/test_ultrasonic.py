@@ -479,6 +479,8 @@ def test_cli_tune_optimised_and_simulated_both_ways(capsys):
     assert report["forward"]["mean_speed"] == pytest.approx(report["optimised"]["forward_speed"])
     assert report["forward"]["regime"] == "slip-slip" and report["backward"]["mean_speed"] < 0
     assert report["forward"]["ratio"] == pytest.approx(report["optimised"]["ratio"], rel=0.02)
+    assert report["asymmetry"] == pytest.approx(report["optimised"]["asymmetry"])
+    assert report["asymmetry"] > 0.5  # the preset's thrust-axis offset: Fig.6.21's sign
 
 
 def test_cli_heat_reports_below_curie(capsys):

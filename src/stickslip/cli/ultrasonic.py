@@ -28,7 +28,8 @@ def register(subparsers) -> None:
                     "or from two amplitudes (--amplitudes 2.78um,2.76um, optionally --phases). "
                     "D is the harmonic's full voltage weight (the reading of Eq.6.11 that gives "
                     "the thesis' D = 0.34); the JSON's D_literal_reading is the other one. With "
-                    "--periods the tuned drive is simulated in both directions: speed, regime "
+                    "--periods the tuned drive is simulated in both directions (the backward one "
+                    "retuned to the time mirror of the displacement): speed, asymmetry, regime "
                     "(slip-slip or stick-slip, fraction of time stuck per cycle), start-up, the "
                     "displacement's harmonic ratio and phase. --out writes the tuned signal "
                     "(.toml/.json) for --signal FILE.")
@@ -143,6 +144,7 @@ def _tones(args, motor):
 
 def run_tune(args) -> int:
     from .. import ultrasonic
+    from ..metrics import asymmetry
     from ..signals import save_signal
     from ..simulate import simulate
 
@@ -181,6 +183,8 @@ def run_tune(args) -> int:
             with progress_callback(args, f"ultrasonic {key}") as report_steps:
                 runs[key] = simulate(directed, periods=args.periods, progress=report_steps)
             report[key] = ultrasonic.summary(runs[key])
+        report["asymmetry"] = asymmetry(report["forward"]["mean_speed"],
+                                        report["backward"]["mean_speed"])
     if targets["out"] is not None:
         save_signal(tuned.drive, targets["out"], overwrite=args.overwrite)
     if targets["plot"] is not None:
@@ -214,6 +218,8 @@ def run_tune(args) -> int:
               f"{s['stuck_fraction']:.1%} of a cycle), harmonic ratio {s['ratio']:.3f}, "
               f"phase {shown(s['displacement_phase'], '°', '.1f')}, pattern settled after "
               f"{s['pattern_settled_cycle']} cycles")
+    if runs:
+        print(f"  asymmetry (|v+| − |v−|)/mean: {report['asymmetry']:+.3f}")
     report_written(args, targets["out"], targets["plot"])
     return 0
 
