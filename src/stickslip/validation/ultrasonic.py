@@ -42,6 +42,12 @@ def _directions(offset: bool, reversal: str):
     return us.directions(motor, reversal, periods=PERIODS)
 
 
+def _asymmetry(offset: bool, reversal: str) -> Measured:
+    result = _directions(offset, reversal)
+    return Measured(result["asymmetry"], detail=f"{result['forward_speed'] * 1e3:.2f} / "
+                    f"{result['backward_speed'] * 1e3:.2f} mm/s")
+
+
 @check("table6.3-us-spa-f1", quantity="US-SPA first actuation mode (us-spa geometry, "
        "embedded FEM, default mesh)", source="thesis Table 6.3 (FEM)", reference=21.9e3,
        unit="kHz", rel_tol=0.03, quick=False)
@@ -119,9 +125,7 @@ def _():
        source="thesis Fig.6.21 (30/10 mm/s: +1.0), §6.2.4 'as previously, an asymmetry "
        "occurs' (the thrust-axis offset of §3.1.1.4)", reference=1.0, unit="", abs_tol=0.5)
 def _():
-    result = _directions(True, "harmonic")
-    return Measured(result["asymmetry"], detail=f"{result['forward_speed'] * 1e3:.1f} / "
-                    f"{result['backward_speed'] * 1e3:.1f} mm/s")
+    return _asymmetry(True, "harmonic")
 
 
 @check("s6.2.4-us-spa-colocated-mirror", quantity="US-SPA asymmetry without the thrust "
@@ -130,9 +134,7 @@ def _():
        "directions, the 45.1/44.0 kHz mismatch included", reference=0.0, unit="",
        abs_tol=0.01)
 def _():
-    result = _directions(False, "time")
-    return Measured(result["asymmetry"], detail=f"{result['forward_speed'] * 1e3:.2f} / "
-                    f"{result['backward_speed'] * 1e3:.2f} mm/s")
+    return _asymmetry(False, "time")
 
 
 @check("s6.2.4-us-spa-time-reversal-mistuning", quantity="US-SPA: displacement phase of the "
