@@ -395,6 +395,15 @@ def test_the_thrust_offset_gives_fig_6_21s_asymmetry_through_the_modal_path(pres
     assert both["forward_speed"] > 0 > both["backward_speed"] and both["asymmetry"] > 0.5
 
 
+def test_the_asymmetry_holds_when_the_modes_feel_the_friction(preset):
+    # §6.2.4's "the actuator will not see the moving mass" (one-input) is not what makes it.
+    two_way = preset.replace(structure=dataclasses.replace(preset.structure, coupling="two-way"))
+    result = us.directions(two_way, "harmonic", periods=PERIODS)
+    assert result["forward_speed"] > 0 > result["backward_speed"]
+    assert result["asymmetry"] == pytest.approx(1.0, abs=0.5)
+    assert result["backward_largest_stuck_fraction"] < 0.01
+
+
 def test_the_other_side_of_the_shaft_mirrors_the_directions(preset):
     # x → −x maps F_N0 + κF to F_N0 − κF: the offset on the other face swaps the directions
     # (to the step's error: 0.24 % at a pattern/400 step, 0.02 % at /800).

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 
@@ -126,6 +127,19 @@ def _():
        "occurs' (the thrust-axis offset of §3.1.1.4)", reference=1.0, unit="", abs_tol=0.5)
 def _():
     return _asymmetry(True, "harmonic")
+
+
+@check("fig6.21-us-spa-asymmetry-two-way", quantity="US-SPA asymmetry as "
+       "fig6.21-us-spa-asymmetry with the two-way modal coupling (the friction force acting on "
+       "the modes)", source="thesis Fig.6.21 (30/10 mm/s: +1.0); §6.2.4 assumes the actuator "
+       "does not see the moving mass: the offset's asymmetry must not rest on that",
+       reference=1.0, unit="", abs_tol=0.5, quick=False)
+def _():
+    motor = _preset()
+    two_way = motor.replace(structure=dataclasses.replace(motor.structure, coupling="two-way"))
+    result = us.directions(two_way, "harmonic", periods=PERIODS)
+    return Measured(result["asymmetry"], detail=f"{result['forward_speed'] * 1e3:.2f} / "
+                    f"{result['backward_speed'] * 1e3:.2f} mm/s")
 
 
 @check("s6.2.4-us-spa-colocated-mirror", quantity="US-SPA asymmetry without the thrust "
