@@ -421,6 +421,15 @@ def test_the_other_side_of_the_shaft_mirrors_the_directions(preset):
     assert speeds[0] > 2 * abs(speeds[1])
 
 
+@settings(max_examples=30, deadline=None)
+@given(st.text(max_size=12).filter(lambda text: text not in us.REVERSALS))
+def test_any_other_reversal_is_one_line(name):
+    drive = us.QstTuning(1.0, 0.34, math.pi, 1 / 3, 0.0, False).signal(22e3, 150.0)
+    with pytest.raises(ConfigError, match="unknown reversal") as error:
+        us.reversed_drive(drive, name)
+    assert "known: harmonic, time" in str(error.value)
+
+
 def test_a_bad_reversal_is_one_line(preset):
     with pytest.raises(ConfigError, match="unknown reversal 'mirror'; known: harmonic, time"):
         us.reversed_drive(preset.drive, "mirror")
