@@ -217,28 +217,69 @@ def _cell(row, index, source, number, column) -> float:
     return value
 
 
-def read_housing_modes(path) -> ModalHousing:
+def read_housing_modes(path):
     """Housing modes from a TOML file: ``[[mode]]`` tables with ``frequency`` (unit allowed),
-    ``quality`` and an optional ``gain`` (default 1)."""
+    ``quality`` and an optional ``gain`` (default 1): a :class:`ModalHousing`.
+
+    With top-level ``mass`` and ``radius`` the file is a radiating housing
+    (:class:`stickslip.housing.RadiatingHousing`: rigid body plus modes, each with ``frequency``,
+    ``quality`` and ``modal_mass``, and the radiation efficiency of a compact body); an optional
+    top-level ``source`` says where its values come from.
+    """
     from .config import read_toml
 
     content = read_toml(path)
-    modes = content.get("mode")
-    if not isinstance(modes, list) or not modes:
+    if "mass" in content or "radius" in content:
+        return _read_radiating_housing(path, content)
+    unknown = set(content) - {"mode", "source"}
+    if unknown:
+        raise FileFormatError(f"{path}: unknown key {sorted(unknown)[0]!r} (a modal housing has "
+                              f"[[mode]] tables; a radiating one mass and radius)")
+    parsed = [HousingMode(
+        frequency=quantity(mode["frequency"], "Hz", f"{path}: mode {number} frequency"),
+        quality=quantity(mode["quality"], "", f"{path}: mode {number} quality"),
+        gain=quantity(mode.get("gain", 1.0), "", f"{path}: mode {number} gain"))
+        for number, mode in _mode_tables(path, content, {"gain"}, required=True)]
+    return ModalHousing(tuple(parsed))
+
+
+def _mode_tables(path, content, optional: set, *, required: bool):
+    """(number, table) of the ``[[mode]]`` tables, each with frequency and quality."""
+    modes = content.get("mode", [] if not required else None)
+    if not isinstance(modes, list) or (required and not modes):
         raise FileFormatError(f"{path}: expected [[mode]] tables with frequency and quality")
-    parsed = []
+    keys = {"frequency", "quality"} | optional
     for number, mode in enumerate(modes, start=1):
-        missing = [key for key in ("frequency", "quality") if key not in mode]
+        if not isinstance(mode, dict):
+            raise FileFormatError(f"{path}: mode {number} must be a [[mode]] table")
+        missing = [key for key in sorted(keys - {"gain"}) if key not in mode]
         if missing:
             raise FileFormatError(f"{path}: mode {number} has no {missing[0]!r}")
-        unknown = set(mode) - {"frequency", "quality", "gain"}
+        unknown = set(mode) - keys
         if unknown:
             raise FileFormatError(f"{path}: mode {number}: unknown key {sorted(unknown)[0]!r}")
-        parsed.append(HousingMode(
-            frequency=quantity(mode["frequency"], "Hz", f"mode {number} frequency"),
-            quality=quantity(mode["quality"], "", f"mode {number} quality"),
-            gain=quantity(mode.get("gain", 1.0), "", f"mode {number} gain")))
-    return ModalHousing(tuple(parsed))
+    return list(enumerate(modes, start=1))
+
+
+def _read_radiating_housing(path, content):
+    from .housing import RadiatingHousing, RadiatingMode
+
+    unknown = set(content) - {"mass", "radius", "mode", "source"}
+    if unknown:
+        raise FileFormatError(f"{path}: unknown key {sorted(unknown)[0]!r} (a radiating housing "
+                              f"has mass, radius, source and [[mode]] tables)")
+    for key in ("mass", "radius"):
+        if key not in content:
+            raise FileFormatError(f"{path}: a radiating housing needs {key!r} with "
+                                  f"{'mass' if key == 'radius' else 'radius'}")
+    modes = tuple(RadiatingMode(
+        frequency=quantity(mode["frequency"], "Hz", f"{path}: mode {number} frequency"),
+        quality=quantity(mode["quality"], "", f"{path}: mode {number} quality"),
+        modal_mass=quantity(mode["modal_mass"], "kg", f"{path}: mode {number} modal_mass"))
+        for number, mode in _mode_tables(path, content, {"modal_mass"}, required=False))
+    return RadiatingHousing(mass=quantity(content["mass"], "kg", f"{path}: mass"),
+                            radius=quantity(content["radius"], "m", f"{path}: radius"),
+                            modes=modes, source=str(content.get("source", "")))
 
 
 def load_housing(path):

@@ -1,0 +1,144 @@
+"""A radiating housing: force into the mounting -> housing vibration -> sound pressure (§6.1-6.2).
+
+The thesis' account of SPA noise (§6.1.2, §6.2.3): the vibration goes through the solid links to
+the housing (Fig.6.4-6.5: 92 dBA with a fixed actuator against 82 through the friction interface),
+each stick-slip transition is a hammer blow into the adjacent structure (Fig.6.8), and QST is
+louder than x² only where its harmonics meet the housing's resonances, whose modal landscape a
+shock hammer measures (Fig.6.10). :class:`RadiatingHousing` turns that into a transfer from the
+force ``F`` the motor puts into its mounting to the RMS sound pressure at the reference distance:
+
+- **Surface velocity.** The housing moves as a rigid body of ``mass`` M (mobility
+  ``1/(jωM)``) plus its modes, each a modal mass m_i at ``frequency`` f_i with quality Q_i
+  (driving-point mobility ``jω/(m_i(ω_i² − ω² + jωω_i/Q_i))``): ``v = Y(ω)·F``.
+- **Radiation efficiency** σ of a compact body of equivalent radius a (surface S = 4πa²), the
+  text-book closed forms (Fahy & Gardonio, *Sound and Structural Vibration*, 2nd ed., §3.4;
+  Cremer & Heckl): the rigid body radiates as an oscillating sphere (dipole),
+  ``σ_d = (ka)⁴/(4 + (ka)⁴)``; a mode radiates through the net volume velocity of its shell
+  (breathing sphere, monopole), ``σ_m = (ka)²/(1 + (ka)²)``, k = ω/c. Both tend to 1 above
+  ka ≈ 1 (a = 2 cm: 2.7 kHz) and fall steeply below it: a small housing radiates a low-frequency
+  rigid-body line poorly.
+- **Pressure.** Radiated power ``W = ρ0·c·S·σ·v²``, heard in the far field at r as
+  ``p² = ρ0·c·W/(4π r²)``; the rigid body and each mode add in power (the cross-terms of distinct
+  radiators average out over directions):
+  ``|H| = (ρ0 c a / r)·sqrt(σ_d |Y_rigid|² + Σ σ_m |Y_i|²)``  [Pa/N].
+
+At ka ≪ 1 without modes it is the compact dipole of :class:`stickslip.noise.RigidHousing`
+(pressure ∝ dF/dt, +6 dB per octave), to which it adds the modes and the roll-off of σ.
+A housing file (TOML, :func:`stickslip.noise.load_housing`) holds ``mass``, ``radius`` and
+``[[mode]]`` tables with ``frequency``, ``quality`` and ``modal_mass``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ConfigError
+from .units import bounded, positive
+
+AIR_DENSITY = 1.204  # ρ0 [kg/m³], air at 20 °C and 101.325 kPa
+SPEED_OF_SOUND = 343.2  # c [m/s], air at 20 °C
+REFERENCE_DISTANCE = 0.3  # [m] §6.1.1: every level of the thesis is measured at 30 cm
+# assumption: a housing is lighter than 100 kg and between 1 mm and 1 m in size; outside, it is
+# no housing of a miniature motor and the compact-body radiation law means nothing.
+MASS_RANGE = (1e-6, 100.0)  # [kg]
+RADIUS_RANGE = (1e-3, 1.0)  # [m]
+
+
+def dipole_efficiency(ka):
+    """Radiation efficiency of a rigid sphere oscillating along an axis, (ka)⁴/(4 + (ka)⁴)."""
+    ka4 = np.asarray(ka, dtype=float) ** 4
+    return ka4 / (4.0 + ka4)
+
+
+def monopole_efficiency(ka):
+    """Radiation efficiency of a pulsating (breathing) sphere, (ka)²/(1 + (ka)²)."""
+    ka2 = np.asarray(ka, dtype=float) ** 2
+    return ka2 / (1.0 + ka2)
+
+
+@dataclass(frozen=True)
+class RadiatingMode:
+    """One housing mode: natural ``frequency`` [Hz], ``quality`` Q, ``modal_mass`` [kg] at the
+    mounting point (a light modal mass is a mode the mounting force excites strongly)."""
+
+    frequency: float
+    quality: float
+    modal_mass: float
+
+    def __post_init__(self):
+        positive(self.frequency, "housing mode frequency")
+        positive(self.quality, "housing mode quality")
+        bounded(self.modal_mass, "housing mode modal_mass", *MASS_RANGE, "kg")
+
+    def mobility(self, omega: np.ndarray) -> np.ndarray:
+        """Driving-point mobility v/F [m/(N·s)] of the mode at angular frequency ``omega``."""
+        wi = 2 * math.pi * self.frequency
+        return 1j * omega / (self.modal_mass * (wi**2 - omega**2 + 1j * omega * wi / self.quality))
+
+
+@dataclass(frozen=True)
+class RadiatingHousing:
+    """Rigid body of ``mass`` [kg] and equivalent ``radius`` [m] with ``modes`` (module
+    docstring); ``gain`` is |p/F| [Pa/N] at ``distance`` [m] in the free far field."""
+
+    mass: float
+    radius: float
+    modes: tuple[RadiatingMode, ...] = ()
+    distance: float = REFERENCE_DISTANCE
+    source: str = ""
+    name = "radiating"
+
+    def __post_init__(self):
+        bounded(self.mass, "housing mass", *MASS_RANGE, "kg")
+        bounded(self.radius, "housing radius", *RADIUS_RANGE, "m")
+        positive(self.distance, "housing distance")
+        modes = tuple(self.modes)
+        for mode in modes:
+            if not isinstance(mode, RadiatingMode):
+                raise ConfigError(f"housing modes: expected RadiatingMode, got "
+                                  f"{type(mode).__name__}")
+        object.__setattr__(self, "modes", modes)
+
+    def velocity_terms(self, frequency) -> tuple[np.ndarray, list[np.ndarray]]:
+        """|Y_rigid| and each mode's |Y_i| [m/(N·s)] at ``frequency`` [Hz]."""
+        omega = 2 * math.pi * np.asarray(frequency, dtype=float)
+        rigid = 1.0 / (omega * self.mass)
+        return rigid, [np.abs(mode.mobility(omega)) for mode in self.modes]
+
+    def gain(self, frequency) -> np.ndarray:
+        """Housing gain |H(f)| = |p/F| [Pa/N] at ``frequency`` [Hz]."""
+        f = np.asarray(frequency, dtype=float)
+        ka = 2 * math.pi * f * self.radius / SPEED_OF_SOUND
+        rigid, modes = self.velocity_terms(f)
+        power = dipole_efficiency(ka) * rigid**2
+        for mobility in modes:
+            power = power + monopole_efficiency(ka) * mobility**2
+        scale = AIR_DENSITY * SPEED_OF_SOUND * self.radius / self.distance
+        return scale * np.sqrt(power)
+
+    def to_toml(self) -> str:
+        """The housing as a housing file (``stickslip.noise.load_housing`` reads it back)."""
+        lines = [f"# {self.source}" if self.source else "# radiating housing",
+                 f'mass = "{self.mass:.6g} kg"', f'radius = "{self.radius:.6g} m"']
+        for mode in self.modes:
+            lines += ["", "[[mode]]", f'frequency = "{mode.frequency:.6g} Hz"',
+                      f"quality = {mode.quality:.6g}", f'modal_mass = "{mode.modal_mass:.6g} kg"']
+        return "\n".join(lines) + "\n"
+
+
+def preset_housing(name: str) -> RadiatingHousing:
+    """The shipped housing of preset ``name`` (``data/housing-<name>.toml``; SPA-noise has one)."""
+    from importlib import resources
+
+    from .errors import unknown_name
+    from .noise import load_housing
+
+    folder = resources.files("stickslip") / "data"
+    names = sorted(entry.name[len("housing-"):-len(".toml")] for entry in folder.iterdir()
+                   if entry.name.startswith("housing-") and entry.name.endswith(".toml"))
+    if name not in names:
+        raise unknown_name("preset housing", name, names)
+    return load_housing(str(folder / f"housing-{name}.toml"))
