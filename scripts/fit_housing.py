@@ -30,7 +30,7 @@ from stickslip import acoustics, noise
 from stickslip.compile import check_amplifier
 from stickslip.config import load_preset
 from stickslip.errors import AmplifierLimitError
-from stickslip.housing import RadiatingHousing, RadiatingMode
+from stickslip.housing import RadiatingHousing, RadiatingMode, largest_level_difference
 from stickslip.signals import make_signal
 
 AMPLITUDE = 150.0  # [V] Fig.2.12
@@ -118,13 +118,6 @@ def search(lines, objective, seed):
     return np.exp(result.x)
 
 
-def line_bound(a, b) -> float:
-    """Largest level difference [dB] of two line spectra that any linear filter can make:
-    Σ g²a² / Σ g²b² <= max (a/b)², whatever the gains g (a housing, the A-weighting)."""
-    shown = a > a.max() * 1e-5  # lines within 100 dB of the loudest
-    return float(20 * np.log10(np.max(a[shown] / np.maximum(b[shown], 1e-300))))
-
-
 def describe(label, parameters, values) -> None:
     modes = ", ".join(f"{f:.0f} Hz Q {q:.1f} m/M {r:.3g}" for f, q, r in
                       zip(parameters[0::3], parameters[1::3], parameters[2::3])) or "none"
@@ -140,11 +133,12 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
     lines = spectra(load_preset("SPA-noise"))
-    f, x2 = lines["x2", 800.0][0], lines["x2", 800.0][1]["solid"]
-    print("bounds over every linear housing (largest line ratio, 800 Hz): "
-          f"x2 - QST-2f {line_bound(x2, lines['qst2', 800.0][1]['solid']):.1f} dB (19 needed), "
-          f"x2 - QST-3f {line_bound(x2, lines['qst3', 800.0][1]['solid']):.1f} dB (16), "
-          f"x2 solid - friction {line_bound(x2, lines['x2', 800.0][1]['friction']):.1f} dB (10)")
+    x2 = lines["x2", 800.0][1]
+    bound = {name: largest_level_difference(x2["solid"], lines[name, 800.0][1]["solid"])
+             for name in ("qst2", "qst3")}
+    print(f"bounds over every linear housing (largest line ratio, 800 Hz): x2 - QST-2f "
+          f"{bound['qst2']:.1f} dB (19 needed), x2 - QST-3f {bound['qst3']:.1f} dB (16), x2 solid "
+          f"- friction {largest_level_difference(x2['solid'], x2['friction']):.1f} dB (10)")
     describe("rigid compact housing (no mode)", (), numbers(lines, housing_of()))
     fitted = search(lines, misfit, args.seed)
     describe("fitted on Fig.6.5 and Fig.6.10", fitted, numbers(lines, housing_of(fitted)))

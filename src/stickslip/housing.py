@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ConfigError
-from .units import bounded, positive
+from .units import bounded
 
 AIR_DENSITY = 1.204  # ρ0 [kg/m³], air at 20 °C and 101.325 kPa
 SPEED_OF_SOUND = 343.2  # c [m/s], air at 20 °C
@@ -45,6 +45,10 @@ REFERENCE_DISTANCE = 0.3  # [m] §6.1.1: every level of the thesis is measured a
 # no housing of a miniature motor and the compact-body radiation law means nothing.
 MASS_RANGE = (1e-6, 100.0)  # [kg]
 RADIUS_RANGE = (1e-3, 1.0)  # [m]
+# assumption: a housing mode between 1 Hz and 1 MHz with a Q of 0.5 (overdamped) to 1e5 (a
+# crystal); beyond, the mobility overflows and no shock hammer would show the mode.
+MODE_FREQUENCY_RANGE = (1.0, 1e6)  # [Hz]
+QUALITY_RANGE = (0.5, 1e5)
 
 
 def dipole_efficiency(ka):
@@ -69,8 +73,8 @@ class RadiatingMode:
     modal_mass: float
 
     def __post_init__(self):
-        positive(self.frequency, "housing mode frequency")
-        positive(self.quality, "housing mode quality")
+        bounded(self.frequency, "housing mode frequency", *MODE_FREQUENCY_RANGE, "Hz")
+        bounded(self.quality, "housing mode quality", *QUALITY_RANGE)
         bounded(self.modal_mass, "housing mode modal_mass", *MASS_RANGE, "kg")
 
     def mobility(self, omega: np.ndarray) -> np.ndarray:
@@ -94,7 +98,7 @@ class RadiatingHousing:
     def __post_init__(self):
         bounded(self.mass, "housing mass", *MASS_RANGE, "kg")
         bounded(self.radius, "housing radius", *RADIUS_RANGE, "m")
-        positive(self.distance, "housing distance")
+        bounded(self.distance, "housing distance", 1e-3, 1e4, "m")
         modes = tuple(self.modes)
         for mode in modes:
             if not isinstance(mode, RadiatingMode):
@@ -127,6 +131,20 @@ class RadiatingHousing:
             lines += ["", "[[mode]]", f'frequency = "{mode.frequency:.6g} Hz"',
                       f"quality = {mode.quality:.6g}", f'modal_mass = "{mode.modal_mass:.6g} kg"']
         return "\n".join(lines) + "\n"
+
+
+def largest_level_difference(louder, quieter, dynamic_range: float = 100.0) -> float:
+    """Largest level difference [dB] between two line spectra (RMS per line, on the same lines)
+    that any linear filter can make, a housing and a frequency weighting included:
+    ``Σ g²a² / Σ g²b² <= max_k (a_k/b_k)²`` whatever the gains g. Lines more than
+    ``dynamic_range`` dB below the loudest of ``louder`` are left out (numerical floor)."""
+    a = np.asarray(louder, dtype=float)
+    b = np.asarray(quieter, dtype=float)
+    if a.shape != b.shape or a.ndim != 1 or not a.size or not (a.max() > 0):
+        raise ConfigError("line spectra: two 1-D spectra on the same lines, the first not silent")
+    shown = a >= a.max() * 10 ** (-dynamic_range / 20)
+    with np.errstate(divide="ignore"):
+        return float(20 * np.log10(np.max(a[shown] / b[shown])))
 
 
 def preset_housing(name: str) -> RadiatingHousing:
