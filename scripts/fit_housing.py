@@ -24,23 +24,15 @@ Fig.6.13 check with it (x² calibrated to 80 dBA at 800 Hz): QST-2f and QST-3f a
 from __future__ import annotations
 
 import argparse
+
 import numpy as np
 
-from stickslip import acoustics, noise
-from stickslip.compile import check_amplifier
 from stickslip.config import load_preset
-from stickslip.errors import AmplifierLimitError
 from stickslip.housing import RadiatingHousing, RadiatingMode, largest_level_difference
-from stickslip.signals import make_signal
+from stickslip.validation.presets_chapter6 import (FIG_6_5_DIFFERENCE, FIG_6_10_DIFFERENCE,
+                                                   FIG_6_10_SPREAD, force_lines,
+                                                   housing_numbers as numbers)
 
-AMPLITUDE = 150.0  # [V] Fig.2.12
-# [Hz] Fig.6.5 is "centred on [1kHz;1.5kHz]"; the preset's amplifier (0.38 A into 0.3 µF)
-# follows x² up to 840 Hz, so the highest x² line it can run stands for it.
-FIG_6_5 = (800.0,)
-FIG_6_10 = (100.0, 200.0, 400.0, 800.0, 1250.0, 2000.0, 2500.0)  # [Hz] the 100-2500 Hz sweep
-FIG_6_5_DIFFERENCE = 92.0 - 82.0  # [dB] fixed (solid) against moving actuator (friction)
-FIG_6_10_DIFFERENCE = 77.0 - 65.0  # [dB] x²+delay against QST
-FIG_6_10_SPREAD = 6.0  # [dB] assumption: "quite constant" read as within ±3 dB
 # assumptions (the thesis gives the housing's modal landscape as a picture only):
 MASS = 0.05  # [kg] a few-centimetre aluminium housing with the motor's mounting plate
 RADIUS = 0.02  # [m] equivalent radius of a housing of about 4 cm
@@ -48,44 +40,10 @@ RADIUS = 0.02  # [m] equivalent radius of a housing of about 4 cm
 # searched on a log scale: a few-centimetre housing's first modes lie between 1 and 20 kHz;
 # Q 5-50 (bolted aluminium); modal mass 1 % to 10 times the rigid mass.
 BOUNDS = [(1000.0, 20000.0), (5.0, 50.0), (0.01, 10.0)] * 2
-def spectra(motor):
-    """Force lines into the mounting (solid, friction) of each (signal, frequency) used."""
-    runs = [("x2", f) for f in FIG_6_5] + [(s, f) for s in ("x2-delay", "qst2") for f in FIG_6_10]
-    runs += [(s, 800.0) for s in ("x2", "qst2", "qst3")]
-    out = {}
-    rigid = noise.RigidHousing()
-    for name, frequency in dict.fromkeys(runs):
-        driven = motor.with_drive(make_signal(name, frequency=frequency, amplitude=AMPLITUDE))
-        try:
-            check_amplifier(driven)
-        except AmplifierLimitError as error:
-            print(f"left out: {error}")
-            continue
-        estimate = noise.relative_estimate(driven, include_friction=True)
-        unfiltered = rigid.gain(estimate.frequencies)
-        out[name, frequency] = (estimate.frequencies,
-                                {path: pressure / unfiltered
-                                 for path, pressure in estimate.path_pressure.items()})
-    return out
-
-
-def level(lines, housing, path="solid"):
-    frequencies, forces = lines
-    return acoustics.weighted_level(frequencies, forces[path] * housing.gain(frequencies), "A")
-
-
-def numbers(lines, housing) -> dict:
-    """The fit's three numbers and the check's two for one housing."""
-    solid_vs_friction = np.mean([level(lines["x2", f], housing)
-                                 - level(lines["x2", f], housing, "friction") for f in FIG_6_5])
-    run = [f for f in FIG_6_10 if ("x2-delay", f) in lines and ("qst2", f) in lines]
-    delay = np.array([level(lines["x2-delay", f], housing) for f in run])
-    qst = np.array([level(lines["qst2", f], housing) for f in run])
-    x2 = level(lines["x2", 800.0], housing)
-    return {"fig6.5": solid_vs_friction, "fig6.10": float(np.mean(delay - qst)),
-            "spread": float(delay.max() - delay.min()),
-            "qst2": 80.0 - x2 + level(lines["qst2", 800.0], housing),
-            "qst3": 80.0 - x2 + level(lines["qst3", 800.0], housing)}
+# A mode the search leaves at its highest frequency and heaviest modal mass radiates nothing the
+# other numbers need: it is dropped from the written housing.
+# Each mode radiates as a monopole, dipole or quadrupole (its parity, housing.multipole_efficiency)
+ORDERS = [(first, second) for first in (0, 1, 2) for second in (0, 1, 2) if first <= second]
 
 
 def misfit(values) -> float:
@@ -95,10 +53,11 @@ def misfit(values) -> float:
             + max(0.0, values["spread"] - FIG_6_10_SPREAD) ** 2)
 
 
-def housing_of(parameters=()):
-    """The housing of a parameter vector (frequency, quality, mass ratio per mode)."""
-    modes = tuple(RadiatingMode(f, q, ratio * MASS) for f, q, ratio in
-                  zip(parameters[0::3], parameters[1::3], parameters[2::3]))
+def housing_of(parameters=(), orders=()):
+    """The housing of a parameter vector (frequency, quality, mass ratio per mode) whose modes
+    radiate in ``orders`` (0 monopole, 1 dipole, 2 quadrupole)."""
+    modes = tuple(RadiatingMode(f, q, ratio * MASS, order) for f, q, ratio, order in
+                  zip(parameters[0::3], parameters[1::3], parameters[2::3], orders))
     return RadiatingHousing(MASS, RADIUS, modes)
 
 
@@ -108,19 +67,24 @@ def check_misfit(values) -> float:
 
 
 def search(lines, objective, seed):
-    """Differential evolution over BOUNDS (log-scaled) of ``objective(numbers)``."""
+    """Differential evolution over BOUNDS (log-scaled) of ``objective(numbers)`` for each pair
+    of radiation orders: (misfit, parameters, orders) of the best."""
     from scipy.optimize import differential_evolution
 
     logs = [(np.log(low), np.log(high)) for low, high in BOUNDS]
-    result = differential_evolution(
-        lambda x: objective(numbers(lines, housing_of(np.exp(x)))), logs, seed=seed,
-        maxiter=60, popsize=12, tol=1e-8, polish=True)
-    return np.exp(result.x)
+    best = None
+    for orders in ORDERS:
+        result = differential_evolution(
+            lambda x: objective(numbers(lines, housing_of(np.exp(x), orders))), logs, seed=seed,
+            maxiter=40, popsize=10, tol=1e-8, polish=True)
+        if best is None or result.fun < best[0]:
+            best = (float(result.fun), np.exp(result.x), orders)
+    return best
 
 
-def describe(label, parameters, values) -> None:
-    modes = ", ".join(f"{f:.0f} Hz Q {q:.1f} m/M {r:.3g}" for f, q, r in
-                      zip(parameters[0::3], parameters[1::3], parameters[2::3])) or "none"
+def describe(label, parameters, values, orders=()) -> None:
+    modes = ", ".join(f"{f:.0f} Hz Q {q:.1f} m/M {r:.3g} order {n}" for f, q, r, n in
+                      zip(parameters[0::3], parameters[1::3], parameters[2::3], orders)) or "none"
     print(f"{label}: modes {modes}\n  fit numbers: Fig.6.5 solid - friction "
           f"{values['fig6.5']:.1f} dB (10), Fig.6.10 x2+delay - QST-2f {values['fig6.10']:.1f} "
           f"dB (12), spread of x2+delay {values['spread']:.1f} dB (<= 6)\n  check: QST-2f "
@@ -132,21 +96,28 @@ def main() -> None:
     parser.add_argument("--write", help="write the fitted housing to this housing file")
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
-    lines = spectra(load_preset("SPA-noise"))
+    lines = force_lines(load_preset("SPA-noise"))
     x2 = lines["x2", 800.0][1]
     bound = {name: largest_level_difference(x2["solid"], lines[name, 800.0][1]["solid"])
              for name in ("qst2", "qst3")}
     print(f"bounds over every linear housing (largest line ratio, 800 Hz): x2 - QST-2f "
           f"{bound['qst2']:.1f} dB (19 needed), x2 - QST-3f {bound['qst3']:.1f} dB (16), x2 solid "
           f"- friction {largest_level_difference(x2['solid'], x2['friction']):.1f} dB (10)")
-    describe("rigid compact housing (no mode)", (), numbers(lines, housing_of()))
-    fitted = search(lines, misfit, args.seed)
-    describe("fitted on Fig.6.5 and Fig.6.10", fitted, numbers(lines, housing_of(fitted)))
-    oracle = search(lines, check_misfit, args.seed)
+    describe(f"rigid housing of radius {RADIUS * 100:g} cm (no mode)", (),
+             numbers(lines, housing_of()))
+    _, fitted, orders = search(lines, misfit, args.seed)
+    describe("fitted on Fig.6.5 and Fig.6.10", fitted, numbers(lines, housing_of(fitted, orders)),
+             orders)
+    _, oracle, oracle_orders = search(lines, check_misfit, args.seed)
     describe("oracle fitted on Fig.6.13 itself (evidence only)", oracle,
-             numbers(lines, housing_of(oracle)))
+             numbers(lines, housing_of(oracle, oracle_orders)), oracle_orders)
     if args.write:
-        housing = housing_of(fitted)
+        kept = [index for index in range(len(orders))
+                if not (np.isclose(fitted[3 * index], BOUNDS[0][1], rtol=1e-3)
+                        and np.isclose(fitted[3 * index + 2], BOUNDS[2][1], rtol=1e-3))]
+        parameters = np.concatenate([fitted[3 * i:3 * i + 3] for i in kept]) if kept else ()
+        housing = housing_of(parameters, [orders[i] for i in kept])
+        describe("written", parameters, numbers(lines, housing), [orders[i] for i in kept])
         with open(args.write, "w", encoding="utf-8") as file:
             file.write(housing.to_toml())
 

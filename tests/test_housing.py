@@ -94,7 +94,7 @@ def test_housing_file_round_trip(tmp_path):
 
 def test_the_shipped_spa_noise_housing_loads():
     housing = preset_housing("SPA-noise")
-    assert len(housing.modes) == 2 and housing.source.startswith("scripts/fit_housing.py")
+    assert len(housing.modes) == 1 and housing.source.startswith("scripts/fit_housing.py")
     with pytest.raises(StickslipError, match="unknown preset housing 'nope'"):
         preset_housing("nope")
 

@@ -22,6 +22,7 @@ from stickslip.experiments.batch import steady_speeds
 from stickslip.experiments.compare import THESIS_FIG_6_13, compare_signals
 from stickslip.experiments.loadcurve import load_curve
 from stickslip.experiments.optimise import optimise_signals
+from stickslip.housing import preset_housing
 from stickslip.noise import HousingMode, ModalHousing
 from stickslip.signals import make_signal
 from stickslip.units import quantity
@@ -132,14 +133,21 @@ def test_spa_noise_levels_keep_the_order_below_x2_on_a_modal_housing(noise_level
     assert abs(modal_levels["qst2"] - FIG_6_13["qst2"].dba) < 8.0  # 66 against 61 dBA
 
 
+@pytest.fixture(scope="module")
+def radiating_levels(spa_noise):
+    comparison = compare_signals(spa_noise, list(FIG_6_13), calibration="80dBA:x2@800Hz",
+                                 forces=False, housing=preset_housing("SPA-noise"))
+    return {name: comparison.row(name).noise.dba for name in FIG_6_13}
+
+
 @pytest.mark.xfail(strict=True, reason=(
-    "departure: with x² at 80 dBA the rigid housing gives QST-2f 82.4 and QST-3f 81.1 dBA "
-    "against 61 and 64 (Fig.6.13): QST's 800 Hz line radiates as much as x²'s ringing; one "
-    "housing mode at 3.15 kHz (Q 10, assumed) gives 66.2 / 76.3 dBA, QST-3f's slip ringing "
-    "stays loud; the thesis gives no housing mode frequency"))
-def test_spa_noise_levels_are_fig_6_13s(noise_levels):
+    "departure: with x² at 80 dBA the radiating housing identified on Fig.6.5/6.10 gives QST-2f "
+    "84.7 and QST-3f 81.6 dBA against 61 and 64 (Fig.6.13; the rigid housing 82.4 / 81.1); a "
+    "housing that meets Fig.6.13 contradicts Fig.6.10 (tests/test_spa_noise_housing.py)"))
+def test_spa_noise_levels_are_fig_6_13s(radiating_levels):
+    assert radiating_levels["x2"] == pytest.approx(80.0)
     for name in ("qst2", "qst3"):
-        assert abs(noise_levels[name] - FIG_6_13[name].dba) <= LEVEL_TOLERANCE
+        assert abs(radiating_levels[name] - FIG_6_13[name].dba) <= LEVEL_TOLERANCE
 
 
 @pytest.mark.xfail(strict=True, reason=(

@@ -14,9 +14,10 @@ force ``F`` the motor puts into its mounting to the RMS sound pressure at the re
   text-book closed forms (Fahy & Gardonio, *Sound and Structural Vibration*, 2nd ed., §3.4;
   Cremer & Heckl): the rigid body radiates as an oscillating sphere (dipole),
   ``σ_d = (ka)⁴/(4 + (ka)⁴)``; a mode radiates through the net volume velocity of its shell
-  (breathing sphere, monopole), ``σ_m = (ka)²/(1 + (ka)²)``, k = ω/c. Both tend to 1 above
-  ka ≈ 1 (a = 2 cm: 2.7 kHz) and fall steeply below it: a small housing radiates a low-frequency
-  rigid-body line poorly.
+  (breathing sphere, monopole), ``σ_m = (ka)²/(1 + (ka)²)``, k = ω/c, or, by its ``order``,
+  as a dipole or a quadrupole (:func:`multipole_efficiency`: plate modes below coincidence
+  radiate by their parity). All tend to 1 above ka ≈ 1 (a = 2 cm: 2.7 kHz) and fall steeply
+  below it, (ka)^(2n+2): a small housing radiates a low-frequency line poorly.
 - **Pressure.** Radiated power ``W = ρ0·c·S·σ·v²``, heard in the far field at r as
   ``p² = ρ0·c·W/(4π r²)``; the rigid body and each mode add in power (the cross-terms of distinct
   radiators average out over directions):
@@ -25,7 +26,8 @@ force ``F`` the motor puts into its mounting to the RMS sound pressure at the re
 At ka ≪ 1 without modes it is the compact dipole of :class:`stickslip.noise.RigidHousing`
 (pressure ∝ dF/dt, +6 dB per octave), to which it adds the modes and the roll-off of σ.
 A housing file (TOML, :func:`stickslip.noise.load_housing`) holds ``mass``, ``radius`` and
-``[[mode]]`` tables with ``frequency``, ``quality`` and ``modal_mass``.
+``[[mode]]`` tables with ``frequency``, ``quality``, ``modal_mass`` and an optional ``order``
+(default 0).
 """
 
 from __future__ import annotations
@@ -51,31 +53,55 @@ MODE_FREQUENCY_RANGE = (1.0, 1e6)  # [Hz]
 QUALITY_RANGE = (0.5, 1e5)
 
 
+MULTIPOLES = {0: "monopole", 1: "dipole", 2: "quadrupole"}
+
+
+def multipole_efficiency(ka, order: int):
+    """Radiation efficiency of a sphere vibrating in its spherical harmonic of ``order`` n,
+    ``(ka)^(2n+2)/(C_n + (ka)^(2n+2))`` with ``C_n = ((2n−1)!!·(n+1))²`` (1, 4, 81): the exact
+    low-frequency limit of each order, → 1 for a large body. n = 0 (pulsating sphere) and n = 1
+    (oscillating sphere) are the text-book closed forms (Fahy & Gardonio §3.4); n = 2 joins its
+    exact limit (ka)⁶/81 to 1, an interpolation (assumption). Plate modes below coincidence
+    radiate in these orders by their parity (Wallace 1972): odd-odd as monopoles, odd-even as
+    dipoles, even-even as quadrupoles."""
+    if order not in MULTIPOLES:
+        raise ConfigError(f"radiation order: must be one of 0 (monopole), 1 (dipole), "
+                          f"2 (quadrupole), got {order!r}")
+    power = 2 * order + 2
+    constant = (math.prod(range(1, 2 * order, 2)) * (order + 1)) ** 2
+    scaled = np.asarray(ka, dtype=float) ** power
+    return scaled / (constant + scaled)
+
+
 def dipole_efficiency(ka):
     """Radiation efficiency of a rigid sphere oscillating along an axis, (ka)⁴/(4 + (ka)⁴)."""
-    ka4 = np.asarray(ka, dtype=float) ** 4
-    return ka4 / (4.0 + ka4)
+    return multipole_efficiency(ka, 1)
 
 
 def monopole_efficiency(ka):
     """Radiation efficiency of a pulsating (breathing) sphere, (ka)²/(1 + (ka)²)."""
-    ka2 = np.asarray(ka, dtype=float) ** 2
-    return ka2 / (1.0 + ka2)
+    return multipole_efficiency(ka, 0)
 
 
 @dataclass(frozen=True)
 class RadiatingMode:
     """One housing mode: natural ``frequency`` [Hz], ``quality`` Q, ``modal_mass`` [kg] at the
-    mounting point (a light modal mass is a mode the mounting force excites strongly)."""
+    mounting point (a light modal mass is a mode the mounting force excites strongly) and the
+    multipole ``order`` it radiates in (0 monopole, 1 dipole, 2 quadrupole,
+    :func:`multipole_efficiency`)."""
 
     frequency: float
     quality: float
     modal_mass: float
+    order: int = 0
 
     def __post_init__(self):
         bounded(self.frequency, "housing mode frequency", *MODE_FREQUENCY_RANGE, "Hz")
         bounded(self.quality, "housing mode quality", *QUALITY_RANGE)
         bounded(self.modal_mass, "housing mode modal_mass", *MASS_RANGE, "kg")
+        if isinstance(self.order, bool) or self.order not in MULTIPOLES:
+            raise ConfigError(f"housing mode order: must be 0 (monopole), 1 (dipole) or 2 "
+                              f"(quadrupole), got {self.order!r}")
 
     def mobility(self, omega: np.ndarray) -> np.ndarray:
         """Driving-point mobility v/F [m/(N·s)] of the mode at angular frequency ``omega``."""
@@ -118,8 +144,8 @@ class RadiatingHousing:
         ka = 2 * math.pi * f * self.radius / SPEED_OF_SOUND
         rigid, modes = self.velocity_terms(f)
         power = dipole_efficiency(ka) * rigid**2
-        for mobility in modes:
-            power = power + monopole_efficiency(ka) * mobility**2
+        for mode, mobility in zip(self.modes, modes):
+            power = power + multipole_efficiency(ka, mode.order) * mobility**2
         scale = AIR_DENSITY * SPEED_OF_SOUND * self.radius / self.distance
         return scale * np.sqrt(power)
 
@@ -129,7 +155,8 @@ class RadiatingHousing:
                  f'mass = "{self.mass:.6g} kg"', f'radius = "{self.radius:.6g} m"']
         for mode in self.modes:
             lines += ["", "[[mode]]", f'frequency = "{mode.frequency:.6g} Hz"',
-                      f"quality = {mode.quality:.6g}", f'modal_mass = "{mode.modal_mass:.6g} kg"']
+                      f"quality = {mode.quality:.6g}", f'modal_mass = "{mode.modal_mass:.6g} kg"',
+                      f"order = {mode.order}  # {MULTIPOLES[mode.order]}"]
         return "\n".join(lines) + "\n"
 
 

@@ -252,13 +252,20 @@ def _mode_tables(path, content, optional: set, *, required: bool):
     for number, mode in enumerate(modes, start=1):
         if not isinstance(mode, dict):
             raise FileFormatError(f"{path}: mode {number} must be a [[mode]] table")
-        missing = [key for key in sorted(keys - {"gain"}) if key not in mode]
+        missing = [key for key in sorted(keys - {"gain", "order"}) if key not in mode]
         if missing:
             raise FileFormatError(f"{path}: mode {number} has no {missing[0]!r}")
         unknown = set(mode) - keys
         if unknown:
             raise FileFormatError(f"{path}: mode {number}: unknown key {sorted(unknown)[0]!r}")
     return list(enumerate(modes, start=1))
+
+
+def _order(path, number, order) -> int:
+    if isinstance(order, bool) or order not in (0, 1, 2):
+        raise FileFormatError(f"{path}: mode {number} order must be 0 (monopole), 1 (dipole) or "
+                              f"2 (quadrupole), got {order!r}")
+    return int(order)
 
 
 def _read_radiating_housing(path, content):
@@ -275,8 +282,9 @@ def _read_radiating_housing(path, content):
     modes = tuple(RadiatingMode(
         frequency=quantity(mode["frequency"], "Hz", f"{path}: mode {number} frequency"),
         quality=quantity(mode["quality"], "", f"{path}: mode {number} quality"),
-        modal_mass=quantity(mode["modal_mass"], "kg", f"{path}: mode {number} modal_mass"))
-        for number, mode in _mode_tables(path, content, {"modal_mass"}, required=False))
+        modal_mass=quantity(mode["modal_mass"], "kg", f"{path}: mode {number} modal_mass"),
+        order=_order(path, number, mode.get("order", 0)))
+        for number, mode in _mode_tables(path, content, {"modal_mass", "order"}, required=False))
     return RadiatingHousing(mass=quantity(content["mass"], "kg", f"{path}: mass"),
                             radius=quantity(content["radius"], "m", f"{path}: radius"),
                             modes=modes, source=str(content.get("source", "")))

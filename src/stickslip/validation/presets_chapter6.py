@@ -1,10 +1,15 @@
 """Checks of the SPA-noise preset against Fig.6.13 (§6.2.3.2): the chapter-6 SPA on its housing
-driven at 800 Hz by x², QST-2f and QST-3f (Fig.6.9), hanging-mode load curves (Fig.6.12)."""
+driven at 800 Hz by x², QST-2f and QST-3f (Fig.6.9), hanging-mode load curves (Fig.6.12), and its
+sound through the radiating housing identified on Fig.6.5 and Fig.6.10 (scripts/fit_housing.py,
+``data/housing-SPA-noise.toml``)."""
 
 from __future__ import annotations
 
 from functools import cache
 
+import numpy as np
+
+from .. import acoustics
 from ..config import load_preset
 from ..experiments.batch import steady_speeds
 from ..experiments.compare import THESIS_FIG_6_13, compare_signals
@@ -14,6 +19,15 @@ from . import check
 
 FIG_6_13 = dict(zip(("x2", "qst2", "qst3"), THESIS_FIG_6_13))
 FREQUENCY, AMPLITUDE = 800.0, 150.0  # Fig.6.9, Fig.2.12
+# [Hz] Fig.6.5 is "centred on [1kHz;1.5kHz]"; the preset's amplifier (0.38 A into 0.3 µF)
+# follows x² up to 840 Hz, so its 800 Hz run stands for it.
+FIG_6_5_FREQUENCIES = (800.0,)
+# [Hz] Fig.6.10's 100-2500 Hz sweep; the amplifier follows QST-2f up to 1865 Hz, so 2000 and
+# 2500 Hz are left out (force_lines).
+FIG_6_10_FREQUENCIES = (100.0, 200.0, 400.0, 800.0, 1250.0, 2000.0, 2500.0)
+FIG_6_5_DIFFERENCE = 92.0 - 82.0  # [dB] fixed actuator (solid path) against moving (friction)
+FIG_6_10_DIFFERENCE = 77.0 - 65.0  # [dB] x²+delay "around 77 dB", QST "until around 65 dB"
+FIG_6_10_SPREAD = 6.0  # [dB] assumption: x²+delay "quite constant" read as within ±3 dB
 # What the forces needed (measured on the fits): Table 5.1's 0.72 g moving mass on a soft mount
 # (8.2e4 N/m, F_N 2.6 N) met the speeds with forces 0.10 / 0.015 / 0.08 N -- the slider rode the
 # mount's resonance, F_b/v0 15 N·s/m against the thesis' 270; F_N 5-10 N alone kept x² at
@@ -23,15 +37,26 @@ FREQUENCY, AMPLITUDE = 800.0, 150.0  # Fig.6.9, Fig.2.12
 QST3_FORCE_DEPARTURE = ("QST-3f's force stays near 0.45 N wherever the fit keeps x²'s speed "
                         "within 30 % (x² 1.19 N, QST-2f 0.30 N meet ±50 %); the speeds under "
                         "half each force and the load-curve polish find no set with both")
-LEVEL_DEPARTURE = ("the rigid housing (pressure ∝ dF/dt) radiates QST's strong 800 Hz line as "
-                   "much as x²'s ringing: QST-2f 82.4, QST-3f 81.1 dBA; one housing mode at "
-                   "3.15 kHz (Q 10, an assumption: Fig.6.10 gives no frequency) gives 66.2 / "
-                   "76.3 dBA, QST-3f's slip ringing stays loud")
+# The evidence of scripts/fit_housing.py (SPA-noise preset, x² calibrated to 80 dBA):
+LEVEL_DEPARTURE = (
+    "the housing identified on Fig.6.5/6.10 gives QST-2f 84.7, QST-3f 81.6 dBA (rigid compact "
+    "housing 82.4 / 81.1): in the preset's force into its mount QST-2f's 800 and 1600 Hz lines "
+    "are 5 dB above x²'s, QST-3f's 2 dB, and QST-3f's 2.4 kHz line 1.3 dB above x²'s. A "
+    "housing fitted on Fig.6.13 "
+    "itself (quadrupole modes at 7.2 kHz Q 50 and 10.9 kHz) reaches 60.6 / 66.2 dBA but gives "
+    "Fig.6.10's x²+delay − QST 30.8 dB (12) and Fig.6.5's solid − friction −17.8 dB (10); a "
+    "solid mount (1e7 N/m) makes QST 7-9 dB quieter than x² but runs QST-3f backwards")
+FIG_6_5_DEPARTURE = (
+    "no housing reaches it: every line of the friction force into the housing is within 9.0 dB "
+    "of the solid path's (the largest line ratio bounds any linear filter)")
+FIG_6_10_DEPARTURE = (
+    "the fit trades it against Fig.6.5 (unreachable, 3.6 dB of 10): the housing's 1 kHz mode "
+    "(Q 5, at its bounds) raises x²+delay's ringing above QST-2f's lines")
 
 
-def _driven(name: str):
+def _driven(name: str, frequency: float = FREQUENCY):
     motor = load_preset("SPA-noise")
-    return motor.with_drive(make_signal(name, frequency=FREQUENCY, amplitude=AMPLITUDE))
+    return motor.with_drive(make_signal(name, frequency=frequency, amplitude=AMPLITUDE))
 
 
 @cache
@@ -42,13 +67,73 @@ def _speeds() -> dict[str, float]:
 
 @cache
 def _levels() -> dict[str, float]:
+    from ..housing import preset_housing
+
     comparison = compare_signals(load_preset("SPA-noise"), list(FIG_6_13),
-                                 calibration="80dBA:x2@800Hz", forces=False)
+                                 calibration="80dBA:x2@800Hz", forces=False,
+                                 housing=preset_housing("SPA-noise"))
     return {name: comparison.row(name).noise.dba for name in FIG_6_13}
 
 
 def _blocked_force(name: str) -> float:
     return load_curve(_driven(name), 1).blocked_force
+
+
+def force_lines(motor, report=print) -> dict:
+    """Force lines into the mounting, ``(frequencies [Hz], {"solid": [N], "friction": [N]})``
+    per (signal, frequency) of Fig.6.5, Fig.6.10 and Fig.6.13, at 150 V; a drive the amplifier
+    cannot follow is left out (``report`` says which)."""
+    from ..compile import check_amplifier
+    from ..errors import AmplifierLimitError
+    from ..noise import RigidHousing, relative_estimate
+
+    runs = [("x2", f) for f in FIG_6_5_FREQUENCIES]
+    runs += [(s, f) for s in ("x2-delay", "qst2") for f in FIG_6_10_FREQUENCIES]
+    runs += [(s, FREQUENCY) for s in FIG_6_13]
+    lines = {}
+    for name, frequency in dict.fromkeys(runs):
+        driven = motor.with_drive(make_signal(name, frequency=frequency, amplitude=AMPLITUDE))
+        try:
+            check_amplifier(driven)
+        except AmplifierLimitError as error:
+            report(f"left out: {error}")
+            continue
+        estimate = relative_estimate(driven, include_friction=True)
+        unfiltered = RigidHousing().gain(estimate.frequencies)  # undo its dF/dt: force lines
+        lines[name, frequency] = (estimate.frequencies,
+                                  {path: pressure / unfiltered
+                                   for path, pressure in estimate.path_pressure.items()})
+    return lines
+
+
+def _level(lines, housing, path="solid") -> float:
+    frequencies, forces = lines
+    return acoustics.weighted_level(frequencies, forces[path] * housing.gain(frequencies), "A")
+
+
+def housing_numbers(lines: dict, housing) -> dict[str, float]:
+    """Through ``housing``: Fig.6.5's solid − friction path level of x² [dB], Fig.6.10's mean
+    x²+delay − QST-2f [dB] and the spread of x²+delay's level over the sweep [dB], and
+    Fig.6.13's QST-2f and QST-3f levels [dBA] with x² calibrated to 80 dBA."""
+    solid_vs_friction = np.mean([_level(lines["x2", f], housing)
+                                 - _level(lines["x2", f], housing, "friction")
+                                 for f in FIG_6_5_FREQUENCIES])
+    sweep = [f for f in FIG_6_10_FREQUENCIES if ("x2-delay", f) in lines and ("qst2", f) in lines]
+    delay = np.array([_level(lines["x2-delay", f], housing) for f in sweep])
+    qst = np.array([_level(lines["qst2", f], housing) for f in sweep])
+    x2 = _level(lines["x2", FREQUENCY], housing)
+    return {"fig6.5": float(solid_vs_friction), "fig6.10": float(np.mean(delay - qst)),
+            "spread": float(delay.max() - delay.min()),
+            "qst2": 80.0 - x2 + _level(lines["qst2", FREQUENCY], housing),
+            "qst3": 80.0 - x2 + _level(lines["qst3", FREQUENCY], housing)}
+
+
+@cache
+def _housing_numbers() -> dict[str, float]:
+    from ..housing import preset_housing
+
+    return housing_numbers(force_lines(load_preset("SPA-noise"), report=lambda text: None),
+                           preset_housing("SPA-noise"))
 
 
 for _name, _label in (("x2", "x²"), ("qst2", "QST-2f"), ("qst3", "QST-3f")):
@@ -62,6 +147,24 @@ for _name, _label in (("x2", "x²"), ("qst2", "QST-2f"), ("qst3", "QST-3f")):
 
 for _name, _label in (("qst2", "QST-2f"), ("qst3", "QST-3f")):
     check(f"fig6.13-spa-noise-level-{_name}",
-          quantity=f"SPA-noise sound level at 30 cm, {_label} (x² calibrated to 80 dBA)",
+          quantity=f"SPA-noise sound level at 30 cm, {_label} (x² calibrated to 80 dBA, "
+                   f"the radiating housing of data/housing-SPA-noise.toml)",
           source="thesis Fig.6.13", reference=FIG_6_13[_name].dba, unit="dBA", abs_tol=4.0,
           quick=False, departure=LEVEL_DEPARTURE)(lambda name=_name: _levels()[name])
+
+# The housing's fit targets: how far the identified housing meets the numbers it was fitted on.
+check("fig6.5-spa-noise-solid-vs-friction-path",
+      quantity="SPA-noise x² level, solid path minus friction path (fitted housing; fit target)",
+      source="thesis Fig.6.5 (92 against 82 dBA)", reference=FIG_6_5_DIFFERENCE, unit="dB",
+      abs_tol=3.0, quick=False, departure=FIG_6_5_DEPARTURE)(
+          lambda: _housing_numbers()["fig6.5"])
+check("fig6.10-spa-noise-delay-vs-qst",
+      quantity="SPA-noise x²+delay minus QST-2f level, mean over 100-1600 Hz (fitted housing; "
+               "fit target)",
+      source="thesis Fig.6.10 (77 against 65 dB)", reference=FIG_6_10_DIFFERENCE, unit="dB",
+      abs_tol=4.0, quick=False, departure=FIG_6_10_DEPARTURE)(
+          lambda: _housing_numbers()["fig6.10"])
+check("fig6.10-spa-noise-delay-flat",
+      quantity="SPA-noise x²+delay level spread over 100-1600 Hz, fitted housing (fit target)",
+      source="thesis Fig.6.10 ('quite constant')", reference=0.0, unit="dB",
+      abs_tol=FIG_6_10_SPREAD, quick=False)(lambda: _housing_numbers()["spread"])

@@ -1,0 +1,65 @@
+"""The evidence behind SPA-noise's housing (scripts/fit_housing.py, docs/noise.md): what its
+identified housing meets of Fig.6.5 and Fig.6.10, and why no housing meets Fig.6.13 as well.
+
+The force into the mounting is simulated once per drive (the SPA-noise preset, 150 V); every
+housing filters the same lines, so the claims are about housings, not about runs."""
+
+import numpy as np
+import pytest
+
+from stickslip.config import load_preset
+from stickslip.housing import RadiatingHousing, RadiatingMode, largest_level_difference, \
+    preset_housing
+from stickslip.validation.presets_chapter6 import (FIG_6_5_DIFFERENCE, FIG_6_10_DIFFERENCE,
+                                                   FIG_6_10_SPREAD, force_lines,
+                                                   housing_numbers)
+
+
+@pytest.fixture(scope="module")
+def lines():
+    return force_lines(load_preset("SPA-noise"), report=lambda text: None)
+
+
+def test_the_amplifier_limits_the_fig_6_10_sweep(lines):
+    # 0.38 A into 0.3 µF: QST-2f up to 1865 Hz, x² up to 840 Hz
+    assert ("qst2", 1250.0) in lines and ("qst2", 2000.0) not in lines
+    assert ("x2-delay", 100.0) in lines
+
+
+def test_the_identified_housing_meets_fig_6_10s_flat_delay_level(lines):
+    numbers = housing_numbers(lines, preset_housing("SPA-noise"))
+    rigid = housing_numbers(lines, RadiatingHousing(0.05, 0.02))
+    assert numbers["spread"] <= FIG_6_10_SPREAD < rigid["spread"]  # 5.7 against 10.4 dB
+    # it moves Fig.6.5's path difference 9.7 dB towards the thesis (-6.1 -> 3.6 dB of 10)
+    assert rigid["fig6.5"] < numbers["fig6.5"] < FIG_6_5_DIFFERENCE
+    assert numbers["fig6.10"] > 0  # x²+delay above QST-2f over the sweep (12 dB in Fig.6.10)
+
+
+def test_no_housing_reaches_fig_6_5s_ten_decibels(lines):
+    # Σg²a²/Σg²b² <= max (a/b)²: the friction path is within 9 dB of the solid one on every line
+    frequencies, forces = lines["x2", 800.0]
+    assert largest_level_difference(forces["solid"], forces["friction"]) < FIG_6_5_DIFFERENCE
+
+
+def test_a_housing_that_meets_fig_6_13_contradicts_fig_6_10(lines):
+    # scripts/fit_housing.py's search on Fig.6.13 itself: two quadrupole modes at 7.2 and
+    # 10.9 kHz with Q 50 bring QST-2f and QST-3f within 4 dB of 61 / 64 dBA ...
+    oracle = RadiatingHousing(0.05, 0.02, (RadiatingMode(7201.0, 50.0, 0.05 * 0.0214, 2),
+                                           RadiatingMode(10889.0, 49.4, 0.05 * 2.14, 2)))
+    numbers = housing_numbers(lines, oracle)
+    assert abs(numbers["qst2"] - 61.0) <= 4 and abs(numbers["qst3"] - 64.0) <= 4
+    # ... and make x²+delay 30 dB louder than QST-2f (12 in Fig.6.10), not constant over the
+    # sweep, and the friction path louder than the solid one (Fig.6.5: 10 dB quieter)
+    assert numbers["fig6.10"] > FIG_6_10_DIFFERENCE + 10
+    assert numbers["spread"] > 2 * FIG_6_10_SPREAD
+    assert numbers["fig6.5"] < 0
+
+
+def test_the_identified_housing_leaves_qst_as_loud_as_x2_at_800_hz(lines):
+    numbers = housing_numbers(lines, preset_housing("SPA-noise"))
+    assert numbers["qst2"] > 80.0 and numbers["qst3"] > 80.0  # Fig.6.13: 61 and 64 dBA
+    # in the force into the mount QST-2f's 800 Hz line is above x²'s
+    f, x2 = lines["x2", 800.0]
+    _, qst2 = lines["qst2", 800.0]
+    line = np.argmin(abs(f - 800.0))
+    assert qst2["solid"][line] > x2["solid"][line]
