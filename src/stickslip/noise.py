@@ -29,6 +29,10 @@ dBA) with the simulator in place of the motor:
      it, gain·Q at it, → −gain above it).
    - :class:`MeasuredHousing`: a measured FRF, pressure per force (hammer + microphone), read from
      a CSV file by :func:`read_housing_frf`.
+   - :class:`stickslip.housing.RadiatingHousing`: a rigid body plus modes (modal mass, frequency,
+     Q), each radiating with the efficiency of a compact body of the housing's radius, which
+     falls as (ka)^(2n+2) below ka ≈ 1 (docs/noise.md); SPA-noise's is identified on Fig.6.5
+     and Fig.6.10 (``data/housing-SPA-noise.toml``).
 
    Levels depend on |H| only: every force passes through the same H and is summed first.
 4. **Level.** The one-sided RMS line spectrum of the filtered force is weighted line by line
@@ -291,7 +295,8 @@ def _read_radiating_housing(path, content):
 
 
 def load_housing(path):
-    """A housing model from a file: a measured FRF (.csv) or a list of modes (.toml)."""
+    """A housing model from a file: a measured FRF (.csv) or a list of modes (.toml; with
+    ``mass`` and ``radius`` a radiating housing)."""
     suffix = Path(path).suffix.lower()
     if suffix == ".csv":
         return read_housing_frf(path)
@@ -585,8 +590,8 @@ def estimate_noise(motor: Motor, *, housing=None, distance: float = REFERENCE_DI
                    periods: int | None = None) -> NoiseEstimate:
     """Sound of ``motor`` running its drive, at ``distance`` [m] (module docstring).
 
-    ``housing``: None (rigid compact radiator), a :class:`ModalHousing` or a
-    :class:`MeasuredHousing`; ``calibration``: a :class:`Calibration` (or its text), else the
+    ``housing``: None (rigid compact radiator), a :class:`ModalHousing`, a
+    :class:`MeasuredHousing` or a :class:`stickslip.housing.RadiatingHousing`; ``calibration``: a :class:`Calibration` (or its text), else the
     levels are relative; ``periods``: drive periods analysed after settling (default 8).
     """
     return noise_estimates([motor], housing=housing, distance=distance, calibration=calibration,
