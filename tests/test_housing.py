@@ -142,3 +142,35 @@ def test_mode_frequency_is_checked(frequency, quality):
     else:
         with pytest.raises(ConfigError, match="housing mode frequency"):
             RadiatingMode(frequency, quality, 0.01)
+
+
+def test_noise_cli_reads_a_radiating_housing_file(capsys, tmp_path):
+    import json
+
+    from stickslip.cli import main
+
+    path = tmp_path / "housing.toml"
+    path.write_text('mass = "50 g"\nradius = "2 cm"\n[[mode]]\nfrequency = "3 kHz"\n'
+                    'quality = 10\nmodal_mass = "5 g"\norder = 2\n')
+    code = main(["noise", "--preset", "SPA35XS", "--frequency", "800Hz", "--periods", "3",
+                 "--signal", "x2,qst2", "--calibrate", "80dBA:x2@800Hz", "--housing", str(path),
+                 "--json"])
+    payload = json.loads(capsys.readouterr().out)
+    assert code == 0 and [p["housing"] for p in payload] == ["radiating", "radiating"]
+    assert payload[0]["dba"] == pytest.approx(80.0)
+    path.write_text('mass = "50 g"\nradius = "2 cm"\n[[mode]]\nfrequency = "3 kHz"\n'
+                    'quality = 10\nmodal_mass = "5 g"\norder = 5\n')
+    code = main(["noise", "--preset", "SPA35XS", "--frequency", "800Hz", "--periods", "3",
+                 "--signal", "x2", "--housing", str(path)])
+    err = capsys.readouterr().err
+    assert code == 2 and "mode 1 order must be 0" in err and err.count("\n") == 1
+
+
+def test_a_quadrupole_mode_radiates_less_below_ka_1_than_a_monopole():
+    f = np.array([500.0, 1000.0])  # ka 0.18, 0.37 at a = 2 cm
+    gains = {order: RadiatingHousing(100.0, 0.02, (RadiatingMode(5000.0, 10.0, 0.01, order),))
+             .gain(f) for order in (0, 1, 2)}  # a heavy rigid body: the mode alone radiates
+    assert gains[0][0] > gains[1][0] > gains[2][0]
+    # octave slope below the mode: accelerance-like mobility ∝ f times sqrt(σ) ∝ f^(n+1)
+    for order, gain in gains.items():
+        assert 20 * np.log10(gain[1] / gain[0]) == pytest.approx(6.02 * (order + 2), abs=0.6)
