@@ -50,8 +50,8 @@ FIG_6_5_DEPARTURE = (
     "no housing reaches it: every line of the friction force into the housing is within 9.0 dB "
     "of the solid path's (the largest line ratio bounds any linear filter)")
 FIG_6_10_DEPARTURE = (
-    "the fit trades it against Fig.6.5 (unreachable, 3.6 dB of 10): the housing's 1 kHz mode "
-    "(Q 5, at its bounds) raises x²+delay's ringing above QST-2f's lines")
+    "the fit trades it against Fig.6.5 (unreachable: 3.6 of 10 dB) and the spread; the rigid "
+    "body alone gives 14.5 dB with a 10.4 dB spread, the housing fitted on Fig.6.13 30.8 dB")
 
 
 def _driven(name: str, frequency: float = FREQUENCY):
@@ -159,12 +159,12 @@ check("fig6.5-spa-noise-solid-vs-friction-path",
       abs_tol=3.0, quick=False, departure=FIG_6_5_DEPARTURE)(
           lambda: _housing_numbers()["fig6.5"])
 check("fig6.10-spa-noise-delay-vs-qst",
-      quantity="SPA-noise x²+delay minus QST-2f level, mean over 100-1600 Hz (fitted housing; "
+      quantity="SPA-noise x²+delay minus QST-2f level, mean over 100-1250 Hz (fitted housing; "
                "fit target)",
       source="thesis Fig.6.10 (77 against 65 dB)", reference=FIG_6_10_DIFFERENCE, unit="dB",
       abs_tol=4.0, quick=False, departure=FIG_6_10_DEPARTURE)(
           lambda: _housing_numbers()["fig6.10"])
 check("fig6.10-spa-noise-delay-flat",
-      quantity="SPA-noise x²+delay level spread over 100-1600 Hz, fitted housing (fit target)",
+      quantity="SPA-noise x²+delay level spread over 100-1250 Hz, fitted housing (fit target)",
       source="thesis Fig.6.10 ('quite constant')", reference=0.0, unit="dB",
       abs_tol=FIG_6_10_SPREAD, quick=False)(lambda: _housing_numbers()["spread"])
