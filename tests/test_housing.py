@@ -174,3 +174,26 @@ def test_a_quadrupole_mode_radiates_less_below_ka_1_than_a_monopole():
     # octave slope below the mode: accelerance-like mobility ∝ f times sqrt(σ) ∝ f^(n+1)
     for order, gain in gains.items():
         assert 20 * np.log10(gain[1] / gain[0]) == pytest.approx(6.02 * (order + 2), abs=0.6)
+
+
+@settings(max_examples=80, deadline=None)
+@given(mass=st.one_of(st.text(max_size=12), st.floats(), st.integers(-10, 10), st.booleans()),
+       order=st.one_of(st.integers(-3, 5), st.floats(), st.text(max_size=3), st.booleans()))
+def test_any_housing_file_loads_or_gives_one_line_error(tmp_path_factory, mass, order):
+    import json
+
+    path = tmp_path_factory.mktemp("h") / "housing.toml"
+    value = json.dumps(mass) if not isinstance(mass, float) or math.isfinite(mass) else '"nan"'
+    order_value = json.dumps(order) if not isinstance(order, float) or math.isfinite(order) \
+        else '"inf"'
+    path.write_text(f'mass = {value.lower() if isinstance(mass, bool) else value}\n'
+                    f'radius = "2 cm"\n[[mode]]\nfrequency = "2 kHz"\nquality = 10\n'
+                    f'modal_mass = "5 g"\n'
+                    f'order = {order_value.lower() if isinstance(order, bool) else order_value}\n')
+    try:
+        housing = load_housing(path)
+    except StickslipError as error:
+        assert "\n" not in str(error)
+    else:
+        assert 1e-6 <= housing.mass <= 100.0 and housing.modes[0].order in (0, 1, 2)
+        assert np.all(np.isfinite(housing.gain(np.array([100.0, 1e4]))))
