@@ -35,8 +35,10 @@ def add_noise_options(parser) -> None:
     group = parser.add_argument_group("noise")
     group.add_argument("--housing", metavar="FILE",
                        help="housing model: a measured FRF (.csv: frequency, magnitude or "
-                            "magnitude[dB]) or modes (.toml: [[mode]] frequency, quality, gain); "
-                            "default a small rigid radiator, pressure ∝ dF/dt")
+                            "magnitude[dB]) or modes (.toml: [[mode]] frequency, quality, gain; "
+                            "with mass and radius a radiating housing, [[mode]] modal_mass, "
+                            "order, docs/noise.md); default a small rigid radiator, pressure ∝ "
+                            "dF/dt")
     group.add_argument("--distance", default="0.3m", help="microphone distance (default 0.3m)")
     group.add_argument("--calibrate", metavar="LEVEL:SIGNAL@F",
                        help='one measured level, e.g. "80dBA:x2@1kHz" (at 30 cm; '
