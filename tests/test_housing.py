@@ -22,7 +22,8 @@ def test_radiation_efficiencies_are_the_spheres_closed_forms():
     assert dipole_efficiency(1e-3) == pytest.approx(1e-12 / 4, rel=1e-9)
     assert monopole_efficiency(1e-3) == pytest.approx(1e-6, rel=1e-5)
     assert dipole_efficiency(1e3) == pytest.approx(1.0, rel=1e-9)
-    assert np.all(np.diff(dipole_efficiency(ka)) > 0) and np.all(np.diff(monopole_efficiency(ka)) > 0)
+    assert np.all(np.diff(dipole_efficiency(ka)) > 0)
+    assert np.all(np.diff(monopole_efficiency(ka)) > 0)
 
 
 def test_a_compact_rigid_housing_is_the_rigid_dipole_of_the_noise_model():
@@ -35,7 +36,8 @@ def test_a_compact_rigid_housing_is_the_rigid_dipole_of_the_noise_model():
     # oscillating sphere: p = ρ0·c·k²a³·U/(2r), U = F/(ωM)
     omega = 2 * math.pi * f
     k = omega / SPEED_OF_SOUND
-    sphere = AIR_DENSITY * SPEED_OF_SOUND * k**2 * 0.002**3 / (2 * REFERENCE_DISTANCE * omega * 0.05)
+    sphere = AIR_DENSITY * SPEED_OF_SOUND * k**2 * 0.002**3 / (
+        2 * REFERENCE_DISTANCE * omega * 0.05)
     assert gain == pytest.approx(sphere, rel=1e-5)
 
 

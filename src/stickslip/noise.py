@@ -591,8 +591,9 @@ def estimate_noise(motor: Motor, *, housing=None, distance: float = REFERENCE_DI
     """Sound of ``motor`` running its drive, at ``distance`` [m] (module docstring).
 
     ``housing``: None (rigid compact radiator), a :class:`ModalHousing`, a
-    :class:`MeasuredHousing` or a :class:`stickslip.housing.RadiatingHousing`; ``calibration``: a :class:`Calibration` (or its text), else the
-    levels are relative; ``periods``: drive periods analysed after settling (default 8).
+    :class:`MeasuredHousing` or a :class:`stickslip.housing.RadiatingHousing`;
+    ``calibration``: a :class:`Calibration` (or its text), else the levels are relative;
+    ``periods``: drive periods analysed after settling (default 8).
     """
     return noise_estimates([motor], housing=housing, distance=distance, calibration=calibration,
                            include_friction=include_friction, periods=periods)[0]
