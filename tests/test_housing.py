@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from stickslip.errors import ConfigError, FileFormatError, StickslipError
+from stickslip.errors import ConfigError, StickslipError
 from stickslip.housing import (AIR_DENSITY, REFERENCE_DISTANCE, SPEED_OF_SOUND, RadiatingHousing,
                                RadiatingMode, dipole_efficiency, largest_level_difference,
                                monopole_efficiency, preset_housing)
