@@ -62,7 +62,8 @@ _LINEAR_PARTS_KEPT = 32
 def linear_part_key(motor: Motor):
     """What the linear part depends on, or None where part of it cannot be hashed."""
     try:
-        key = (motor.structure, motor.actuator, motor.slider, repr(motor.contact))
+        key = (motor.structure, motor.actuator, motor.slider, repr(motor.contact),
+               motor.mechanism)  # a mechanism's backlash and end stops (mechanisms.transmission)
         hash(key)
     except TypeError:  # a structure holding arrays (modal): built each time
         return None
@@ -151,11 +152,15 @@ def _build_linear_part(motor: Motor) -> LinearPart:
     C_out = np.zeros((3, n))
     C_out[:, :ns] = structure.C
     columns, velocity_rows, position_rows, law_ids, params, normals, sources = zip(*contacts)
-    return LinearPart(A, B_piezo, np.column_stack(columns), b_constant, np.array(velocity_rows),
+    part = LinearPart(A, B_piezo, np.column_stack(columns), b_constant, np.array(velocity_rows),
                       np.array(position_rows), C_out, structure.D[:, 0].copy(),
                       structure.D[:, 1].copy(), state_names, np.array(law_ids, dtype=np.int64),
                       np.array(params), np.array(normals, dtype=float),
                       np.array(sources, dtype=np.int64), initial_state, B_external)
+    # The driven side's backlash and end stops: extra states and the last contacts.
+    from .mechanisms.transmission import extend_part
+
+    return extend_part(motor, part)
 
 
 def _normal_parameters(separation) -> np.ndarray:

@@ -92,4 +92,4 @@ def reference_solution(motor: Motor, periods: int, method: str = "LSODA", rtol: 
 def moving_displacement(motor: Motor, periods: int, **options):
     """(time, moving-mass displacement) of the reference solution."""
     time, state, part = reference_solution(motor, periods, **options)
-    return time, state[:, part.A.shape[0] - 2]
+    return time, state[:, part.state_names.index("moving_displacement")]

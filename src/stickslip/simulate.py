@@ -36,10 +36,12 @@ class Result:
         ``tangential_speed``, ``angular_step``; ``output_speed``, ``output_step``:
         :func:`stickslip.mechanisms.mechanism_speeds`)."""
         from .mechanisms import mechanism_speeds
+        from .mechanisms.transmission import end_stop_keys
 
         summary = metrics.summary(self.dataset)
         return {**summary, **mechanism_speeds(self.motor, summary["mean_speed"],
-                                              summary["step_size"])}
+                                              summary["step_size"]),
+                **end_stop_keys(self.motor, self.dataset)}
 
     def plot(self, path=None, **kwargs):
         """Displacement plot (:func:`stickslip.plotting.plot_displacements`)."""
@@ -226,8 +228,11 @@ def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> x
     }
     if "casing_displacement" in names:
         variables["casing_displacement"] = (names["casing_displacement"], "m", "casing")
+    from .mechanisms.transmission import dataset_variables, normal_contact_index
+
+    variables.update(dataset_variables(motor, part, x, force))  # backlash, end stops
     if motor.contact.active_separation is not None:
-        normal = force[:, -1].copy()  # the normal contact is the last contact
+        normal = force[:, normal_contact_index(part)].copy()  # the normal contact
         if compiled.start is None:  # at rest, before the first step (a continued run has it)
             normal[0] = motor.contact.normal_force
         variables["normal_force"] = (normal, "N", "normal contact force (0: separated)")

@@ -140,7 +140,8 @@ def steady_speeds(motors: list[Motor], measure_periods: int = MEASURE_PERIODS) -
                 results[index] = SteadySpeed(math.nan, math.nan, False, periods[k],
                                              "simulation failed")
                 continue
-            position = x[k, : periods[k] + 1, c.part.A.shape[0] - 2]
+            moving = c.part.state_names.index("moving_displacement")  # not the last states
+            position = x[k, : periods[k] + 1, moving]
             steps = np.diff(position[-measure_periods - 1:])
             mean_step = float(np.mean(steps))
             spread = float(np.ptp(steps)) / max(abs(mean_step), 1e-15)

@@ -28,6 +28,8 @@ from ..errors import ConfigError, unknown_name
 from ..limits import in_physical_range
 from ..motor import STANDARD_GRAVITY, Load, Slider
 from ..units import non_negative, positive, real
+from .transmission import (DEFAULT_RESTITUTION, DEFAULT_STOP_STIFFNESS, checked_backlash,
+                           checked_stops)
 
 GUIDANCE_KINDS = ("none", "rolling", "air", "dry")
 MECHANISM_KINDS = ("slider", "rotary", "gear")
@@ -96,17 +98,24 @@ class SliderMechanism:
     mass: float  # [kg]
     guidance: Guidance = field(default_factory=Guidance)
     load: Load = field(default_factory=Load)
+    end_stops: tuple = ()  # EndStop values in m (mechanisms.transmission)
     kind = "slider"
 
     def __post_init__(self):
         if not isinstance(self.guidance, Guidance):
             raise ConfigError(f"mechanism.guidance: expected a Guidance, got "
                               f"{type(self.guidance).__name__}")
+        object.__setattr__(self, "end_stops", checked_stops(self.end_stops))
 
     @property
     def coordinate(self) -> Coordinate:
         """The slider's own displacement [m]."""
         return LINEAR
+
+    @property
+    def stop_mass(self) -> float:
+        """What meets an end stop [kg]: the slider."""
+        return self.mass
 
     def driven_slider(self) -> Slider:
         """The slider the compiler sees (Slider validates mass and load)."""
@@ -131,6 +140,7 @@ class RotaryBody:
     bearing_damping: float = 0.0
     load_torque: float = 0.0
     bearing: str = "rolling"
+    end_stops: tuple = ()  # EndStop values in rad, stiffness N·m/rad (mechanisms.transmission)
     kind = "rotary"
 
     def __post_init__(self):
@@ -149,6 +159,7 @@ class RotaryBody:
                 raise ConfigError(f"mechanism.{key}: must be finite, got {getattr(self, key)!r}")
         if not isinstance(self.bearing, str) or self.bearing not in GUIDANCE_KINDS:
             raise unknown_name("bearing kind", str(self.bearing), GUIDANCE_KINDS)
+        object.__setattr__(self, "end_stops", checked_stops(self.end_stops))
 
     @property
     def coordinate(self) -> Coordinate:
@@ -159,6 +170,11 @@ class RotaryBody:
     def total_inertia(self) -> float:
         """Rotor and payload, J + J_p [kg·m²]."""
         return self.inertia + self.payload_inertia
+
+    @property
+    def stop_mass(self) -> float:
+        """What meets an end stop, in the angle's coordinate [kg·m²]: J + J_p."""
+        return self.total_inertia
 
     def driven_slider(self) -> Slider:
         """The equivalent slider at the contact: (J + J_p)/r², T_c/r, c_θ/r², T/r."""
@@ -184,6 +200,13 @@ class Gear:
     the contact pushes F_out/(N·η) and the output receives η·N·F; back-driven, the losses help
     holding, so the blocked force at rest is N·μs·F_N/(2 - 1/η)
     (:meth:`blocked_force_at_rest`; a gear of η <= 1/2 is self-locking).
+
+    ``output_guidance``: the payload's own guidance (its friction and damping reach the
+    contact divided by N and N²). ``backlash`` [m at the output] > 0: a dead band between the
+    carriage and the payload (:mod:`stickslip.mechanisms.transmission`): the slider is then the
+    carriage alone (``input_mass`` > 0) and the payload a body of its own, driven through two
+    faces of ``backlash_stiffness`` [N/m at the output] damped to ``backlash_restitution``;
+    0 is the rigid gear. ``end_stops``: of the output, in m (N/m).
     """
 
     ratio: float
@@ -193,6 +216,11 @@ class Gear:
     output_force: float = 0.0
     vertical: bool = False
     guidance: Guidance = field(default_factory=Guidance)
+    output_guidance: Guidance = field(default_factory=Guidance)
+    backlash: float = 0.0  # [m] at the output
+    backlash_stiffness: float = DEFAULT_STOP_STIFFNESS  # [N/m] at the output, each face
+    backlash_restitution: float = DEFAULT_RESTITUTION
+    end_stops: tuple = ()  # EndStop values of the output, in m
     kind = "gear"
 
     def __post_init__(self):
@@ -209,11 +237,21 @@ class Gear:
         if not isinstance(self.vertical, bool):
             raise ConfigError(f"mechanism.vertical: expected true or false, got "
                               f"{self.vertical!r:.40}")
-        if not isinstance(self.guidance, Guidance):
-            raise ConfigError(f"mechanism.guidance: expected a Guidance, got "
-                              f"{type(self.guidance).__name__}")
+        for key in ("guidance", "output_guidance"):
+            if not isinstance(getattr(self, key), Guidance):
+                raise ConfigError(f"mechanism.{key}: expected a Guidance, got "
+                                  f"{type(getattr(self, key)).__name__}")
         if self.input_mass + self.payload_mass / self.ratio**2 <= 0:
             raise ConfigError("mechanism: a gear needs an input_mass or a payload_mass")
+        checked_backlash(self.backlash)
+        positive(self.backlash_stiffness, "mechanism.backlash_stiffness")
+        if not 0.0 < real(self.backlash_restitution, "mechanism.backlash_restitution") <= 1.0:
+            raise ConfigError(f"mechanism.backlash_restitution: must be in (0, 1], got "
+                              f"{self.backlash_restitution:g}")
+        if self.backlash > 0 and not (self.input_mass > 0 and self.payload_mass > 0):
+            raise ConfigError("mechanism.backlash: a gear with backlash needs an input_mass "
+                              "(the carriage) and a payload_mass (the body across the gap)")
+        object.__setattr__(self, "end_stops", checked_stops(self.end_stops))
 
     @property
     def coordinate(self) -> Coordinate:
@@ -229,6 +267,14 @@ class Gear:
         """Dry friction level at the contact standing for the gear's losses [N]."""
         return abs(self.output_load()) / self.ratio * (1.0 / self.efficiency - 1.0)
 
+    @property
+    def stop_mass(self) -> float:
+        """What meets an output end stop, in the output's coordinate [kg]: the payload alone
+        across a backlash, else m_in·N² + m_out."""
+        if self.backlash > 0:
+            return self.payload_mass
+        return self.input_mass * self.ratio**2 + self.payload_mass
+
     def output_force_of(self, contact_force: float) -> float:
         """Output force of a contact force driving the gear, η·N·F [N]."""
         return self.efficiency * self.ratio * contact_force
@@ -241,13 +287,19 @@ class Gear:
         return math.inf if margin <= 0 else self.ratio * static_friction / margin
 
     def driven_slider(self) -> Slider:
-        """The equivalent slider at the contact: m_in + m_out/N², F_out/N, the losses as dry
-        friction."""
-        force = self.output_load() / self.ratio
+        """The equivalent slider at the contact: m_in + m_out/N², F_out/N, the losses and the
+        output guidance as dry friction (/N) and damping (/N²). With backlash: the carriage
+        alone (the payload is a body of its own, :mod:`stickslip.mechanisms.transmission`)."""
+        N = self.ratio
+        if self.backlash > 0:
+            return Slider(mass=self.input_mass, guidance_damping=self.guidance.damping,
+                          guidance_friction=self.guidance.friction_force)
+        force = self.output_load() / N
         load = Load("constant", force=force) if force else Load()
-        return Slider(mass=self.input_mass + self.payload_mass / self.ratio**2,
-                      guidance_damping=self.guidance.damping,
-                      guidance_friction=self.guidance.friction_force + self.loss_friction(),
+        return Slider(mass=self.input_mass + self.payload_mass / N**2,
+                      guidance_damping=self.guidance.damping + self.output_guidance.damping / N**2,
+                      guidance_friction=(self.guidance.friction_force + self.loss_friction()
+                                         + self.output_guidance.friction_force / N),
                       load=load)
 
 
