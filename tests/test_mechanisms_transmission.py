@@ -203,3 +203,50 @@ def test_a_negative_backlash_is_refused(backlash):
 def test_a_backlash_needs_both_bodies():
     with pytest.raises(ConfigError, match="input_mass"):
         Gear(ratio=10, payload_mass=0.5, backlash=1e-6)
+
+
+def test_the_offset_lowers_the_hinge_stiffness_inside_the_run():
+    """Fig.3.5: K_eff = 1/(1/K + d²/K_αM) replaces the ground spring in the compiled motor:
+    K at zero offset; the FEM's 3.7e6 N/m from 1.3e7 at the tribometer's offset (the series
+    model's d fitted to Fig.3.5's two numbers with Eq.3.3's K_αM: 0.44 mm); the run's linear
+    part is that of the motor with the ground stiffness K_eff."""
+    from stickslip.design.mechanics import bending_stiffness
+    from stickslip.mechanisms import actuation_structure, tribometer_offset
+    from stickslip.motor import ThrustOffset
+
+    bending = bending_stiffness(10e-3, 200e-6, 2e-3)  # Eq.3.3, the tribometer hinge
+    d = tribometer_offset(bending)
+    assert d == pytest.approx(0.44e-3, rel=0.02)
+    motor = load_preset("MSPA-force")
+    assert motor.structure.ground_stiffness == 1.3e7
+
+    def with_offset(offset):
+        contact = dataclasses.replace(motor.contact, thrust_offset=ThrustOffset(
+            offset, 10e-3, bending_stiffness=bending))
+        return motor.replace(contact=contact)
+
+    assert actuation_structure(with_offset(0.0)).ground_stiffness == 1.3e7
+    stiffness = actuation_structure(with_offset(d)).ground_stiffness
+    assert stiffness == pytest.approx(3.7e6, rel=0.05)
+    assert actuation_structure(with_offset(-d)).ground_stiffness == stiffness
+    lowered = motor.replace(structure=dataclasses.replace(motor.structure,
+                                                          ground_stiffness=stiffness))
+    assert np.array_equal(linear_part(with_offset(d)).A, linear_part(lowered).A)
+    values = [actuation_structure(with_offset(x)).ground_stiffness for x in (0, 1e-4, 3e-4, 1e-3)]
+    assert all(b < a for a, b in zip(values, values[1:]))
+
+
+def test_the_offset_stiffness_needs_a_hinge():
+    from stickslip.mechanisms import actuation_structure
+    from stickslip.motor import ThrustOffset
+
+    motor = load_preset("MSPA-force")
+    rigid = motor.replace(
+        structure=dataclasses.replace(motor.structure, ground_stiffness=float("inf"),
+                                      casing_mass=0.0),
+        contact=dataclasses.replace(motor.contact, thrust_offset=ThrustOffset(
+            1e-4, 1e-2, bending_stiffness=1.0)))
+    with pytest.raises(ConfigError, match="bending_stiffness"):
+        actuation_structure(rigid)
+    with pytest.raises(ConfigError, match="bending_stiffness"):
+        ThrustOffset(1e-4, 1e-2, bending_stiffness=-1.0)

@@ -86,7 +86,10 @@ def linear_part(motor: Motor) -> LinearPart:
 
 
 def _build_linear_part(motor: Motor) -> LinearPart:
-    structure = motor.structure.state_space(motor.actuator.stiffness, motor.actuator.damping)
+    from .mechanisms import actuation_structure  # a thrust-axis offset's hinge (Fig.3.5)
+
+    structure = actuation_structure(motor).state_space(motor.actuator.stiffness,
+                                                       motor.actuator.damping)
     if np.any(structure.D[:2] != 0):
         raise ConfigError("structure: contact displacement/velocity must not feed through inputs")
     ns = structure.order

@@ -119,9 +119,18 @@ class ThrustOffset:
 
     offset: float  # [m], signed: > 0 presses the pin when the friction force is positive
     arm: float  # [m]
+    # [N·m/rad] K_αM of the hinge (Eq.3.3): set, the moment's bending compliance offset²/K_αM
+    # is in series with the structure's ground spring in the run (mechanisms.
+    # actuation_structure, Fig.3.5); None: the ground stiffness as given.
+    bending_stiffness: float | None = None
 
     def __post_init__(self):
         positive(self.arm, "contact.thrust_offset.arm")
+        if self.bending_stiffness is not None:
+            positive(self.bending_stiffness, "contact.thrust_offset.bending_stiffness")
+            if not math.isfinite(self.bending_stiffness):
+                raise ConfigError("contact.thrust_offset.bending_stiffness: must be finite, got "
+                                  f"{self.bending_stiffness!r}")
         in_physical_range(self.arm, "contact.thrust_offset.arm", "contact_dimension")
         offset = real(self.offset, "contact.thrust_offset.offset")
         if not abs(offset) < self.arm:

@@ -302,11 +302,13 @@ def _separation(table, provenance: dict) -> ContactSeparation | None:
 
 
 def _thrust_offset(table, provenance: dict) -> ThrustOffset | None:
-    """``[contact.thrust_offset]``: ``offset`` and ``arm`` [m] (motor.ThrustOffset)."""
+    """``[contact.thrust_offset]``: ``offset`` and ``arm`` [m], ``bending_stiffness`` [N·m/rad]
+    (motor.ThrustOffset)."""
     if table is None:
         return None
     r = _Reader(table, "contact.thrust_offset", provenance)
-    offset = ThrustOffset(offset=r.get("offset", "m"), arm=r.get("arm", "m"))
+    offset = ThrustOffset(offset=r.get("offset", "m"), arm=r.get("arm", "m"),
+                          bending_stiffness=r.get("bending_stiffness", "N*m", required=False))
     r.finish()
     return offset
 

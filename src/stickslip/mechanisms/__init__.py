@@ -21,6 +21,7 @@ own: :mod:`stickslip.mechanisms.platform`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -314,7 +315,44 @@ def offset_actuation_stiffness(axial: float, bending: float, offset: float) -> f
     positive(axial, "axial stiffness")
     positive(bending, "bending stiffness")
     offset = abs(real(offset, "offset"))
-    return axial if offset == 0 else series_stiffness(axial, bending / offset**2)
+    if offset == 0:
+        return axial
+    return bending / offset**2 if math.isinf(axial) else series_stiffness(axial,
+                                                                        bending / offset**2)
+
+
+# Fig.3.5's two FEM numbers: the hinge's actuation stiffness without (Eq.3.5) and with the
+# moment of the friction force off the thrust axis; Eq.3.3's K_αM of the tribometer hinge.
+HINGE_AXIAL_STIFFNESS = 1.3e7  # [N/m] Eq.3.5, Fig.3.5
+HINGE_OFFSET_STIFFNESS = 3.7e6  # [N/m] Fig.3.5 (FEM, 1 N tangential force at the contact)
+
+
+def tribometer_offset(bending: float, axial: float = HINGE_AXIAL_STIFFNESS,
+                      corrected: float = HINGE_OFFSET_STIFFNESS) -> float:
+    """The offset [m] at which the bending compliance d²/K_αM in series with ``axial`` gives
+    Fig.3.5's ``corrected`` stiffness: d = sqrt(K_αM·(1/K_corrected - 1/K_axial)) (the fit of
+    the one-parameter series model to the two FEM numbers; 0.44 mm with Eq.3.3's K_αM)."""
+    positive(bending, "bending stiffness")
+    return math.sqrt(bending * (1.0 / corrected - 1.0 / axial))
+
+
+def actuation_structure(motor):
+    """The structure the run uses: the motor's own, with a thrust-axis offset of given
+    ``bending_stiffness`` its ground spring (the hinge) in series with the moment's bending
+    compliance, K_eff = 1/(1/K + d²/K_αM) (:func:`offset_actuation_stiffness`, Fig.3.5)."""
+    offset = motor.contact.thrust_offset
+    structure = motor.structure
+    if offset is None or offset.bending_stiffness is None:
+        return structure
+    from ..structure.lumped import LumpedStructure
+
+    if not isinstance(structure, LumpedStructure) or structure.casing_mass <= 0:
+        raise ConfigError("contact.thrust_offset.bending_stiffness: the offset's bending "
+                          "compliance is in series with the hinge, a lumped structure's ground "
+                          "spring with a casing mass; this structure has none")
+    stiffness = offset_actuation_stiffness(structure.ground_stiffness, offset.bending_stiffness,
+                                           offset.offset)
+    return dataclasses.replace(structure, ground_stiffness=stiffness)
 
 
 def rotary_part(motor):
@@ -402,5 +440,6 @@ def datasheet_rows(motor, metrics: dict) -> list[tuple]:
     return []
 
 
-__all__ = ["datasheet_rows", "load_curve_keys", "offset_actuation_stiffness", "rotary_part", "Coordinate", "Gear", "Guidance", "LINEAR", "MECHANISM_KINDS", "RotaryBody",
+__all__ = ["HINGE_AXIAL_STIFFNESS", "HINGE_OFFSET_STIFFNESS", "actuation_structure",
+           "tribometer_offset", "datasheet_rows", "load_curve_keys", "offset_actuation_stiffness", "rotary_part", "Coordinate", "Gear", "Guidance", "LINEAR", "MECHANISM_KINDS", "RotaryBody",
            "SliderMechanism", "coordinate_of", "mechanism_speeds"]
