@@ -41,6 +41,15 @@ UNITS = {
     "amplifier": {"current_limit": "A"},
     "drive": {"frequency": "Hz", "amplitude": "V", "dead_time": "s",
               "slow_phase_fraction": ""},
+    "contact.thrust_offset": {"offset": "m", "arm": "m", "bending_stiffness": "N*m"},
+    # The driven mechanism (stickslip.mechanisms): slider, rotary body or gear.
+    "mechanism": {"mass": "kg", "inertia": "kg*m**2", "radius": "m", "payload_inertia": "kg*m**2",
+                  "bearing_torque": "N*m", "bearing_damping": "N*m*s", "load_torque": "N*m",
+                  "ratio": "", "efficiency": "", "input_mass": "kg", "payload_mass": "kg",
+                  "output_force": "N", "backlash": "m", "backlash_stiffness": "N/m",
+                  "backlash_restitution": ""},
+    "mechanism.guidance": {"coefficient": "", "load": "N", "damping": "N*s/m"},
+    "mechanism.output_guidance": {"coefficient": "", "load": "N", "damping": "N*s/m"},
 }
 # Virtual keys: a quality factor standing for the damping key beside it.
 QUALITY_FACTORS = {"actuator.quality_factor": "actuator.damping",
@@ -53,6 +62,36 @@ def _split(path: str) -> tuple[str, str]:
                           f"actuator.free_stroke; sections: {', '.join(_sections())}")
     section, key = path.rsplit(".", 1)
     return section, key
+
+
+def _without_kind(path: str) -> tuple[str, str | None]:
+    """(``path`` without a mechanism kind in it, that kind or None): ``mechanism.gear.ratio``
+    is ``mechanism.ratio`` of a gear."""
+    from ..mechanisms import MECHANISM_KINDS
+
+    parts = path.split(".") if isinstance(path, str) else []
+    if len(parts) > 2 and parts[0] == "mechanism" and parts[1] in MECHANISM_KINDS:
+        return ".".join(parts[:1] + parts[2:]), parts[1]
+    return path, None
+
+
+def _mechanism_path(motor: Motor, path: str) -> str:
+    """``path`` with a mechanism kind named in it (``mechanism.gear.ratio``) as the motor file
+    writes it (``mechanism.ratio``); a kind this motor's mechanism is not, or a ``slider.*``
+    path on a motor whose slider is its mechanism's equivalent, is a one-line ConfigError."""
+    if not isinstance(path, str):
+        return path
+    mechanism = getattr(motor, "mechanism", None)
+    plain, kind = _without_kind(path)
+    if kind is not None:
+        if mechanism is None or mechanism.kind != kind:
+            have = "no mechanism" if mechanism is None else f"a {mechanism.kind} mechanism"
+            raise ConfigError(f"free parameter path {path!r}: this motor has {have}")
+        return plain
+    if path.split(".")[0] == "slider" and mechanism is not None:
+        raise ConfigError(f"free parameter path {path!r}: this motor's slider is the equivalent "
+                          f"of its {mechanism.kind} mechanism; name mechanism.* instead")
+    return path
 
 
 def _sections() -> list[str]:
@@ -97,7 +136,8 @@ def _numeric_keys(motor: Motor, section: str) -> list[str]:
 
 def validate_path(motor: Motor, path: str) -> str:
     """``path`` if it names a numeric parameter of ``motor``, else a one-line ConfigError listing
-    the known keys at that level."""
+    the known keys at that level (``mechanism.gear.ratio`` is ``mechanism.ratio`` of a gear)."""
+    path = _mechanism_path(motor, path)
     section, key = _split(path)
     known = _numeric_keys(motor, section)
     if key not in known:
@@ -114,7 +154,7 @@ def validate_path(motor: Motor, path: str) -> str:
 
 def unit(path: str) -> str:
     """SI unit of the parameter at ``path`` ("" for a dimensionless one)."""
-    section, key = _split(path)
+    section, key = _split(_without_kind(path)[0])
     return UNITS.get(section, {}).get(key, "")
 
 
@@ -127,7 +167,7 @@ def _oscillator_mass_stiffness(motor: Motor, path: str) -> tuple[float, float]:
 
 def get_value(motor: Motor, path: str) -> float:
     """Present value of the parameter at ``path`` (SI)."""
-    validate_path(motor, path)
+    path = validate_path(motor, path)
     if path in QUALITY_FACTORS:
         damping = get_value(motor, QUALITY_FACTORS[path])
         mass, stiffness = _oscillator_mass_stiffness(motor, path)
@@ -166,9 +206,9 @@ def _set_section(motor: Motor, section: str, changes: dict) -> Motor:
 
 def with_values(motor: Motor, values: dict[str, float]) -> Motor:
     """A copy of ``motor`` with each path of ``values`` set (SI); invalid values raise the same
-    one-line ConfigError as a motor file would."""
-    for path in values:
-        validate_path(motor, path)
+    one-line ConfigError as a motor file would. A mechanism's equivalent slider follows its
+    mechanism (``Motor.slider`` = ``mechanism.driven_slider()``)."""
+    values = {validate_path(motor, path): value for path, value in values.items()}
     sections: dict[str, dict] = {}
     for path, value in values.items():
         if path not in QUALITY_FACTORS:
@@ -176,6 +216,8 @@ def with_values(motor: Motor, values: dict[str, float]) -> Motor:
             sections.setdefault(section, {})[key] = float(value)
     for section, changes in sections.items():
         motor = _set_section(motor, section, changes)
+    if any(section.split(".")[0] == "mechanism" for section in sections):
+        motor = motor.replace(slider=motor.mechanism.driven_slider())
     for path, quality in values.items():
         if path in QUALITY_FACTORS:
             section, key = _split(QUALITY_FACTORS[path])
@@ -185,5 +227,6 @@ def with_values(motor: Motor, values: dict[str, float]) -> Motor:
 
 def motor_file_key(path: str) -> tuple[str, str]:
     """(motor-file section, key) where the value of ``path`` is written; a quality factor is
-    written as the damping it stands for."""
+    written as the damping it stands for, ``mechanism.gear.ratio`` as ``[mechanism] ratio``."""
+    path = _without_kind(path)[0]
     return _split(QUALITY_FACTORS.get(path, path))
