@@ -228,6 +228,7 @@ def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> x
     }
     if "casing_displacement" in names:
         variables["casing_displacement"] = (names["casing_displacement"], "m", "casing")
+    from .mechanisms import coordinate_attributes
     from .mechanisms.transmission import dataset_variables, normal_contact_index
 
     variables.update(dataset_variables(motor, part, x, force))  # backlash, end stops
@@ -255,21 +256,9 @@ def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> x
         "friction_law": motor.contact.friction.name,
         "normal_force": motor.contact.normal_force,
         "free_oscillation_frequency": free_oscillation(motor, part),
-        **_coordinate_attributes(motor),
+        **coordinate_attributes(motor),
     }
     return xr.Dataset(data, coords={"time": ("time", time, {"units": "s"})}, attrs=attrs)
-
-
-def _coordinate_attributes(motor: Motor) -> dict:
-    """The mechanism's coordinate q = scale·u as attributes (plots label it)."""
-    from .mechanisms import coordinate_of
-
-    coordinate = coordinate_of(motor)
-    if getattr(motor, "mechanism", None) is None:
-        return {}
-    return {"coordinate": coordinate.name, "coordinate_unit": coordinate.unit,
-            "coordinate_scale": coordinate.scale, "coordinate_display_unit":
-            coordinate.display_unit, "coordinate_display_factor": coordinate.display_factor}
 
 
 def _between_steps(compiled: CompiledMotor, time: np.ndarray):

@@ -40,7 +40,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from ..experiments.loadcurve import directed, load_curve, plot_load_curves
-    from ..mechanisms import load_curve_keys
+    from ..mechanisms import coordinate_of, load_curve_keys
 
     spring = None if args.spring is None else positive(
         read_quantity(args.spring, "stiffness", "--spring"), "--spring")
@@ -55,8 +55,8 @@ def run(args) -> int:
     for direction, curve in curves.items():
         warn_if_against_direction(directed(motor, direction),
                                   curve.direction * curve.no_load_speed)
-    if target is not None:
-        plot_load_curves(curves, target)
+    if target is not None:  # in the mechanism's coordinate (N·m and mrad/s; the output side)
+        plot_load_curves(curves, target, coordinate_of(motor))
     if args.json:
         print_json({
             "motor": motor.name,

@@ -59,7 +59,7 @@ def headline_numbers(motor: Motor, nominal, curves, speeds, transfer, bvd) -> li
     ]
     from ..mechanisms import datasheet_rows
 
-    return rows + datasheet_rows(motor, metrics)
+    return rows + datasheet_rows(motor, metrics, curves)
 
 
 def write_datasheet(motor: Motor, folder, frequencies=None, voltages=None, workers=None,
@@ -79,7 +79,9 @@ def write_datasheet(motor: Motor, folder, frequencies=None, voltages=None, worke
     plot_speed_map(speeds, folder / "speed_map.png")
     plot_speed_curves(speeds, folder / "speed_curves.png")
     curves = load_curves(motor)
-    plot_load_curves(curves, folder / "load_curves.png")
+    from ..mechanisms import coordinate_of
+
+    plot_load_curves(curves, folder / "load_curves.png", coordinate_of(motor))
     modes_top = 3 * max(np.atleast_1d(speeds.attrs["stuck_modes"])[:2].max(), drive.frequency)
     transfer = frf(motor, np.geomspace(10.0, modes_top, 2000))
     plot_frf(transfer, folder / "frf.png")

@@ -365,25 +365,30 @@ def load_capacity(motor: Motor, mode: str = "carrying", direction: int = 1, load
             "loads": loads, "speeds": speeds, "capacity": capacity, "capacity_force": force}
 
 
-def plot_load_curves(curves: dict, path=None):
+def plot_load_curves(curves: dict, path=None, coordinate=None):
     """Load (black) and power (red) curves of both directions, Fig.2.15 look: thrust and speed
-    signed along the axis, so the backward curve lies in the third quadrant."""
+    signed along the axis, so the backward curve lies in the third quadrant. ``coordinate``
+    (:func:`stickslip.mechanisms.coordinate_of` the motor): a mechanism's own force and speed
+    (N·m and mrad/s of a rotary body, the output side after a gear); None: N and mm/s."""
+    from ..mechanisms import LINEAR
     from ..plotting import _pyplot, finish
 
+    coordinate = LINEAR if coordinate is None else coordinate
     plt = _pyplot()
     figure, speed_axis = plt.subplots(figsize=(7, 4.5))
     power_axis = speed_axis.twinx()
     for direction, curve in sorted(curves.items(), reverse=True):
         style = "-" if direction > 0 else "--"
         label = "forward" if direction > 0 else "backward"
-        speed_axis.plot(curve.thrust, curve.velocity * 1e3, style, color="black",
+        thrust = curve.thrust * coordinate.force_factor
+        speed_axis.plot(thrust, curve.velocity * coordinate.speed_factor, style, color="black",
                         label=f"speed, {label}")
-        power_axis.plot(curve.thrust, curve.power * 1e3, style, color="tab:red",
+        power_axis.plot(thrust, curve.power * 1e3, style, color="tab:red",
                         label=f"power, {label}")
     speed_axis.axhline(0.0, color="0.6", linewidth=0.8)
     speed_axis.axvline(0.0, color="0.6", linewidth=0.8)
-    speed_axis.set_xlabel("force [N]")
-    speed_axis.set_ylabel("speed [mm/s]")
+    speed_axis.set_xlabel(coordinate.force_label())
+    speed_axis.set_ylabel(coordinate.speed_label())
     power_axis.set_ylabel("mechanical power [mW]", color="tab:red")
     power_axis.tick_params(axis="y", colors="tab:red")
     speed_axis.grid(alpha=0.3)

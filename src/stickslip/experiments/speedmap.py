@@ -126,6 +126,9 @@ def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time
                "dead_time": motor.drive.dead_time if dead_time is None else dead_time,
                "stuck_modes": stuck_mode_frequencies(motor).tolist()},
     )
+    from ..mechanisms import with_coordinate_speed
+
+    with_coordinate_speed(dataset, motor)  # rad/s, output m/s: the mechanism's coordinate
     if set(directions) == {1, -1}:
         forward = dataset["mean_speed"].sel(direction=1).values
         backward = dataset["mean_speed"].sel(direction=-1).values
@@ -212,16 +215,19 @@ def plot_speed_map(dataset: xr.Dataset, path) -> None:
     """Heatmap of the mean speed per direction with the threshold voltage (Fig.2.10)."""
     from ..plotting import _pyplot, finish
 
+    from ..mechanisms import coordinate_from_attributes
+
     plt = _pyplot()
+    coordinate = coordinate_from_attributes(dataset.attrs)  # mm/s, mrad/s, output µm/s
     directions = dataset["direction"].values
     figure, axes = plt.subplots(1, len(directions), figsize=(6 * len(directions), 4.5),
                                 squeeze=False)
     f = dataset["frequency"].values
     v = dataset["voltage"].values
     for axis, direction in zip(axes[0], directions):
-        speed = dataset["mean_speed"].sel(direction=direction).values.T * 1e3
+        speed = dataset["mean_speed"].sel(direction=direction).values.T * coordinate.speed_factor
         mesh = axis.pcolormesh(f, v, speed, shading="auto", cmap="viridis")
-        figure.colorbar(mesh, ax=axis, label="mean speed [mm/s]")
+        figure.colorbar(mesh, ax=axis, label=coordinate.speed_label("mean"))
         axis.plot(f, dataset["threshold_voltage"].sel(direction=direction).values, "w--",
                   label="voltage threshold")
         for mode in dataset.attrs["stuck_modes"]:
@@ -231,14 +237,17 @@ def plot_speed_map(dataset: xr.Dataset, path) -> None:
         axis.set_ylabel("voltage [V]")
         axis.set_title(f"{dataset.attrs['motor']}, direction {direction:+d}")
         axis.legend(loc="lower right", fontsize=8)
-    finish(figure, path)
+    return finish(figure, path)
 
 
 def plot_speed_curves(dataset: xr.Dataset, path, voltages=None) -> None:
     """Speed against frequency at a few voltages, both directions (Fig.2.8)."""
     from ..plotting import _pyplot, finish
 
+    from ..mechanisms import coordinate_from_attributes
+
     plt = _pyplot()
+    coordinate = coordinate_from_attributes(dataset.attrs)
     all_voltages = dataset["voltage"].values
     chosen = all_voltages[np.linspace(0, all_voltages.size - 1, min(4, all_voltages.size)).astype(int)] \
         if voltages is None else np.asarray(voltages)
@@ -247,10 +256,11 @@ def plot_speed_curves(dataset: xr.Dataset, path, voltages=None) -> None:
         for voltage in chosen:
             speed = dataset["mean_speed"].sel(direction=direction, voltage=voltage,
                                               method="nearest")
-            axis.plot(dataset["frequency"].values, np.abs(speed.values) * 1e3, style,
+            axis.plot(dataset["frequency"].values,
+                      np.abs(speed.values) * coordinate.speed_factor, style,
                       label=f"{voltage:.0f} V, direction {direction:+d}")
     axis.set_xlabel("frequency [Hz]")
-    axis.set_ylabel("|mean speed| [mm/s]")
+    axis.set_ylabel(f"|{coordinate.speed_label('mean')}|")
     axis.grid(alpha=0.3)
     axis.legend(fontsize=8)
-    finish(figure, path)
+    return finish(figure, path)

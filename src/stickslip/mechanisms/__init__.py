@@ -49,14 +49,81 @@ class Coordinate:
     scale: float  # q per u
     display_unit: str  # "mm", "mrad"
     display_factor: float  # display per SI
+    # The generalised force of the coordinate per contact force (virtual work Q·δq = F·δu:
+    # Q = F/scale; a gear's output receives η·N·F) and its unit.
+    force_factor: float = 1.0
+    force_unit: str = "N"
 
-    def speed_label(self) -> str:
-        """Axis label of this coordinate's speed (mm/s or mrad/s)."""
-        what = "angular speed" if self.unit == "rad" else "speed"
-        return f"{what} [{self.display_unit}/s]"
+    @property
+    def speed_name(self) -> str:
+        """The dataset variable of this coordinate's speed: "mean_speed" (linear),
+        "angular_speed" (rotary), "output_speed" (after a gear)."""
+        if self.unit == "rad":
+            return "angular_speed"
+        return "mean_speed" if self.scale == 1.0 else "output_speed"
+
+    @property
+    def speed_unit(self) -> str:
+        """The speed's display unit: mm/s, mrad/s, µm/s."""
+        return f"{self.display_unit}/s"
+
+    @property
+    def speed_factor(self) -> float:
+        """Displayed speed per contact (tangential) speed [display unit per m/s]."""
+        return self.scale * self.display_factor
+
+    def speed_label(self, what: str = "") -> str:
+        """Axis label of this coordinate's speed (mm/s, mrad/s, µm/s)."""
+        name = {"angular_speed": "angular speed", "output_speed": "output speed"}.get(
+            self.speed_name, "speed")
+        return f"{what + ' ' if what else ''}{name} [{self.speed_unit}]"
+
+    def force_label(self) -> str:
+        """Axis label of this coordinate's force (N; N·m for a rotary body)."""
+        name = {"rad": "torque"}.get(self.unit, "output force" if self.scale != 1.0 else "force")
+        return f"{name} [{self.force_unit}]"
 
 
 LINEAR = Coordinate("displacement", "m", 1.0, "mm", 1e3)
+
+
+def coordinate_attributes(motor) -> dict:
+    """The mechanism's coordinate q = scale·u as Dataset attributes (plots label it); none
+    for a motor without a mechanism (its coordinate is the contact's)."""
+    if getattr(motor, "mechanism", None) is None:
+        return {}
+    c = motor.mechanism.coordinate
+    return {"coordinate": c.name, "coordinate_unit": c.unit, "coordinate_scale": c.scale,
+            "coordinate_display_unit": c.display_unit, "coordinate_display_factor":
+            c.display_factor, "coordinate_force_factor": c.force_factor,
+            "coordinate_force_unit": c.force_unit}
+
+
+def with_coordinate_speed(dataset, motor, source: str = "mean_speed"):
+    """``dataset`` (a speed map) with the mechanism's coordinate: its attributes, the
+    ``source`` speed's display unit (mm/s), and that speed in the coordinate (``angular_speed``
+    [rad/s] of a rotary body, ``output_speed`` [m/s] after a gear; display mrad/s, µm/s)."""
+    coordinate = coordinate_of(motor)
+    dataset.attrs.update(coordinate_attributes(motor))
+    dataset[source].attrs["display_units"] = LINEAR.speed_unit
+    if coordinate.speed_name != source:
+        speed = dataset[source] * coordinate.scale
+        speed.attrs = {"units": f"{coordinate.unit}/s", "display_units": coordinate.speed_unit,
+                       "long_name": f"{coordinate.speed_label('steady').rsplit(' [', 1)[0]} "
+                                    "(mechanism coordinate)"}
+        dataset[coordinate.speed_name] = speed
+    return dataset
+
+
+def coordinate_from_attributes(attrs) -> Coordinate:
+    """The coordinate :func:`coordinate_attributes` wrote (linear without them)."""
+    if "coordinate_scale" not in attrs:
+        return LINEAR
+    return Coordinate(str(attrs["coordinate"]), str(attrs["coordinate_unit"]),
+                      float(attrs["coordinate_scale"]), str(attrs["coordinate_display_unit"]),
+                      float(attrs["coordinate_display_factor"]),
+                      float(attrs.get("coordinate_force_factor", 1.0)),
+                      str(attrs.get("coordinate_force_unit", "N")))
 
 
 @dataclass(frozen=True)
@@ -164,8 +231,8 @@ class RotaryBody:
 
     @property
     def coordinate(self) -> Coordinate:
-        """The angle θ = u/r [rad] (shown in mrad)."""
-        return Coordinate("angle", "rad", 1.0 / self.radius, "mrad", 1e3)
+        """The angle θ = u/r [rad] (shown in mrad); its force the torque F·r [N·m]."""
+        return Coordinate("angle", "rad", 1.0 / self.radius, "mrad", 1e3, self.radius, "N·m")
 
     @property
     def total_inertia(self) -> float:
@@ -256,8 +323,9 @@ class Gear:
 
     @property
     def coordinate(self) -> Coordinate:
-        """The output displacement u/N [m] (shown in µm)."""
-        return Coordinate("output displacement", "m", 1.0 / self.ratio, "µm", 1e6)
+        """The output displacement u/N [m] (shown in µm); its force η·N·F [N]."""
+        return Coordinate("output displacement", "m", 1.0 / self.ratio, "µm", 1e6,
+                          self.efficiency * self.ratio, "N")
 
     def output_load(self) -> float:
         """Constant force on the output along its forward motion [N] (load + weight)."""
@@ -422,24 +490,35 @@ def load_curve_keys(motor, no_load_speed: float, blocked_force: float) -> dict:
             "output_blocked_force": mechanism.output_force_of(blocked_force)}
 
 
-def datasheet_rows(motor, metrics: dict) -> list[tuple]:
+def datasheet_rows(motor, metrics: dict, curves: dict | None = None) -> list[tuple]:
     """Datasheet rows in the mechanism's coordinate (quantity, value, unit, how): angular speed
     [mrad/s] and step [µrad] of a rotary body; output speed [µm/s], step [nm] and blocked force
-    at rest [N] after a gear; none for a slider."""
+    at rest [N] after a gear; with the load ``curves`` (direction -> LoadCurve) their no-load
+    speed and blocked torque [N·m] or output force [N] too; none for a slider."""
     keys = mechanism_speeds(motor, metrics["mean_speed"], metrics["step_size"])
     how = "nominal drive, in the mechanism's coordinate"
+    rows = []
     if "angular_speed" in keys:
-        return [("angular speed", keys["angular_speed"] * 1e3, "mrad/s", how),
+        rows = [("angular speed", keys["angular_speed"] * 1e3, "mrad/s", how),
                 ("angular step", keys["angular_step"] * 1e6, "µrad", how)]
-    if "output_speed" in keys:
+    elif "output_speed" in keys:
         static = motor.contact.friction.parameters.get("static_coefficient", 0.0)
-        return [("output speed", keys["output_speed"] * 1e6, "µm/s", how),
+        rows = [("output speed", keys["output_speed"] * 1e6, "µm/s", how),
                 ("output step", keys["output_step"] * 1e9, "nm", how),
                 ("output blocked force at rest", motor.mechanism.blocked_force_at_rest(
                     static * motor.contact.normal_force), "N", "static friction through the gear")]
-    return []
+    if rows and curves:
+        c = motor.mechanism.coordinate
+        for direction, curve in sorted(curves.items(), reverse=True):
+            sign = "+" if direction > 0 else "−"
+            where = f"load curve, direction {direction:+d}, in the mechanism's coordinate"
+            rows += [(f"{c.speed_label('no-load').rsplit(' [', 1)[0]} {sign}",
+                      curve.no_load_speed * c.speed_factor, c.speed_unit, where),
+                     (f"blocked {c.force_label().rsplit(' [', 1)[0]} {sign}",
+                      curve.blocked_force * c.force_factor, c.force_unit, where)]
+    return rows
 
 
-__all__ = ["HINGE_AXIAL_STIFFNESS", "HINGE_OFFSET_STIFFNESS", "actuation_structure",
+__all__ = ["with_coordinate_speed", "coordinate_attributes", "coordinate_from_attributes", "HINGE_AXIAL_STIFFNESS", "HINGE_OFFSET_STIFFNESS", "actuation_structure",
            "tribometer_offset", "datasheet_rows", "load_curve_keys", "offset_actuation_stiffness", "rotary_part", "Coordinate", "Gear", "Guidance", "LINEAR", "MECHANISM_KINDS", "RotaryBody",
            "SliderMechanism", "coordinate_of", "mechanism_speeds"]
