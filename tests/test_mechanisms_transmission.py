@@ -250,3 +250,18 @@ def test_the_offset_stiffness_needs_a_hinge():
         actuation_structure(rigid)
     with pytest.raises(ConfigError, match="bending_stiffness"):
         ThrustOffset(1e-4, 1e-2, bending_stiffness=-1.0)
+
+
+@SETTINGS
+@given(st.one_of(st.floats(max_value=0.0, allow_nan=False, allow_infinity=False).map(
+    lambda v: f'stroke = "{v!r} mm"'),
+    st.floats(max_value=0.0, exclude_max=True, allow_nan=False, allow_infinity=False).map(
+    lambda v: f"backlash = {v!r}"),
+    st.floats(min_value=0.0, max_value=1e3, allow_nan=False).map(
+    lambda v: f'end_stops = ["{v!r} mm", "{v + 1!r} mm"]')))
+def test_any_non_positive_stroke_or_negative_backlash_is_one_line(capsys, tmp_path_factory,
+                                                                   extra):
+    path = _force_file(tmp_path_factory.mktemp("bad"), extra)
+    code, out, err = _call(capsys, "simulate", "--config", path, "--periods", "2")
+    assert code == 2 and err.count("\n") == 1 and err.startswith("stickslip: error: "), err
+    assert "mechanism" in err

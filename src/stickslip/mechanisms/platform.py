@@ -141,7 +141,10 @@ class CompiledPlatform:
 
 def platform_part(platform: Platform) -> tuple[LinearPart, int]:
     """One linear part: the N structures, then the body's q and q̇; one contact per motor."""
-    spaces = [m.motor.structure.state_space(m.motor.actuator.stiffness, m.motor.actuator.damping)
+    from . import actuation_structure  # each module's hinge with its thrust offset (Fig.3.5)
+
+    spaces = [actuation_structure(m.motor).state_space(m.motor.actuator.stiffness,
+                                                       m.motor.actuator.damping)
               for m in platform.mounts]
     orders = [s.order for s in spaces]
     body = sum(orders)
