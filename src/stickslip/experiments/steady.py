@@ -154,9 +154,13 @@ def periodic_orbit(motor: Motor, start: RunState | None = None, *, step: float |
     ``start``: a state near the orbit (a neighbouring operating point's ``orbit.start``), None:
     WARM_UP_PERIODS patterns from rest; ``jacobian``: that neighbour's ``orbit.jacobian`` to
     start Newton with (None: finite differences); ``scales``: the scale of each unknown (the
-    neighbour's ``orbit.scales``, None: from the warm-up)."""
+    neighbour's ``orbit.scales``, None: from the warm-up). A mechanism's end stops are left
+    out: the periodic regime is the one within the stroke (mechanisms.transmission)."""
+    from ..mechanisms.transmission import within_stroke
+
     if not isinstance(motor, Motor):
         raise ConfigError(f"motor: expected a Motor, got {type(motor).__name__}")
+    motor = within_stroke(motor)
     with one_blas_thread():
         return _shoot(motor, start, step, jacobian, scales, tolerance)
 

@@ -101,6 +101,15 @@ def has_driven_side(motor) -> bool:
                                       or bool(getattr(mechanism, "end_stops", ())))
 
 
+def within_stroke(motor):
+    """``motor`` without its mechanism's end stops: the motor between them, whose periodic
+    regime (a steady speed) the steady-state solver looks for; unchanged without stops."""
+    mechanism = getattr(motor, "mechanism", None)
+    if mechanism is None or not getattr(mechanism, "end_stops", ()):
+        return motor
+    return motor.replace(mechanism=dataclasses.replace(mechanism, end_stops=()))
+
+
 def _contact(n, law_params, stiffness, damping):
     vector = np.zeros(N_PARAMETERS)
     vector[:2] = stiffness, damping
@@ -254,4 +263,5 @@ def end_stop_keys(motor, dataset) -> dict:
 
 __all__ = ["DEFAULT_RESTITUTION", "DEFAULT_STOP_STIFFNESS", "checked_backlash", "checked_stops",
            "dataset_variables", "end_stop_keys", "extend_part", "has_driven_side",
-           "normal_contact_index", "stop_contacts", "stops_from", "stroke_stops"]
+           "normal_contact_index", "stop_contacts", "stops_from", "stroke_stops",
+           "within_stroke"]
