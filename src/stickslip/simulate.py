@@ -36,10 +36,12 @@ class Result:
         ``tangential_speed``, ``angular_step``; ``output_speed``, ``output_step``:
         :func:`stickslip.mechanisms.mechanism_speeds`)."""
         from .mechanisms import mechanism_speeds
+        from .mechanisms.transmission import end_stop_keys
 
         summary = metrics.summary(self.dataset)
         return {**summary, **mechanism_speeds(self.motor, summary["mean_speed"],
-                                              summary["step_size"])}
+                                              summary["step_size"]),
+                **end_stop_keys(self.motor, self.dataset)}
 
     def plot(self, path=None, **kwargs):
         """Displacement plot (:func:`stickslip.plotting.plot_displacements`)."""
@@ -226,8 +228,12 @@ def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> x
     }
     if "casing_displacement" in names:
         variables["casing_displacement"] = (names["casing_displacement"], "m", "casing")
+    from .mechanisms import coordinate_attributes
+    from .mechanisms.transmission import dataset_variables, normal_contact_index
+
+    variables.update(dataset_variables(motor, part, x, force))  # backlash, end stops
     if motor.contact.active_separation is not None:
-        normal = force[:, -1].copy()  # the normal contact is the last contact
+        normal = force[:, normal_contact_index(part)].copy()  # the normal contact
         if compiled.start is None:  # at rest, before the first step (a continued run has it)
             normal[0] = motor.contact.normal_force
         variables["normal_force"] = (normal, "N", "normal contact force (0: separated)")
@@ -250,21 +256,9 @@ def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> x
         "friction_law": motor.contact.friction.name,
         "normal_force": motor.contact.normal_force,
         "free_oscillation_frequency": free_oscillation(motor, part),
-        **_coordinate_attributes(motor),
+        **coordinate_attributes(motor),
     }
     return xr.Dataset(data, coords={"time": ("time", time, {"units": "s"})}, attrs=attrs)
-
-
-def _coordinate_attributes(motor: Motor) -> dict:
-    """The mechanism's coordinate q = scale·u as attributes (plots label it)."""
-    from .mechanisms import coordinate_of
-
-    coordinate = coordinate_of(motor)
-    if getattr(motor, "mechanism", None) is None:
-        return {}
-    return {"coordinate": coordinate.name, "coordinate_unit": coordinate.unit,
-            "coordinate_scale": coordinate.scale, "coordinate_display_unit":
-            coordinate.display_unit, "coordinate_display_factor": coordinate.display_factor}
 
 
 def _between_steps(compiled: CompiledMotor, time: np.ndarray):
