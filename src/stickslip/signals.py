@@ -74,6 +74,7 @@ _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(16)
 _PEAK_SLOPE_PER_HERTZ: dict = {}  # shape -> peak |dV/dt| per hertz (Signal.peak_slope)
 _PEAK_SLOPE_CACHE = 256
 _CANONICAL_FREQUENCY = 1000.0  # [Hz] where a shape's peak slope is searched
+_CANONICAL_AMPLITUDE = 1.0  # [V] and at which amplitude
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -215,24 +216,27 @@ class Signal:
     def peak_slope(self) -> float:
         """Largest |dV/dt| [V/s] over the smooth parts of the waveform (ideal edges excluded).
 
-        dV/dt = f·dV/dτ (:meth:`derivative`): the peak per hertz is the shape's alone, whatever
-        the frequency, so it is found once per shape (at 1 kHz) and scaled; a sweep over
-        frequencies shares it."""
+        dV/dt = f·dV/dτ (:meth:`derivative`) and the shape spans [0, ΔV]: the peak per hertz
+        and volt is the shape's alone, whatever the frequency and amplitude, so it is found
+        once per shape (at 1 kHz, 1 V) and scaled; a sweep over frequencies and voltages (a
+        speed map) shares it."""
         if type(self).derivative is not Signal.derivative:  # a shape not in τ: searched as is
             return self._searched_peak_slope()
         key = (type(self),) + tuple((f.name, getattr(self, f.name)) for f in dataclasses.fields(self)
-                                    if f.name != "frequency")
-        per_hertz = _PEAK_SLOPE_PER_HERTZ.get(key)
-        if per_hertz is None:
+                                    if f.name not in ("frequency", "amplitude"))
+        per_hertz_volt = _PEAK_SLOPE_PER_HERTZ.get(key)
+        if per_hertz_volt is None:
             try:
-                canonical = dataclasses.replace(self, frequency=_CANONICAL_FREQUENCY)
+                canonical = dataclasses.replace(self, frequency=_CANONICAL_FREQUENCY,
+                                                amplitude=_CANONICAL_AMPLITUDE)
             except ConfigError:  # a shape bound to its frequency range
                 return self._searched_peak_slope()
-            per_hertz = canonical._searched_peak_slope() / _CANONICAL_FREQUENCY
+            per_hertz_volt = canonical._searched_peak_slope() / (_CANONICAL_FREQUENCY
+                                                                 * _CANONICAL_AMPLITUDE)
             if len(_PEAK_SLOPE_PER_HERTZ) >= _PEAK_SLOPE_CACHE:
                 _PEAK_SLOPE_PER_HERTZ.clear()
-            _PEAK_SLOPE_PER_HERTZ[key] = per_hertz
-        return self.frequency * per_hertz
+            _PEAK_SLOPE_PER_HERTZ[key] = per_hertz_volt
+        return self.frequency * self.amplitude * per_hertz_volt
 
     def _searched_peak_slope(self) -> float:
         edges = _period_edges(self)

@@ -22,7 +22,7 @@ from ..limits import CASES, guard
 from ..motor import Motor
 from ..signals import signal_from_dict
 from .batch import steady_speeds
-from .steady import steady_walk
+from .steady import steady_continuation, steady_walk
 from .sweep import run_cases
 
 MOVING_FRACTION = 0.05  # a point "moves" above this fraction of the frequency's largest speed
@@ -38,15 +38,16 @@ def drive_at(motor: Motor, frequency: float, voltage: float, direction: int,
     return motor.with_drive(signal_from_dict(settings))
 
 
-STEADY_METHODS = ("brute-force", "shooting")
+STEADY_METHODS = ("continuation", "brute-force", "shooting")
 
 
 def _evaluate(motor: Motor, dead_time, cases: list[dict], method: str = "brute-force") -> list[dict]:
     motors = [drive_at(motor, c["frequency"], c["voltage"], c["direction"], dead_time)
               for c in cases]
-    # Shooting walks the chunk's cases in order (voltage fastest): each starts from its
-    # neighbour's orbit (experiments.steady).
-    solve = steady_walk if method == "shooting" else steady_speeds
+    # Continuation and shooting walk the chunk's cases in order (voltage fastest): each starts
+    # from its neighbour's orbit (experiments.steady).
+    solve = {"continuation": steady_continuation, "shooting": steady_walk,
+             "brute-force": steady_speeds}[method]
     return [{"mean_speed": r.mean_speed, "step_size": r.step_size, "steady": r.steady,
              "status": r.status} for r in solve(motors)]
 

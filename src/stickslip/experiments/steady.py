@@ -282,3 +282,125 @@ def steady_walk(motors: list[Motor], tolerance: float = STATE_TOLERANCE) -> list
         results[i] = result
     return results
 
+
+
+# Continuation along a speed map's voltages (the map's default): each point runs on from its
+# neighbour's periodic state, scaled to its own voltage, one pattern at a time, until the step
+# per pattern has converged. The deviation from the orbit dies out like the slowest stuck mode
+# (ρ = exp(-T/τ) per pattern), or slower where the patterns say so: with the last change Δ of
+# the step, what is left is e = Δ·ρ/(1 - ρ) (geometric series).
+CONTINUATION_TOLERANCE = 1e-4  # e (and |Δ|/10) per step, relative to the step (or its floor)
+STEP_FLOOR = 1e-3  # a step counts at least this fraction of the actuator's stroke at the voltage
+MAX_CONTINUATION = 60  # patterns a point may take before it is reported not steady
+MEASURE_UNSTEADY = 3  # patterns averaged where the step never settles (a period-2 orbit, chaos)
+
+
+def _stuck_decay(motor: Motor) -> float:
+    """ρ: the factor per pattern by which the slowest stuck mode decays (0 without one)."""
+    from .batch import _stuck_poles
+
+    poles = _stuck_poles(motor)
+    decaying = -poles.real[poles.real < 0]
+    return math.exp(-decaying.min() * motor.drive.period) if decaying.size else 0.0
+
+
+def scaled_start(state: RunState, rest: np.ndarray, ratio: float, law_ids) -> RunState:
+    """``state`` with its deviation from ``rest`` (the linear state at rest), its friction forces
+    and states z multiplied by ``ratio`` (a neighbour's orbit carried to a voltage ``ratio``
+    times its own: exact for the linear part while stuck); a normal contact's force is kept."""
+    x = rest + (np.asarray(state.state, dtype=float) - rest) * ratio
+    forces = np.array(state.contacts[0], dtype=float)
+    friction = np.array([law not in (NORMAL_CONTACT, END_STOP) for law in law_ids])
+    forces[:, friction] *= ratio
+    return RunState(0.0, x, (forces, np.array(state.contacts[1])), state.voltage * ratio,
+                    state.state_names)
+
+
+def _continue_point(motor: Motor, start: RunState | None, decay: float,
+                    tolerance: float) -> tuple:
+    """Patterns from ``start`` (None: rest) until the step per pattern has converged:
+    (SteadySpeed, the state at the end)."""
+    from .batch import SteadySpeed
+
+    compiled = compile_motor(motor, 1, None, start)
+    template = compiled if start is not None else None
+    moving = compiled.part.state_names.index("moving_displacement")
+    actuator = motor.actuator
+    floor = STEP_FLOOR * actuator.free_stroke * motor.drive.amplitude / actuator.max_voltage
+    per = compiled.grid.steps_per_period
+    names = tuple(compiled.part.state_names)
+    steps: list[float] = []
+    state = start
+    while True:
+        x, _, _, (forces, stuck, x_end) = run_compiled(compiled, per, final_state=True)
+        voltage = float(compiled.voltage[-1])
+        state = RunState(0.0, x_end, (forces, stuck), voltage, names)
+        steps.append(float(x[-1, moving] - x[0, moving]))
+        if len(steps) >= 2:
+            change = abs(steps[-1] - steps[-2])
+            rho = decay
+            if len(steps) >= 3 and steps[-2] != steps[-3]:
+                rho = max(rho, change / abs(steps[-2] - steps[-3]))
+            scale = tolerance * max(abs(steps[-1]), floor)
+            left = change * rho / (1.0 - rho) if rho < 1.0 else math.inf
+            if left <= scale and change <= 10.0 * scale:
+                return SteadySpeed(steps[-1] / motor.drive.period, steps[-1], True,
+                                   len(steps), "ok"), state
+        if len(steps) >= MAX_CONTINUATION:
+            mean = float(np.mean(steps[-MEASURE_UNSTEADY:]))
+            return SteadySpeed(mean / motor.drive.period, mean, False, len(steps), "ok"), state
+        # The next pattern starts on the drive's periodic voltage: one compiled pattern serves
+        # every pattern from there (streaming.continued).
+        if template is None or template.start.voltage != voltage:
+            template = compile_motor(motor, 1, None, state)
+        compiled = continued(template, state)
+
+
+def steady_continuation(motors: list[Motor], tolerance: float = CONTINUATION_TOLERANCE) -> list:
+    """Steady speed of each motor (:class:`stickslip.experiments.batch.SteadySpeed`), each
+    run on from the previous motor's periodic state scaled to its voltage (see
+    :data:`CONTINUATION_TOLERANCE`): give the motors in the order of a walk along the voltages
+    of one frequency and direction (a speed map's column); a motor of another frequency,
+    direction or motor starts from rest. A motor the kernel fails on is run by brute force."""
+    from .batch import SteadySpeed, steady_speeds
+    from ..compile import linear_part
+    from ..errors import AmplifierLimitError, StickslipError
+
+    if not isinstance(tolerance, (int, float)) or not 0 < tolerance < 0.1:
+        raise ConfigError(f"tolerance must be in (0, 0.1), got {tolerance!r}")
+    results: list = [None] * len(motors)
+    previous = None  # (motor, its orbit's end state)
+    with one_blas_thread():
+        for index, motor in enumerate(motors):
+            start = None
+            if previous is not None and _same_column(previous[0], motor):
+                part = linear_part(motor)
+                ratio = motor.drive.amplitude / previous[0].drive.amplitude
+                start = scaled_start(previous[1], part.initial_state, ratio, part.law_ids)
+            try:
+                result, end = _continue_point(motor, start, _stuck_decay(motor), tolerance)
+            except AmplifierLimitError:
+                results[index] = SteadySpeed(math.nan, math.nan, False, 0, "amplifier")
+                previous = None
+                continue
+            except StickslipError:
+                previous = None
+                continue
+            results[index] = result
+            previous = (motor, end) if result.steady else None
+    rest = [i for i, r in enumerate(results) if r is None]
+    for i, result in zip(rest, steady_speeds([motors[i] for i in rest]) if rest else []):
+        results[i] = result
+    return results
+
+
+def _same_column(a: Motor, b: Motor) -> bool:
+    """Whether ``b`` is ``a`` at another drive amplitude only (a neighbour on a map column)."""
+    if a.drive.amplitude <= 0 or b.drive.amplitude <= 0:
+        return False
+    first, second = a.drive.to_dict(), b.drive.to_dict()
+    first.pop("amplitude"), second.pop("amplitude")
+    try:
+        return first == second and a.replace(drive=b.drive) == b
+    except (TypeError, ValueError):  # a structure holding arrays compares no truth value
+        return False
