@@ -147,6 +147,8 @@ class Amplifier:
 _ONE_SIDED = 1e-9
 # Samples of one smooth segment (clustered at its start) bracketing where a ramp catches up.
 _SEGMENT_SAMPLES = 64
+# Where each segment is sampled, as fractions of it (dense near its start): computed once.
+_SEGMENT_FRACTIONS = np.concatenate([[0.0], np.geomspace(1e-9, 1.0, _SEGMENT_SAMPLES)])
 
 
 @dataclass(frozen=True)
@@ -176,7 +178,7 @@ def _ramp_end(drive, nodes, start, level, sign, rate, inset):
     for node in nodes:
         a, b = low + inset, node - inset
         if b > a:
-            samples = a + (b - a) * np.concatenate([[0.0], np.geomspace(1e-9, 1.0, _SEGMENT_SAMPLES)])
+            samples = a + (b - a) * _SEGMENT_FRACTIONS
             values = sign * (drive.voltage(samples) - (level + sign * rate * (samples - start)))
             behind = np.nonzero(values <= 0.0)[0]
             if behind.size:

@@ -156,6 +156,15 @@ class Signal:
     def _pattern_phase(self, t):
         """Forward-shape coordinate τ at times ``t`` and whether ``t`` lies in the pattern."""
         period = self.period
+        if isinstance(t, float):  # one time (a root search of the slew windows): no arrays
+            time_in_period = t % period
+            if period - time_in_period <= _BOUNDARY_TOLERANCE * period:
+                time_in_period = 0.0
+            tau = time_in_period * self.frequency
+            if abs(tau - 1.0) <= _BOUNDARY_TOLERANCE:
+                tau = 1.0
+            in_pattern = tau < 1.0 if self.dead_time > 0 else True
+            return (1.0 - tau if self._time_mirrored else tau), in_pattern
         time_in_period = np.mod(np.asarray(t, dtype=float), period)
         time_in_period = np.where(
             period - time_in_period <= _BOUNDARY_TOLERANCE * period, 0.0, time_in_period

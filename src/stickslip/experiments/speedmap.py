@@ -60,17 +60,20 @@ def motor_fingerprint(motor: Motor) -> str:
 def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time=None,
               store=None, workers=None, progress: bool = True,
               restart_other: bool = False, sink=None,
-              method: str = "brute-force") -> xr.Dataset:
+              method: str = "continuation") -> xr.Dataset:
     """Mean steady speed over (direction, frequency, voltage) and what follows from it.
 
     ``store``: resumable record of finished points; one of another map is an error, or
     restarted with ``restart_other``. ``sink``: receives the points as they finish
     (:func:`stickslip.experiments.zarrgrid.speed_map_grid`, a zarr store written meanwhile).
-    ``method``: how each point reaches its steady state,
-    ``"brute-force"`` (settle from rest for five decay times of the slowest stuck mode, all
-    points of a chunk in one batch-kernel call) or ``"shooting"`` (Newton on the one-pattern
-    map, each point from its neighbour's orbit: the periodic orbit itself, where brute force
-    near the voltage threshold is still settling; :mod:`stickslip.experiments.steady`)."""
+    ``method``: how each point reaches its steady state, ``"continuation"`` (default: each
+    point runs on from its neighbour's periodic state along the voltages, scaled to its
+    voltage, one pattern at a time until the step per pattern has converged to 1e-4;
+    :func:`stickslip.experiments.steady.steady_continuation`), ``"brute-force"`` (settle from
+    rest for five decay times of the slowest stuck mode, all points of a chunk in one
+    batch-kernel call: near the voltage threshold it is still settling) or ``"shooting"``
+    (Newton on the one-pattern map, each point from its neighbour's orbit;
+    :mod:`stickslip.experiments.steady`)."""
     if method not in STEADY_METHODS:
         raise unknown_name("method", str(method), STEADY_METHODS)
     frequencies = np.asarray(frequencies, dtype=float)
@@ -87,12 +90,18 @@ def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time
     if method != "brute-force":  # a store of the other method is another map
         spec["method"] = method
     # One chunk per (direction, frequency) row of voltages: the row shares its signal's set-up
-    # and a shooting walk along it; enough chunks remain to balance the workers.
+    # and a shooting walk along it; enough chunks remain to balance the workers. Continuation
+    # builds each point on the one before: chunks of whole rows (the same numbers however the
+    # sweep is cut into tasks, resumed or spread over a cluster).
     chunk = int(min(max(8, voltages.size), 128))
+    multiple = 1
+    if method == "continuation":
+        multiple = int(voltages.size)
+        chunk = multiple * max(1, -(-8 // multiple))
     results = run_cases(functools.partial(_evaluate, motor, dead_time, method=method), cases,
                         store=store, spec=spec, workers=workers, progress=progress,
                         description="speed map", restart_other=restart_other, chunk_size=chunk,
-                        sink=sink)
+                        sink=sink, chunk_multiple=multiple)
     shape = (len(directions), frequencies.size, voltages.size)
     speed = np.array([r["mean_speed"] for r in results], dtype=float).reshape(shape)
     step = np.array([r["step_size"] for r in results], dtype=float).reshape(shape)

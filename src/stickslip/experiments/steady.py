@@ -289,6 +289,9 @@ def steady_walk(motors: list[Motor], tolerance: float = STATE_TOLERANCE) -> list
 # per pattern has converged. The deviation from the orbit dies out like the slowest stuck mode
 # (ρ = exp(-T/τ) per pattern), or slower where the patterns say so: with the last change Δ of
 # the step, what is left is e = Δ·ρ/(1 - ρ) (geometric series).
+# Profile of one SPA35XS map point at 3 kHz (100 voltages, before): 5.4 patterns of 0.44 ms,
+# one compile_motor of a pattern ≈ 5 ms (peak-slope search of the amplifier check ≈ 2 ms, slew
+# windows ≈ 2 ms: per voltage), against 7 patterns from rest and a batch compile for brute force.
 CONTINUATION_TOLERANCE = 1e-4  # e (and |Δ|/10) per step, relative to the step (or its floor)
 STEP_FLOOR = 1e-3  # a step counts at least this fraction of the actuator's stroke at the voltage
 MAX_CONTINUATION = 60  # patterns a point may take before it is reported not steady
@@ -327,12 +330,13 @@ def _continue_point(motor: Motor, start: RunState | None, decay: float,
     moving = compiled.part.state_names.index("moving_displacement")
     actuator = motor.actuator
     floor = STEP_FLOOR * actuator.free_stroke * motor.drive.amplitude / actuator.max_voltage
-    per = compiled.grid.steps_per_period
     names = tuple(compiled.part.state_names)
     steps: list[float] = []
     state = start
     while True:
-        x, _, _, (forces, stuck, x_end) = run_compiled(compiled, per, final_state=True)
+        # Its start and end only (a pattern from rest has more steps: the first slew's corner).
+        x, _, _, (forces, stuck, x_end) = run_compiled(compiled, compiled.grid.step_set.size,
+                                                       final_state=True)
         voltage = float(compiled.voltage[-1])
         state = RunState(0.0, x_end, (forces, stuck), voltage, names)
         steps.append(float(x[-1, moving] - x[0, moving]))
@@ -343,7 +347,9 @@ def _continue_point(motor: Motor, start: RunState | None, decay: float,
                 rho = max(rho, change / abs(steps[-2] - steps[-3]))
             scale = tolerance * max(abs(steps[-1]), floor)
             left = change * rho / (1.0 - rho) if rho < 1.0 else math.inf
-            if left <= scale and change <= 10.0 * scale:
+            # A large change is trusted to have died out only where the stuck modes forget a
+            # whole deviation within a pattern (low frequencies).
+            if left <= scale and (change <= 10.0 * scale or rho <= tolerance ** 2):
                 return SteadySpeed(steps[-1] / motor.drive.period, steps[-1], True,
                                    len(steps), "ok"), state
         if len(steps) >= MAX_CONTINUATION:

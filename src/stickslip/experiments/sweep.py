@@ -191,10 +191,14 @@ class Store:
 def run_cases(evaluate, cases: list[dict], *, store=None, spec: dict | None = None,
               backend=None, workers: int | None = None, chunk_size: int = 8,
               progress: bool = True, description: str = "",
-              restart_other: bool = False, sink=None) -> list[dict]:
+              restart_other: bool = False, sink=None, chunk_multiple: int = 1) -> list[dict]:
     """Results of ``evaluate`` for every case, in the order of ``cases``; ``store`` is a path or an
     open :class:`Store`. ``sink(cases, results)``, if given, receives the cases the store already
     holds and then every chunk as it finishes (a zarr grid written while the sweep runs).
+    ``chunk_multiple``: every chunk holds a whole number of these runs of consecutive cases
+    (whatever size the backend asks for), for an ``evaluate`` whose cases build on each other
+    (a speed map's continuation along one column of voltages): a chunk's results then do not
+    depend on where the chunks were cut, nor on which were done before a resume.
 
     A store given by path is locked while the sweep runs (a second process on it is refused); a
     store of another sweep is an error, or restarted with ``restart_other``.
@@ -202,14 +206,14 @@ def run_cases(evaluate, cases: list[dict], *, store=None, spec: dict | None = No
     if store is None or isinstance(store, Store):
         # A Store already open (a caller running many sweeps on one record) is used as it is.
         return _run_cases(evaluate, cases, store, backend, workers, chunk_size, progress,
-                          description, sink)
+                          description, sink, chunk_multiple)
     with output_lock(store):
         return _run_cases(evaluate, cases, Store(store, spec or {}, restart_other), backend,
-                          workers, chunk_size, progress, description, sink)
+                          workers, chunk_size, progress, description, sink, chunk_multiple)
 
 
 def _run_cases(evaluate, cases, record, backend, workers, chunk_size, progress, description,
-               sink=None):
+               sink=None, chunk_multiple=1):
     from tqdm import tqdm
 
     known = record.done if record else {}
@@ -217,6 +221,8 @@ def _run_cases(evaluate, cases, record, backend, workers, chunk_size, progress, 
     backend = _ACTIVE.get() if backend is None else backend
     if backend is not None and hasattr(backend, "chunking"):
         chunk_size = backend.chunking(len(todo), chunk_size)
+    if chunk_multiple > 1:  # whole runs only (chunks of them finish whole, so resumes keep them)
+        chunk_size = -(-max(chunk_size, 1) // chunk_multiple) * chunk_multiple
     chunks = [todo[i:i + chunk_size] for i in range(0, len(todo), chunk_size)]
     results = dict(known)
     if sink is not None:
