@@ -17,9 +17,10 @@ Sections (medians; the machine's cores are shared, so ratios within one run are 
 * ``batch``: 1000 heterogeneous motors (moving mass, preload, actuator stiffness ±20 %), steady
   speeds through the batch kernel, against ``simulate`` one by one (baseline); target
   >= 1000 runs/s;
-* ``map``: the 100 × 100 map, both directions, 2 workers, brute force and shooting, against
-  a 20 × 20 subset run with the workers' BLAS threads left as they were (baseline, scaled);
-  target <= 20 s;
+* ``map``: one map point's cost (set-up, patterns, kernel; continuation against brute force),
+  then the 100 × 100 map, both directions, 2 workers, continuation (the default) and brute
+  force (``--map-methods``), against a 20 × 20 brute-force subset run with the workers' BLAS
+  threads left as they were (baseline, scaled); target <= 20 s;
 * ``cli``: warm ``stickslip simulate`` wall time, against the interpreter with numpy alone
   (baseline); target <= 1 s.
 """
@@ -197,11 +198,35 @@ def _threaded_workers(workers):
     return Threaded(workers)
 
 
-def bench_map(motor, size: int = 100) -> None:
+def _map_point_breakdown(motor, frequency: float = 1500.0, count: int = 40) -> None:
+    """Per point of one row of voltages: set-up (compile_motor of a pattern), patterns and kernel
+    time, continuation against brute force (the batch kernel from rest)."""
+    from stickslip.compile import compile_motor
+    from stickslip.experiments.batch import steady_speeds
+    from stickslip.experiments.speedmap import drive_at
+    from stickslip.experiments.steady import steady_continuation
+    from stickslip.simulate import run_compiled
+
+    points = [drive_at(motor, frequency, v, 1) for v in np.linspace(10.0, 150.0, count)]
+    steady_continuation(points[:2]), steady_speeds(points[:2])
+    brute = median_time(lambda: steady_speeds(points), 3) / count
+    walk = median_time(lambda: steady_continuation(points), 3) / count
+    setup = median_time(lambda: [compile_motor(p, 1) for p in points], 3) / count
+    compiled = compile_motor(points[-1], 1)
+    kernel = median_time(lambda: run_compiled(compiled, compiled.grid.step_set.size), 5)
+    patterns = [r.periods for r in steady_continuation(points)]
+    print(f"[map] one point at {frequency:.0f} Hz (median of {count} voltages): brute force "
+          f"{brute * 1e3:6.2f} ms ({steady_speeds(points[:1])[0].periods} patterns from rest); "
+          f"continuation {walk * 1e3:6.2f} ms = {np.mean(patterns):.1f} patterns x "
+          f"{kernel * 1e3:.2f} ms kernel + set-up {setup * 1e3:.2f} ms")
+
+
+def bench_map(motor, size: int = 100, methods=("continuation", "brute-force")) -> None:
     import functools
 
     from stickslip.experiments import speedmap
 
+    _map_point_breakdown(motor)
     frequencies = np.linspace(100.0, 3000.0, size)
     voltages = np.linspace(10.0, 150.0, size)
     points = 2 * size * size
@@ -214,16 +239,26 @@ def bench_map(motor, size: int = 100) -> None:
     run_cases(functools.partial(speedmap._evaluate, motor, None), cases,
               backend=_threaded_workers(2), progress=False)
     baseline = (time.perf_counter() - start) * points / len(cases)
-    print(f"[map] baseline, BLAS threads left in 2 workers: {baseline:7.1f} s for {points} "
-          f"points (from {len(cases)})")
-    for method in ("brute-force", "shooting"):
+    print(f"[map] baseline, brute force with BLAS threads left in 2 workers: {baseline:7.1f} s "
+          f"for {points} points (from {len(cases)})")
+    maps = {}
+    for method in methods:
         start = time.perf_counter()
         dataset = speedmap.speed_map(motor, frequencies, voltages, workers=2, progress=False,
                                      method=method)
         elapsed = time.perf_counter() - start
+        maps[method] = dataset
         steady = float(dataset["steady"].mean())
-        print(f"[map] {size} x {size} x 2, {method:11s}: {elapsed:7.1f} s "
+        print(f"[map] {size} x {size} x 2, {method:12s}: {elapsed:7.1f} s "
               f"({points / elapsed:6.0f} points/s, {steady:.0%} steady)")
+    if "continuation" in maps and "brute-force" in maps:
+        fast = maps["continuation"]["mean_speed"].values
+        slow = maps["brute-force"]["mean_speed"].values
+        moving = np.abs(slow) > 0.05 * np.nanmax(np.abs(slow), axis=2, keepdims=True)
+        change = np.abs(fast / slow - 1)[moving]
+        print(f"  continuation against brute force where the motor moves: median "
+              f"{np.median(change):.1e}, 99th percentile {np.percentile(change, 99):.1e} "
+              f"(brute force from rest is still settling near the threshold)")
     print("  target: <= 20 s")
 
 
@@ -253,6 +288,8 @@ def main() -> None:
     parser.add_argument("--patterns", type=int, default=20_000,
                         help="length of the long streamed run (default 20000)")
     parser.add_argument("--map-size", type=int, default=100)
+    parser.add_argument("--map-methods", default="continuation,brute-force",
+                        help="speed_map methods timed on the full map (also: shooting)")
     args = parser.parse_args()
     chosen = args.only.split(",")
     motor = load_preset("SPA35XS")
@@ -265,7 +302,7 @@ def main() -> None:
     if "batch" in chosen:
         bench_batch()
     if "map" in chosen:
-        bench_map(motor, args.map_size)
+        bench_map(motor, args.map_size, tuple(args.map_methods.split(",")))
     if "cli" in chosen:
         bench_cli()
 

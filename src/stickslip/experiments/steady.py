@@ -287,8 +287,10 @@ def steady_walk(motors: list[Motor], tolerance: float = STATE_TOLERANCE) -> list
 # Continuation along a speed map's voltages (the map's default): each point runs on from its
 # neighbour's periodic state, scaled to its own voltage, one pattern at a time, until the step
 # per pattern has converged. The deviation from the orbit dies out like the slowest stuck mode
-# (ρ = exp(-T/τ) per pattern), or slower where the patterns say so: with the last change Δ of
-# the step, what is left is e = Δ·ρ/(1 - ρ) (geometric series).
+# (ρ = exp(-T/τ) per pattern), or slower where the patterns say so (near the threshold the
+# friction state z of a contact that barely slips relaxes slower than any stuck mode: two
+# changes of the step are always watched): with the last change Δ of the step, what is left is
+# e = Δ·ρ/(1 - ρ) (geometric series).
 # Profile of one SPA35XS map point at 3 kHz (100 voltages, before): 5.4 patterns of 0.44 ms,
 # one compile_motor of a pattern ≈ 5 ms (peak-slope search of the amplifier check ≈ 2 ms, slew
 # windows ≈ 2 ms: per voltage), against 7 patterns from rest and a batch compile for brute force.
@@ -319,6 +321,19 @@ def scaled_start(state: RunState, rest: np.ndarray, ratio: float, law_ids) -> Ru
                     state.state_names)
 
 
+def extrapolated_start(older: RunState, newer: RunState, weight: float) -> RunState:
+    """The orbit's start at the next voltage from those at the two before it, linear in the
+    voltage: ``newer + weight·(newer - older)``, ``weight`` = ΔV_next/ΔV_last (exact where the
+    orbit is affine in the voltage, as the step is above the threshold, Fig.2.10)."""
+    def line(a, b):
+        return np.asarray(b, dtype=float) + weight * (np.asarray(b, dtype=float)
+                                                      - np.asarray(a, dtype=float))
+
+    return RunState(0.0, line(older.state, newer.state),
+                    (line(older.contacts[0], newer.contacts[0]), np.array(newer.contacts[1])),
+                    float(line(older.voltage, newer.voltage)), newer.state_names)
+
+
 def _continue_point(motor: Motor, start: RunState | None, decay: float,
                     tolerance: float) -> tuple:
     """Patterns from ``start`` (None: rest) until the step per pattern has converged:
@@ -340,16 +355,16 @@ def _continue_point(motor: Motor, start: RunState | None, decay: float,
         voltage = float(compiled.voltage[-1])
         state = RunState(0.0, x_end, (forces, stuck), voltage, names)
         steps.append(float(x[-1, moving] - x[0, moving]))
-        if len(steps) >= 2:
+        if len(steps) >= 3:  # two changes: the contraction they show as well as ρ's
             change = abs(steps[-1] - steps[-2])
             rho = decay
-            if len(steps) >= 3 and steps[-2] != steps[-3]:
+            if steps[-2] != steps[-3]:
                 rho = max(rho, change / abs(steps[-2] - steps[-3]))
             scale = tolerance * max(abs(steps[-1]), floor)
             left = change * rho / (1.0 - rho) if rho < 1.0 else math.inf
-            # A large change is trusted to have died out only where the stuck modes forget a
-            # whole deviation within a pattern (low frequencies).
-            if left <= scale and (change <= 10.0 * scale or rho <= tolerance ** 2):
+            # The change itself small too: near the threshold the deviation dies out slower
+            # than the stuck modes (creep), whatever ρ says.
+            if left <= scale and change <= 10.0 * scale:
                 return SteadySpeed(steps[-1] / motor.drive.period, steps[-1], True,
                                    len(steps), "ok"), state
         if len(steps) >= MAX_CONTINUATION:
@@ -375,25 +390,33 @@ def steady_continuation(motors: list[Motor], tolerance: float = CONTINUATION_TOL
     if not isinstance(tolerance, (int, float)) or not 0 < tolerance < 0.1:
         raise ConfigError(f"tolerance must be in (0, 0.1), got {tolerance!r}")
     results: list = [None] * len(motors)
-    previous = None  # (motor, its orbit's end state)
+    walked: list = []  # (motor, its orbit's start) of the points of this row so far
     with one_blas_thread():
         for index, motor in enumerate(motors):
+            if walked and not _same_column(walked[-1][0], motor):
+                walked = []
             start = None
-            if previous is not None and _same_column(previous[0], motor):
+            if len(walked) >= 2 and walked[-2][0].drive.amplitude != walked[-1][0].drive.amplitude:
+                # two neighbours: the orbit's start extrapolated linearly in the voltage
+                (a, older), (b, newer) = walked[-2:]
+                weight = ((motor.drive.amplitude - b.drive.amplitude)
+                          / (b.drive.amplitude - a.drive.amplitude))
+                start = extrapolated_start(older, newer, weight)
+            elif walked:  # one: its start scaled to this voltage
                 part = linear_part(motor)
-                ratio = motor.drive.amplitude / previous[0].drive.amplitude
-                start = scaled_start(previous[1], part.initial_state, ratio, part.law_ids)
+                ratio = motor.drive.amplitude / walked[-1][0].drive.amplitude
+                start = scaled_start(walked[-1][1], part.initial_state, ratio, part.law_ids)
             try:
                 result, end = _continue_point(motor, start, _stuck_decay(motor), tolerance)
             except AmplifierLimitError:
                 results[index] = SteadySpeed(math.nan, math.nan, False, 0, "amplifier")
-                previous = None
+                walked = []
                 continue
             except StickslipError:
-                previous = None
+                walked = []
                 continue
             results[index] = result
-            previous = (motor, end) if result.steady else None
+            walked = walked[-1:] + [(motor, end)] if result.steady else []
     rest = [i for i, r in enumerate(results) if r is None]
     for i, result in zip(rest, steady_speeds([motors[i] for i in rest]) if rest else []):
         results[i] = result
