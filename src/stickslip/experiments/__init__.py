@@ -26,7 +26,7 @@ _EXPORTS = {
     "speed_map": "speedmap", "threshold_voltages": "speedmap", "resonance_region": "speedmap",
     "partial_slip_region": "speedmap", "plot_speed_map": "speedmap",
     "plot_speed_curves": "speedmap",
-    "periodic_orbit": "steady", "steady_walk": "steady",
+    "periodic_orbit": "steady", "steady_walk": "steady", "steady_continuation": "steady",
     "run_cases": "sweep",
 }
 
