@@ -9,7 +9,7 @@ from ..experiments.speedmap import drive_at
 from ..experiments.steady import brute_force_step, steady_continuation
 from . import Measured, check
 
-BRUTE_FORCE_PERIODS = 60  # 60 decay times of SPA35XS's slowest stuck mode at 1.5 kHz (0.97 patterns each)
+BRUTE_FORCE_PERIODS = 60  # 60 decay times of the slowest stuck mode at 1.5 kHz (0.97 patterns)
 FREQUENCY = 1500.0  # [Hz] a row of the map between the thesis' 500 Hz and the 2.3 kHz mode
 VOLTAGES = (40.0, 60.0, 150.0)
 
