@@ -285,15 +285,18 @@ def steady_walk(motors: list[Motor], tolerance: float = STATE_TOLERANCE) -> list
 
 
 # Continuation along a speed map's voltages (the map's default): each point runs on from its
-# neighbour's periodic state, scaled to its own voltage, one pattern at a time, until the step
-# per pattern has converged. The deviation from the orbit dies out like the slowest stuck mode
+# neighbours' periodic states carried to its own voltage (extrapolated linearly from the two
+# before it, or scaled from one), one pattern at a time, until the step per pattern has
+# converged. The deviation from the orbit dies out like the slowest stuck mode
 # (ρ = exp(-T/τ) per pattern), or slower where the patterns say so (near the threshold the
 # friction state z of a contact that barely slips relaxes slower than any stuck mode: two
 # changes of the step are always watched): with the last change Δ of the step, what is left is
 # e = Δ·ρ/(1 - ρ) (geometric series).
-# Profile of one SPA35XS map point at 3 kHz (100 voltages, before): 5.4 patterns of 0.44 ms,
-# one compile_motor of a pattern ≈ 5 ms (peak-slope search of the amplifier check ≈ 2 ms, slew
-# windows ≈ 2 ms: per voltage), against 7 patterns from rest and a batch compile for brute force.
+# Profile of one SPA35XS map point (a row of 40-100 voltages, loaded 2-core machine): brute
+# force 7-8 patterns from rest at 1-3 kHz; continuation with scaled starts 5.4 patterns at
+# 3 kHz, with extrapolated ones 3-4 (the minimum is 3); the set-up left, one compile_motor of a
+# pattern per voltage, is now about as long as the patterns (its slew windows per voltage; the
+# amplifier check's peak-slope search, 2 ms per voltage before, is shared by the row).
 CONTINUATION_TOLERANCE = 1e-4  # e (and |Δ|/10) per step, relative to the step (or its floor)
 STEP_FLOOR = 1e-3  # a step counts at least this fraction of the actuator's stroke at the voltage
 MAX_CONTINUATION = 60  # patterns a point may take before it is reported not steady
@@ -379,10 +382,10 @@ def _continue_point(motor: Motor, start: RunState | None, decay: float,
 
 def steady_continuation(motors: list[Motor], tolerance: float = CONTINUATION_TOLERANCE) -> list:
     """Steady speed of each motor (:class:`stickslip.experiments.batch.SteadySpeed`), each
-    run on from the previous motor's periodic state scaled to its voltage (see
-    :data:`CONTINUATION_TOLERANCE`): give the motors in the order of a walk along the voltages
-    of one frequency and direction (a speed map's column); a motor of another frequency,
-    direction or motor starts from rest. A motor the kernel fails on is run by brute force."""
+    run on from the previous motors' periodic states carried to its voltage (see
+    :data:`CONTINUATION_TOLERANCE`; ``SteadySpeed.periods``: the patterns it took): give the
+    motors in the order of a walk along the voltages of one frequency and direction (a speed
+    map's column); a motor of another frequency, direction or motor starts from rest. A motor the kernel fails on is run by brute force."""
     from .batch import SteadySpeed, steady_speeds
     from ..compile import linear_part
     from ..errors import AmplifierLimitError, StickslipError
