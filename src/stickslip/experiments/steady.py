@@ -290,11 +290,12 @@ def steady_walk(motors: list[Motor], tolerance: float = STATE_TOLERANCE) -> list
 # converged. The deviation from the orbit dies out like the slowest stuck mode
 # (ρ = exp(-T/τ) per pattern), or slower where the patterns say so (near the threshold the
 # friction state z of a contact that barely slips relaxes slower than any stuck mode: two
-# changes of the step are always watched): with the last change Δ of the step, what is left is
-# e = Δ·ρ/(1 - ρ) (geometric series).
+# changes of the step are watched, or one with the contraction the neighbour's two showed):
+# with the last change Δ of the step, what is left is e = Δ·ρ/(1 - ρ) (geometric series).
 # Profile of one SPA35XS map point (a row of 40-100 voltages, loaded 2-core machine): brute
 # force 7-8 patterns from rest at 1-3 kHz; continuation with scaled starts 5.4 patterns at
-# 3 kHz, with extrapolated ones 3-4 (the minimum is 3); the set-up left, one compile_motor of a
+# 3 kHz, with extrapolated ones 3-4 (2.6 at 300 Hz, 4.3 at 2.8 kHz where the neighbour's
+# contraction lets one change of the step do); the set-up left, one compile_motor of a
 # pattern per voltage, is now about as long as the patterns (its slew windows per voltage; the
 # amplifier check's peak-slope search, 2 ms per voltage before, is shared by the row).
 CONTINUATION_TOLERANCE = 1e-4  # e (and |Δ|/10) per step, relative to the step (or its floor)
@@ -338,9 +339,10 @@ def extrapolated_start(older: RunState, newer: RunState, weight: float) -> RunSt
 
 
 def _continue_point(motor: Motor, start: RunState | None, decay: float,
-                    tolerance: float) -> tuple:
+                    tolerance: float, prior: float | None = None) -> tuple:
     """Patterns from ``start`` (None: rest) until the step per pattern has converged:
-    (SteadySpeed, the state at the end)."""
+    (SteadySpeed, the state at the end, the contraction per pattern seen). ``prior``: the
+    contraction the neighbour showed (then one change of the step may do)."""
     from .batch import SteadySpeed
 
     compiled = compile_motor(motor, 1, None, start)
@@ -351,6 +353,7 @@ def _continue_point(motor: Motor, start: RunState | None, decay: float,
     names = tuple(compiled.part.state_names)
     steps: list[float] = []
     state = start
+    seen = None
     while True:
         # Its start and end only (a pattern from rest has more steps: the first slew's corner).
         x, _, _, (forces, stuck, x_end) = run_compiled(compiled, compiled.grid.step_set.size,
@@ -358,21 +361,25 @@ def _continue_point(motor: Motor, start: RunState | None, decay: float,
         voltage = float(compiled.voltage[-1])
         state = RunState(0.0, x_end, (forces, stuck), voltage, names)
         steps.append(float(x[-1, moving] - x[0, moving]))
-        if len(steps) >= 3:  # two changes: the contraction they show as well as ρ's
+        if len(steps) >= 3 or (len(steps) == 2 and prior is not None):
+            # Two changes: the contraction they show as well as ρ's (one: the neighbour's).
             change = abs(steps[-1] - steps[-2])
-            rho = decay
-            if steps[-2] != steps[-3]:
-                rho = max(rho, change / abs(steps[-2] - steps[-3]))
+            rho = decay if prior is None else max(decay, prior)
+            if len(steps) >= 3 and steps[-2] != steps[-3]:
+                seen = change / abs(steps[-2] - steps[-3])
+                rho = max(decay, seen)
             scale = tolerance * max(abs(steps[-1]), floor)
             left = change * rho / (1.0 - rho) if rho < 1.0 else math.inf
             # The change itself small too: near the threshold the deviation dies out slower
             # than the stuck modes (creep), whatever ρ says.
             if left <= scale and change <= 10.0 * scale:
-                return SteadySpeed(steps[-1] / motor.drive.period, steps[-1], True,
-                                   len(steps), "ok"), state
+                steady = SteadySpeed(steps[-1] / motor.drive.period, steps[-1], True,
+                                     len(steps), "ok")
+                return steady, state, (seen if len(steps) >= 3 else prior)
         if len(steps) >= MAX_CONTINUATION:
             mean = float(np.mean(steps[-MEASURE_UNSTEADY:]))
-            return SteadySpeed(mean / motor.drive.period, mean, False, len(steps), "ok"), state
+            unsteady = SteadySpeed(mean / motor.drive.period, mean, False, len(steps), "ok")
+            return unsteady, state, None
         # The next pattern starts on the drive's periodic voltage: one compiled pattern serves
         # every pattern from there (streaming.continued).
         if template is None or template.start.voltage != voltage:
@@ -385,7 +392,8 @@ def steady_continuation(motors: list[Motor], tolerance: float = CONTINUATION_TOL
     run on from the previous motors' periodic states carried to its voltage (see
     :data:`CONTINUATION_TOLERANCE`; ``SteadySpeed.periods``: the patterns it took): give the
     motors in the order of a walk along the voltages of one frequency and direction (a speed
-    map's column); a motor of another frequency, direction or motor starts from rest. A motor the kernel fails on is run by brute force."""
+    map's column); a motor of another frequency, direction or motor starts from rest. A motor
+    the kernel fails on is run by brute force."""
     from .batch import SteadySpeed, steady_speeds
     from ..compile import linear_part
     from ..errors import AmplifierLimitError, StickslipError
@@ -394,6 +402,7 @@ def steady_continuation(motors: list[Motor], tolerance: float = CONTINUATION_TOL
         raise ConfigError(f"tolerance must be in (0, 0.1), got {tolerance!r}")
     results: list = [None] * len(motors)
     walked: list = []  # (motor, its orbit's start) of the points of this row so far
+    contraction = None  # what the last point's step showed per pattern
     with one_blas_thread():
         for index, motor in enumerate(motors):
             if walked and not _same_column(walked[-1][0], motor):
@@ -410,7 +419,8 @@ def steady_continuation(motors: list[Motor], tolerance: float = CONTINUATION_TOL
                 ratio = motor.drive.amplitude / walked[-1][0].drive.amplitude
                 start = scaled_start(walked[-1][1], part.initial_state, ratio, part.law_ids)
             try:
-                result, end = _continue_point(motor, start, _stuck_decay(motor), tolerance)
+                result, end, seen = _continue_point(motor, start, _stuck_decay(motor), tolerance,
+                                                    contraction if walked else None)
             except AmplifierLimitError:
                 results[index] = SteadySpeed(math.nan, math.nan, False, 0, "amplifier")
                 walked = []
@@ -420,6 +430,7 @@ def steady_continuation(motors: list[Motor], tolerance: float = CONTINUATION_TOL
                 continue
             results[index] = result
             walked = walked[-1:] + [(motor, end)] if result.steady else []
+            contraction = seen
     rest = [i for i, r in enumerate(results) if r is None]
     for i, result in zip(rest, steady_speeds([motors[i] for i in rest]) if rest else []):
         results[i] = result
