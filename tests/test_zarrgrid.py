@@ -27,7 +27,8 @@ def test_the_grid_holds_the_finished_points_while_the_sweep_runs(tmp_path):
                   sink=speed_map_grid(path, motor, FREQUENCIES, VOLTAGES, (1, -1)))
     partial = xr.open_zarr(path).load()
     records = [json.loads(line) for line in store.read_text().splitlines()[1:]]
-    assert int(partial["computed"].sum()) == len(records) == 8  # one chunk of the sweep engine
+    # One chunk of the sweep engine: whole rows of voltages (continuation), three rows of three.
+    assert int(partial["computed"].sum()) == len(records) == 9
     for record in records:
         case = record["case"]
         point = partial.sel(direction=case["direction"], frequency=case["frequency"],
