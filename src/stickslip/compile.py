@@ -187,7 +187,9 @@ def _generator(part: LinearPart) -> tuple[np.ndarray, int, int]:
 
 
 def _hold_matrices(part: LinearPart, E: np.ndarray, h: float, q: int, m: int):
-    """(Φ, Γp0, Γp1, Γp2, Γc0, Γc_hold, Γe) over a step h from E = exp(M·h) (:func:`_generator`).
+    """(Φ, Γp0, Γp1, Γp2, Γc0, Γc_hold, Γe, Γerr) over a step h from E = exp(M·h)
+    (:func:`_generator`); Γerr: the response to each contact force's departure from its hold
+    (the error-controlled kernel's estimate, kernel.integrator._hold_defect).
 
     An input u(σ) = a + b·σ + c·σ², σ = s/h in [0, 1], adds Γ0·a + Γ1·b + Γ2·c to the state:
     Γ0 = J0, Γ1 = J1/h, Γ2 = 2·J2/h².
@@ -199,7 +201,10 @@ def _hold_matrices(part: LinearPart, E: np.ndarray, h: float, q: int, m: int):
     G2 = E[:n, n + 2 * m:] * (2.0 / (h * h))
     non_smooth = np.array([law in (COULOMB, NORMAL_CONTACT, END_STOP) for law in part.law_ids])
     hold = np.where(non_smooth[None, :], G0[:, q:-1], G1[:, q:-1])
-    return Phi, G0[:, :q], G1[:, :q], G2[:, :q], G0[:, q:-1], hold, G0[:, -1]
+    # The hold's error columns: a force held linear departs from its chord by D·(σ² - σ)
+    # (D = F''h²/2), one held at its end value by D·(σ - 1) (D = its change over the step).
+    error = np.where(non_smooth[None, :], G1[:, q:-1] - G0[:, q:-1], G2[:, q:-1] - G1[:, q:-1])
+    return Phi, G0[:, :q], G1[:, :q], G2[:, :q], G0[:, q:-1], hold, G0[:, -1], error
 
 
 def discretise(part: LinearPart, h: float):
@@ -212,7 +217,8 @@ def discretise(part: LinearPart, h: float):
     hold gives a non-smooth force.
     """
     M, q, m = _generator(part)
-    Phi, drive0, drive1, _, contact0, hold, constant = _hold_matrices(part, expm(M * h), h, q, m)
+    Phi, drive0, drive1, _, contact0, hold, constant, _ = _hold_matrices(part, expm(M * h), h,
+                                                                        q, m)
     if q == 1:
         drive0, drive1 = drive0[:, 0], drive1[:, 0]
     return Phi, drive0, drive1, contact0, hold, constant
@@ -220,7 +226,7 @@ def discretise(part: LinearPart, h: float):
 
 def discretise_levels(part: LinearPart, h_values, levels: int) -> tuple:
     """The discretisations of the steps h·2^-l, l = 0..levels-1, for each h of ``h_values``:
-    (Φ, Γp0, Γp1, Γp2, Γc0, Γc_hold, Γe), each stacked (sets, levels, ...), driving inputs as
+    (Φ, Γp0, Γp1, Γp2, Γc0, Γc_hold, Γe, Γerr), each stacked (sets, levels, ...), driving inputs as
     columns. One exponential per h, at the finest level; each coarser level is its square."""
     M, q, m = _generator(part)
     per_set = []
@@ -302,9 +308,10 @@ def automatic_step(motor: Motor, part: LinearPart) -> float:
 
 # Error control (issue 11). The kernel steps each grid step ("base step") in 2^-l fractions,
 # l = 0..levels-1, chosen by the local error estimate; the base steps end on the breakpoints.
-# The recommended tolerance: SPA35XS's 20 periods within 2e-4 of LSODA at rtol 1e-10 (the
-# automatic fixed step, simulate's default: 1e-3) with fewer steps (benchmarks/bench_kernel.py).
-DEFAULT_TOLERANCE = 3e-5
+# The recommended tolerance: SPA35XS's periods 1-4 within 1.2e-4 of LSODA at rtol 1e-10, below
+# the automatic fixed step's 2.9e-4 (simulate's default) in 1968 steps instead of its 2324
+# (benchmarks/bench_kernel.py, validation/kernel.py).
+DEFAULT_TOLERANCE = 1e-5
 BASE_STEPS_PER_PATTERN = 40  # base steps per drive pattern (the longest step taken)
 FINEST_PER_CONTACT_STEP = 64  # the finest substep: automatic_step / this, or finer
 FIXED_STEP_LEVELS = 11  # halvings available to a given step whose contact solve fails

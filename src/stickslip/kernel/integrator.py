@@ -22,7 +22,8 @@ import numpy as np
 from numba import njit, prange
 
 from ..friction import laws
-from ..friction.laws import THRUST_COUPLING, contact_step
+from ..friction.laws import (COULOMB, END_STOP, NORMAL_CONTACT, THRUST_COUPLING,
+                             contact_step)
 from .cache import drop_stale_cache
 
 drop_stale_cache(__file__, laws.__file__)
@@ -207,12 +208,13 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
 
 
 # Rows of the contact state the error-controlled kernel keeps beyond the four of ``_run``: the
-# two previous step lengths (the force extrapolation's nodes) and the level last used.
+# two previous step lengths (the force extrapolation's and the error estimate's nodes) and the
+# level last used.
 STEP_PREVIOUS, STEP_OLDER, LEVEL = 4, 5, 6
 CONTACT_STATE_ROWS = 7
 BUFFER_FULL = 3
-# A pair's error estimate (per unit step, O(h²)) below this fraction of the tolerance lets the
-# next pair double: the doubled one then stays within the tolerance.
+# An error estimate (per unit base step, O(h²)) below this fraction of the tolerance lets the
+# next step double: the doubled one then stays within the tolerance (4x the estimate).
 COARSEN_BELOW = 0.2
 
 
@@ -229,27 +231,45 @@ def _extrapolated(f0, f1, f2, h, h1, h2):
             + f2 * h * (h + h1) / (h12 * h2))
 
 
+@njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True, inline="always")
+def _hold_defect(law, f_new, f0, f1, h, h1):
+    """The coefficient of a contact's hold-error column (compile.discretise_levels' Γerr): the
+    departure of the force from the hold over the step just taken (F0 at 0 -> F_new at h).
+
+    A force held linear (bristle laws) departs from its chord by F''·s(s - h)/2: the coefficient
+    is F''h²/2 with F'' the second divided difference through the end values at -h1, 0, h. A
+    force held constant at its end value (Coulomb, normal contact, end stop) departs from it by
+    F'·(s - h): the coefficient is the force's change over the step."""
+    if law == COULOMB or law == NORMAL_CONTACT or law == END_STOP:
+        return f_new - f0
+    if h1 <= 0.0:  # no history (a run from rest): no curvature to measure yet
+        return 0.0
+    return ((f_new - f0) / h - (f0 - f1) / h1) * h * h / (h + h1)
+
+
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
-def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, Ge, Cv, Cx,
-                inputs, x0, law_ids, params, normal_force, normal_source, weights, tolerance,
+def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, Ge, G_err, Cv,
+                Cx, inputs, x0, law_ids, params, normal_force, normal_source, weights, tolerance,
                 record_substeps, stride, period_steps, t_out, x_out, force_out, z_out,
                 contact_state, stuck_state, x_end, done):
     """Integrate the base steps of ``step_set``, each in substeps of 2^-l of it (l < levels).
 
-    Error control (``tolerance`` finite): each pair of substeps of level l + 1 is compared with
-    the one substep of level l over the same interval (step doubling); the weighted difference
-    max_i weights_i·|Δx_i| per unit base step (the fraction d of it) is the error estimate.
-    Above ``tolerance`` the pair is halved and taken again; below COARSEN_BELOW·tolerance the
-    next one doubles. The pair's two substeps are kept. ``tolerance`` inf: single substeps at
-    the level-0 step, halved only where the contact solve does not converge (as is any substep,
-    down to the finest level). The inputs are held quadratic over a base step through their
-    samples at its start, middle and end (``inputs`` rows 2k, 2k+1, 2k+2).
-    ``record_substeps``: store every ``stride``-th substep and each end of ``period_steps``
-    base steps; else every ``stride``-th base step's end. Returns (status, base step, records).
-
-    The state lives in two slots: 0 is the accepted one, 1 the pair's (or single substep's)
-    result; each holds x, the forces at the last three step ends, their two step lengths, z
-    and the stuck flags.
+    Error control (``tolerance`` finite), an embedded estimate at no extra solve: the step's
+    local error is the response Γerr·D of the state to the departure D of each contact force
+    from its hold over the step (:func:`_hold_defect`: the force's curvature through the last
+    three step ends for a force held linear, its change for one held constant). Its weighted
+    size max_i weights_i·|Δx_i| per unit base step (the fraction d of it) above ``tolerance``
+    rejects the step, which is halved and taken again; below COARSEN_BELOW·tolerance the next
+    step doubles (at a boundary of the doubled step). Where the motor sticks the forces follow
+    the smooth drive and the steps grow to the base step; they shrink around slip and the
+    transitions. ``tolerance`` inf: single substeps at the level-0 step, halved only where the
+    contact solve does not converge (as is any substep, down to the finest level). The inputs
+    are held quadratic over a base step through their samples at its start, middle and end
+    (``inputs`` rows 2k, 2k+1, 2k+2). ``record_substeps``: store every ``stride``-th substep and
+    each end of ``period_steps`` base steps; else every ``stride``-th base step's end.
+    ``done[0]``: the base steps done (progress); ``done[1]``, where ``done`` has it: the
+    substeps rejected by the error estimate or a contact solve that did not converge.
+    Returns (status, base step, records).
     """
     n = x0.size
     nc = law_ids.size
@@ -260,22 +280,14 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     n_steps = step_set.size
     capacity = t_out.size
     controlled = np.isfinite(tolerance)
-    X = np.empty((2, n))
-    F = np.empty((2, 3, nc))  # forces at the last three step ends
-    L = np.empty((2, 2))  # the two previous step lengths
-    Z = np.empty((2, nc))
-    S = np.empty((2, nc), dtype=np.bool_)
-    X[0] = x0
-    F[0] = contact_state[:3]
-    L[0, 0] = contact_state[STEP_PREVIOUS, 0]
-    L[0, 1] = contact_state[STEP_OLDER, 0]
-    Z[0] = contact_state[3]
-    S[0] = stuck_state
-    level = min(max(int(contact_state[LEVEL, 0]), 0), finest - 1 if controlled else finest)
-    x_mid = np.empty(n)
-    force_mid = np.empty(nc)
-    z_mid = np.empty(nc)
-    x_full = np.empty(n)
+    count_rejected = done.size > 1
+    x = x0.copy()
+    forces = contact_state[:3].copy()  # the forces at the last three step ends
+    h1 = contact_state[STEP_PREVIOUS, 0]  # the two previous step lengths
+    h2 = contact_state[STEP_OLDER, 0]
+    z = contact_state[3].copy()
+    stuck = stuck_state.copy()
+    level = min(max(int(contact_state[LEVEL, 0]), 0), finest)
     xp = np.empty(n)
     x_new = np.empty(n)
     velocity = np.zeros(nc)
@@ -283,6 +295,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     new_z = np.zeros(nc)
     new_stuck = np.ones(nc, dtype=np.bool_)
     guess = np.zeros(nc)
+    defect = np.zeros(nc)
     a = np.empty(n_inputs)
     b = np.empty(n_inputs)
     c = np.empty(n_inputs)
@@ -294,13 +307,14 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                 for i in range(n):
                     gains[s, l, j] += Cv[j, i] * G_hold[s, l, i, j]
                     gains_x[s, l, j] += Cx[j, i] * G_hold[s, l, i, j]
+    for j in range(nc):
+        velocity[j] = _dot(Cv[j], x)
     t_out[0] = base_time[0]
-    x_out[0] = X[0]
-    force_out[0] = F[0, 0]
-    z_out[0] = Z[0]
+    x_out[0] = x
+    force_out[0] = forces[0]
+    z_out[0] = z
     record = 1
     accepted = 0
-    first_part = 0 if controlled else 1
     for k in range(n_steps):
         s = step_set[k]
         H = h_values[s]
@@ -316,90 +330,60 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
             size = 1 << (finest - level)
             tau = position / units
             d = size / units
-            status = OK
-            # part 0: the one substep of the pair's length (into x_full); 1 and 2: the pair's
-            # halves (uncontrolled: part 1 alone, the whole substep), into slot 1
-            for part in range(first_part, 3 if controlled else 2):
-                fine = level + 1 if (controlled and part > 0) else level
-                src = 1 if part == 2 else 0
-                h = H / (1 << fine)
-                width = d if fine == level else 0.5 * d
-                start = tau + (0.5 * d if part == 2 else 0.0)
-                for i in range(n):
-                    acc = Ge[s, fine, i]
-                    for q in range(n_inputs):
-                        acc += (Gp0[s, fine, i, q] * (a[q] + (b[q] + c[q] * start) * start)
-                                + Gp1[s, fine, i, q] * (b[q] + 2.0 * c[q] * start) * width
-                                + Gp2[s, fine, i, q] * c[q] * width * width)
-                    for m in range(n):
-                        acc += Phi[s, fine, i, m] * X[src, m]
-                    for j in range(nc):
-                        acc += Gc0[s, fine, i, j] * F[src, 0, j]
-                    xp[i] = acc
+            h = H / (1 << level)
+            for i in range(n):
+                acc = Ge[s, level, i]
+                for q in range(n_inputs):
+                    acc += (Gp0[s, level, i, q] * (a[q] + (b[q] + c[q] * tau) * tau)
+                            + Gp1[s, level, i, q] * (b[q] + 2.0 * c[q] * tau) * d
+                            + Gp2[s, level, i, q] * c[q] * d * d)
+                for m in range(n):
+                    acc += Phi[s, level, i, m] * x[m]
                 for j in range(nc):
-                    velocity[j] = _dot(Cv[j], X[src])
-                    guess[j] = _extrapolated(F[src, 0, j], F[src, 1, j], F[src, 2, j], h,
-                                             L[src, 0], L[src, 1])
-                status = _contact_forces(G_hold[s, fine], gains[s, fine], gains_x[s, fine], Cv,
-                                         Cx, xp, h, law_ids, params, normal_force,
-                                         normal_source, velocity, Z[src], F[src, 0], guess,
-                                         S[src], new_force, new_z, new_stuck)
-                if status != OK:
-                    break
+                    acc += Gc0[s, level, i, j] * forces[0, j]
+                xp[i] = acc
+            for j in range(nc):
+                guess[j] = _extrapolated(forces[0, j], forces[1, j], forces[2, j], h, h1, h2)
+            status = _contact_forces(G_hold[s, level], gains[s, level], gains_x[s, level], Cv,
+                                     Cx, xp, h, law_ids, params, normal_force, normal_source,
+                                     velocity, z, forces[0], guess, stuck, new_force, new_z,
+                                     new_stuck)
+            error = 0.0
+            if status == OK:
+                for j in range(nc):
+                    defect[j] = _hold_defect(law_ids[j], new_force[j], forces[0, j],
+                                             forces[1, j], h, h1) if controlled else 0.0
                 for i in range(n):
                     acc = xp[i]
+                    estimate = 0.0
                     for j in range(nc):
-                        acc += G_hold[s, fine, i, j] * (new_force[j] - F[src, 0, j])
+                        acc += G_hold[s, level, i, j] * (new_force[j] - forces[0, j])
+                        estimate += G_err[s, level, i, j] * defect[j]
                     x_new[i] = acc
+                    error = max(error, weights[i] * abs(estimate))
                     if not np.isfinite(acc):
                         status = NON_FINITE
-                if status != OK:
-                    break
-                if part == 0:
-                    x_full[:] = x_new
-                    continue
-                if part == 1:  # slot 1 starts as the accepted state
-                    F[1] = F[0]
-                    L[1] = L[0]
-                F[1, 2] = F[1, 1]
-                F[1, 1] = F[1, 0]
-                F[1, 0] = new_force
-                L[1, 1] = L[1, 0]
-                L[1, 0] = h
-                X[1] = x_new
-                Z[1] = new_z
-                S[1] = new_stuck
-                if part == 1 and controlled:  # the pair's middle, to record if it is kept
-                    x_mid[:] = x_new
-                    force_mid[:] = new_force
-                    z_mid[:] = new_z
-            error = 0.0
-            if controlled and status == OK:
-                for i in range(n):
-                    error = max(error, weights[i] * abs(X[1, i] - x_full[i]))
                 error /= d  # per unit base step
             if status != OK or error > tolerance:
-                if level < (finest - 1 if controlled else finest):
+                if level < finest:
                     level += 1  # halve and take it again
+                    if count_rejected:
+                        done[1] += 1
                     continue
                 if status != OK:
                     return status, k, record
-            X[0] = X[1]
-            F[0] = F[1]
-            L[0] = L[1]
-            Z[0] = Z[1]
-            S[0] = S[1]
+            for j in range(nc):
+                forces[2, j] = forces[1, j]
+                forces[1, j] = forces[0, j]
+                forces[0, j] = new_force[j]
+                z[j] = new_z[j]
+                stuck[j] = new_stuck[j]
+            x[:] = x_new
+            for j in range(nc):
+                velocity[j] = _dot(Cv[j], x)
+            h2 = h1
+            h1 = h
             position += size
-            if record_substeps and controlled:
-                accepted += 1
-                if accepted % stride == 0:
-                    if record >= capacity:
-                        return BUFFER_FULL, k, record
-                    t_out[record] = base_time[k] + H * (tau + 0.5 * d)
-                    x_out[record] = x_mid
-                    force_out[record] = force_mid
-                    z_out[record] = z_mid
-                    record += 1
             accepted += 1
             if level > 0 and error <= COARSEN_BELOW * tolerance and position % (2 * size) == 0:
                 level -= 1
@@ -407,17 +391,17 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     position == units and (k + 1) % period_steps == 0)):
                 if record >= capacity:
                     return BUFFER_FULL, k, record
-                t_out[record] = (base_time[k] + H * (tau + d) if position < units
+                t_out[record] = (base_time[k] + H * tau + h if position < units
                                  else base_time[k + 1])
-                x_out[record] = X[0]
-                force_out[record] = F[0, 0]
-                z_out[record] = Z[0]
+                x_out[record] = x
+                force_out[record] = forces[0]
+                z_out[record] = z
                 record += 1
         if not record_substeps and (k + 1) % stride == 0:
             t_out[record] = base_time[k + 1]
-            x_out[record] = X[0]
-            force_out[record] = F[0, 0]
-            z_out[record] = Z[0]
+            x_out[record] = x
+            force_out[record] = forces[0]
+            z_out[record] = z
             record += 1
         if (k + 1) % PROGRESS_EVERY == 0:
             done[0] = k + 1
@@ -425,18 +409,18 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
         if record >= capacity:
             return BUFFER_FULL, n_steps, record
         t_out[record] = base_time[n_steps]
-        x_out[record] = X[0]
-        force_out[record] = F[0, 0]
-        z_out[record] = Z[0]
+        x_out[record] = x
+        force_out[record] = forces[0]
+        z_out[record] = z
         record += 1
     done[0] = n_steps
-    contact_state[:3] = F[0]
-    contact_state[3] = Z[0]
-    contact_state[STEP_PREVIOUS] = L[0, 0]
-    contact_state[STEP_OLDER] = L[0, 1]
+    contact_state[:3] = forces
+    contact_state[3] = z
+    contact_state[STEP_PREVIOUS] = h1
+    contact_state[STEP_OLDER] = h2
     contact_state[LEVEL] = level
-    stuck_state[:] = S[0]
-    x_end[:] = X[0]
+    stuck_state[:] = stuck
+    x_end[:] = x
     return OK, n_steps, record
 
 
@@ -445,7 +429,7 @@ def integrate_levels(step_set, h_values, base_time, levels, inputs, x0, Cv, Cx, 
                      record_substeps=True, period_steps=1, done=None, contact_state=None):
     """Integrate one compiled motor with the error-controlled kernel (see :func:`_run_levels`).
 
-    ``levels``: the stacked (Φ, Γp0, Γp1, Γp2, Γc0, Γc_hold, Γe) of
+    ``levels``: the stacked (Φ, Γp0, Γp1, Γp2, Γc0, Γc_hold, Γe, Γerr) of
     :func:`stickslip.compile.discretise_levels`; ``inputs`` (2·steps + 1, inputs): the driving
     inputs at the base steps' ends and midpoints; ``tolerance`` inf: no error control (a given
     step, halved only where the contact solve does not converge). Returns
