@@ -4,7 +4,8 @@ Every solver integrates the same model (reference.py's right-hand side for the O
 The error is the largest |x - x_ref| of the moving mass over max |x_ref|, at each solver's own
 output times, against scipy LSODA at rtol 1e-10 sampled every 50 ns. Rows:
 
-  * the error-controlled kernel at several tolerances (and the default),
+  * the error-controlled kernel at several tolerances (and the default), with its steps in
+    stick and in slip and the steps its error estimate rejected,
   * the fixed automatic step (simulate's default, the batch kernel's, the kernel before
     error control),
   * numbalsoda (compiled LSODA, numba cfunc right-hand side) at several rtol, if installed,
@@ -30,24 +31,41 @@ from scipy.integrate import solve_ivp  # noqa: E402
 from stickslip.compile import DEFAULT_TOLERANCE, compile_motor  # noqa: E402
 from stickslip.config import load_preset  # noqa: E402
 from stickslip.reference import _rhs, reference_problem  # noqa: E402
+from stickslip.kernel.integrator import integrate_levels  # noqa: E402
 from stickslip.simulate import run_compiled, to_dataset  # noqa: E402
 from stickslip.validation.kernel import lsoda_reference  # noqa: E402
 from timing import median_time  # noqa: E402
 
 PERIODS = 20
 REPEATS = 15
-TOLERANCES = (3e-4, 1e-4, 3e-5, 1e-5, 3e-6)
-ODE_RTOLS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8)
+TOLERANCES = (3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6)
+ODE_RTOLS = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8)
 TARGETS = ((1e-3, 0.5e-3), (1e-4, 1.5e-3))  # (max error, kernel time [s])
 SPEEDUP_NUMBALSODA, SPEEDUP_LSODA = 10.0, 200.0
 SAMPLES_PER_PERIOD = 400  # output of the ODE solvers
 
 
 def kernel_row(motor, **options):
+    """(seconds, time, x, steps in stick, steps in slip, rejected steps) of one kernel run."""
     compiled = compile_motor(motor, PERIODS, **options)
     seconds = median_time(lambda: run_compiled(compiled), REPEATS, warm_up=True)
     dataset = to_dataset(compiled, *run_compiled(compiled))
-    return seconds, dataset["time"].values, dataset["moving_displacement"].values
+    rejected = 0
+    if compiled.levels is not None:  # the error-controlled kernel counts its rejected steps
+        grid, part = compiled.grid, compiled.part
+        done = np.zeros(2, dtype=np.int64)
+        integrate_levels(grid.step_set, grid.h_values, grid.time, compiled.levels,
+                         compiled.inputs_midpoints, part.initial_state, part.C_relative,
+                         part.C_relative_position, part.law_ids, part.law_params,
+                         part.normal_force, part.normal_source, compiled.error_weights,
+                         compiled.tolerance, done=done)
+        rejected = int(done[1])
+    # A step ends in slip where the contact's relative velocity exceeds the Stribeck velocity
+    # (LuGre's presliding regime below it).
+    relative = np.abs(dataset["moving_velocity"].values - dataset["oscillating_velocity"].values)
+    slipping = relative[1:] >= motor.contact.friction.parameters["stribeck_velocity"]
+    return (seconds, dataset["time"].values, dataset["moving_displacement"].values,
+            int(np.sum(~slipping)), int(np.sum(slipping)), rejected)
 
 
 def segments(motor):
@@ -121,13 +139,16 @@ def main() -> None:
         return float(np.max(np.abs(values - np.interp(times, reference_t, reference_x))) / scale)
 
     rows = {"kernel": [], "fixed": [], "numbalsoda": [], "scipy": []}
+    phases = []
     for tolerance in TOLERANCES:
-        seconds, t, x = kernel_row(motor, tolerance=tolerance)
+        seconds, t, x, *counts = kernel_row(motor, tolerance=tolerance)
         label = f"kernel tol {tolerance:g}" + (" (recommended)" if tolerance == DEFAULT_TOLERANCE
                                                else "")
         rows["kernel"].append((label, seconds, error(t, x), t.size))
-    seconds, t, x = kernel_row(motor)
+        phases.append((label, *counts))
+    seconds, t, x, *counts = kernel_row(motor)
     rows["fixed"].append(("fixed automatic step (default)", seconds, error(t, x), t.size))
+    phases.append(("fixed automatic step (default)", *counts))
     for rtol in ODE_RTOLS:
         row = numbalsoda_row(motor, rtol)
         if row is not None:
@@ -143,6 +164,13 @@ def main() -> None:
     for group in rows.values():
         for label, seconds, err, samples in group:
             print(f"{label:34s} {seconds * 1e3:10.3f} {err:10.2e} {samples:8d}")
+    print(f"\nsteps per phase (slip: |relative velocity| >= the Stribeck velocity at the step's "
+          f"end; per-step time = run time / (steps + rejected))")
+    print(f"{'solver':34s} {'stick':>7s} {'slip':>7s} {'rejected':>8s} {'ns/step':>8s}")
+    timed = {label: seconds for group in rows.values() for label, seconds, *_ in group}
+    for label, stick, slip, rejected in phases:
+        per_step = timed[label] / (stick + slip + rejected) * 1e9
+        print(f"{label:34s} {stick:7d} {slip:7d} {rejected:8d} {per_step:8.0f}")
     if not rows["numbalsoda"]:
         print("numbalsoda is not installed (pip install numbalsoda; it needs gfortran)")
     print()
