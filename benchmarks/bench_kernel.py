@@ -31,9 +31,8 @@ from scipy.integrate import solve_ivp  # noqa: E402
 from stickslip.compile import DEFAULT_TOLERANCE, compile_motor  # noqa: E402
 from stickslip.config import load_preset  # noqa: E402
 from stickslip.reference import _rhs, reference_problem  # noqa: E402
-from stickslip.kernel.integrator import integrate_levels  # noqa: E402
 from stickslip.simulate import run_compiled, to_dataset  # noqa: E402
-from stickslip.validation.kernel import lsoda_reference  # noqa: E402
+from stickslip.validation.kernel import lsoda_reference, solves  # noqa: E402
 from timing import median_time  # noqa: E402
 
 PERIODS = 20
@@ -50,16 +49,8 @@ def kernel_row(motor, **options):
     compiled = compile_motor(motor, PERIODS, **options)
     seconds = median_time(lambda: run_compiled(compiled), REPEATS, warm_up=True)
     dataset = to_dataset(compiled, *run_compiled(compiled))
-    rejected = 0
-    if compiled.levels is not None:  # the error-controlled kernel counts its rejected steps
-        grid, part = compiled.grid, compiled.part
-        done = np.zeros(2, dtype=np.int64)
-        integrate_levels(grid.step_set, grid.h_values, grid.time, compiled.levels,
-                         compiled.inputs_midpoints, part.initial_state, part.C_relative,
-                         part.C_relative_position, part.law_ids, part.law_params,
-                         part.normal_force, part.normal_source, compiled.error_weights,
-                         compiled.tolerance, done=done)
-        rejected = int(done[1])
+    # The error-controlled kernel counts its rejected steps.
+    rejected = solves(compiled)[1] if compiled.levels is not None else 0
     # A step ends in slip where the contact's relative velocity exceeds the Stribeck velocity
     # (LuGre's presliding regime below it).
     relative = np.abs(dataset["moving_velocity"].values - dataset["oscillating_velocity"].values)

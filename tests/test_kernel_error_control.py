@@ -16,7 +16,8 @@ from stickslip.config import preset_names
 from stickslip.errors import ConfigError
 from stickslip.simulate import run_compiled
 from stickslip.validation import REGISTRY, evaluate
-from stickslip.validation.kernel import error_against_reference, lsoda_reference
+from stickslip.validation.kernel import (error_against_reference,
+                                         hold_error_column_departure, lsoda_reference, solves)
 
 STEP_FACTORS = np.geomspace(0.05, 20.0, 50)
 
@@ -152,47 +153,25 @@ def test_default_tolerance_and_progress_count_the_base_steps():
 
 @pytest.mark.parametrize("law", ["lugre", "coulomb"])
 def test_hold_error_columns_are_the_response_to_the_departure_from_the_hold(law):
-    # Γerr (the embedded error estimate's columns) against quadrature of the exact response
-    # ∫0^h e^{A(h-s)}·B_c·w(s/h) ds to the force's departure w from its hold: σ² - σ for a force
-    # held linear (bristle laws), σ - 1 for one held at its end value (Coulomb).
-    from scipy.integrate import quad_vec
-    from scipy.linalg import expm
-
-    from stickslip.friction.laws import COULOMB
-
-    motor = load_preset("SPA35XS")
-    part = linear_part(motor)
-    if law == "coulomb":
-        part.law_ids = np.array([COULOMB])
-    h = 12.5e-6
-    G_err = discretise_levels(part, [h], 3)[7][0]
-    departure = (lambda r: r * r - r) if law == "lugre" else (lambda r: r - 1.0)
-    for level in range(3):
-        step = h / 2 ** level
-        exact, _ = quad_vec(lambda s: expm(part.A * (step - s)) @ part.B_contact[:, 0]
-                            * departure(s / step), 0.0, step, epsabs=0, epsrel=1e-12)
-        np.testing.assert_allclose(G_err[level][:, 0], exact, rtol=0,
-                                   atol=1e-8 * np.max(np.abs(exact)))
+    # Γerr (the embedded error estimate's columns) against quadrature of the exact response to
+    # the force's departure from its hold: σ² - σ held linear (bristle laws), σ - 1 held at the
+    # end value (Coulomb).
+    assert hold_error_column_departure(law) < 1e-8
 
 
 def test_the_embedded_estimate_costs_fewer_solves_than_the_fixed_step_at_a_smaller_error(
         spa35xs_reference):
     # One contact solve per step (no step doubling): at the default tolerance the run takes
     # fewer solves, its rejected steps included, than the automatic fixed step, and errs less.
-    from stickslip.kernel.integrator import integrate_levels
-
     motor, reference = spa35xs_reference
-    compiled = compile_motor(motor, 4, tolerance=DEFAULT_TOLERANCE)
-    grid, part = compiled.grid, compiled.part
-    done = np.zeros(2, dtype=np.int64)
-    t, *_ = integrate_levels(grid.step_set, grid.h_values, grid.time, compiled.levels,
-                             compiled.inputs_midpoints, part.initial_state, part.C_relative,
-                             part.C_relative_position, part.law_ids, part.law_params,
-                             part.normal_force, part.normal_source, compiled.error_weights,
-                             compiled.tolerance, done=done)
-    fixed = compile_motor(motor, 4)
-    assert 0 < done[1] < 0.2 * (t.size - 1)  # the estimate rejects a few steps, not most
-    assert (t.size - 1) + done[1] < fixed.grid.step_set.size
-    h = automatic_step(motor, part)
+    taken, rejected = solves(compile_motor(motor, 4, tolerance=DEFAULT_TOLERANCE))
+    assert 0 < rejected < 0.2 * taken  # the estimate rejects a few steps, not most
+    assert taken + rejected < compile_motor(motor, 4).grid.step_set.size
+    h = automatic_step(motor, linear_part(motor))
     assert (error_against_reference(motor, 4, reference, tolerance=DEFAULT_TOLERANCE)
             < error_against_reference(motor, 4, reference, step=h))
+
+
+def test_solves_at_the_fixed_step_accuracy_check_passes():
+    outcome = evaluate(REGISTRY["kernel-solves-at-the-fixed-step-accuracy"])
+    assert outcome.status == "pass", outcome

@@ -7,7 +7,10 @@ import math
 
 import numpy as np
 
-from ..compile import DEFAULT_TOLERANCE, automatic_step, linear_part
+from ..compile import (DEFAULT_TOLERANCE, automatic_step, compile_motor, discretise_levels,
+                       linear_part)
+from ..friction.laws import COULOMB
+from ..kernel.integrator import integrate_levels
 from ..config import load_preset
 from ..reference import moving_displacement
 from ..simulate import simulate
@@ -77,3 +80,69 @@ def _():
               for k in range(3)]
     orders = [math.log2(a / b) for a, b in zip(errors[:-1], errors[1:])]
     return Measured(min(orders), detail=", ".join(f"{e:.2e}" for e in errors))
+
+
+def hold_error_column_departure(law: str = "lugre", h: float = 12.5e-6, levels: int = 3) -> float:
+    """Largest |Γerr - exact| over max |exact| on SPA35XS's linear part, levels h·2^-l: the
+    embedded estimate's columns (compile.discretise_levels) against quadrature of the exact
+    response ∫0^h e^{A(h-s)}·B_c·w(s/h) ds to the force's departure w from its hold, σ² - σ for
+    a force held linear (``law`` "lugre"), σ - 1 for one held at its end value ("coulomb")."""
+    from scipy.integrate import quad_vec
+    from scipy.linalg import expm
+
+    part = linear_part(load_preset("SPA35XS"))
+    if law == "coulomb":
+        part.law_ids = np.array([COULOMB])
+    G_err = discretise_levels(part, [h], levels)[7][0]
+    departure = (lambda r: r * r - r) if law == "lugre" else (lambda r: r - 1.0)
+    worst = 0.0
+    for level in range(levels):
+        step = h / 2 ** level
+        exact, _ = quad_vec(lambda s: expm(part.A * (step - s)) @ part.B_contact[:, 0]
+                            * departure(s / step), 0.0, step, epsabs=0, epsrel=1e-12)
+        worst = max(worst, float(np.max(np.abs(G_err[level][:, 0] - exact))
+                                 / np.max(np.abs(exact))))
+    return worst
+
+
+@check("kernel-hold-error-columns", quantity="SPA35XS: largest relative departure of the error "
+       "estimate's columns Γerr from the exact response to a force's departure from its hold "
+       "(linear and end-value holds, 3 levels)", source="closed form: quadrature of "
+       "∫ e^{A(h-s)} B_c w(s/h) ds", reference=0.0, unit="", abs_tol=1e-8)
+def _():
+    return max(hold_error_column_departure("lugre"), hold_error_column_departure("coulomb"))
+
+
+def solves(compiled) -> tuple[int, int]:
+    """(steps taken, steps rejected) of the error-controlled kernel on a compiled motor."""
+    grid, part = compiled.grid, compiled.part
+    done = np.zeros(2, dtype=np.int64)
+    time, *_ = integrate_levels(grid.step_set, grid.h_values, grid.time, compiled.levels,
+                                compiled.inputs_midpoints, part.initial_state, part.C_relative,
+                                part.C_relative_position, part.law_ids, part.law_params,
+                                part.normal_force, part.normal_source, compiled.error_weights,
+                                compiled.tolerance, done=done)
+    return time.size - 1, int(done[1])
+
+
+@check("kernel-solves-at-the-fixed-step-accuracy", quantity="SPA35XS periods 1–4: contact "
+       "solves (steps and rejected steps) of the loosest tolerance 1e-3…1e-5 within the "
+       "automatic fixed step's error, over the fixed step's solves", source="error control: "
+       "one solve per step (embedded estimate), long steps while the motor sticks; the fixed "
+       "automatic step against LSODA (rtol 1e-10)", reference=0.5, unit="", abs_tol=0.5,
+       quick=False)
+def _():
+    motor = load_preset("SPA35XS")
+    reference = lsoda_reference(motor)
+    fixed = error_against_reference(motor, PERIODS, reference,
+                                    step=automatic_step(motor, linear_part(motor)))
+    fixed_solves = compile_motor(motor, PERIODS).grid.step_set.size
+    for tolerance in TOLERANCES:
+        error = error_against_reference(motor, PERIODS, reference, tolerance=tolerance)
+        if error <= fixed:
+            taken, rejected = solves(compile_motor(motor, PERIODS, tolerance=tolerance))
+            return Measured((taken + rejected) / fixed_solves,
+                            detail=f"tolerance {tolerance:g}: error {error:.2e} (fixed step "
+                                   f"{fixed:.2e}), {taken} steps + {rejected} rejected, fixed "
+                                   f"step {fixed_solves}")
+    return float("inf")
