@@ -214,8 +214,10 @@ STEP_PREVIOUS, STEP_OLDER, LEVEL = 4, 5, 6
 CONTACT_STATE_ROWS = 7
 BUFFER_FULL = 3
 # An error estimate (per unit base step, O(h²)) below this fraction of the tolerance lets the
-# next step double: the doubled one then stays within the tolerance (4x the estimate).
-COARSEN_BELOW = 0.2
+# next step double: the doubled one then stays within the tolerance (4x the estimate) with a
+# margin. 0.1 took fewer solves for the same error on SPA35XS than 0.2 or 0.35 (fewer rejected
+# doublings) and about as many as 0.05.
+COARSEN_BELOW = 0.1
 
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True, inline="always")
