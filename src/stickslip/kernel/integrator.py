@@ -259,7 +259,9 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     Error control (``tolerance`` finite), an embedded estimate at no extra solve: the step's
     local error is the response Γerr·D of the state to the departure D of each contact force
     from its hold over the step (:func:`_hold_defect`: the force's curvature through the last
-    three step ends for a force held linear, its change for one held constant). Its weighted
+    three step ends for a force held linear, its change for one held constant). A bristle force
+    is then held on that parabola (third order) and D estimates the error of its linear hold
+    (local extrapolation: the error stays below the estimate and falls with it). Its weighted
     size max_i weights_i·|Δx_i| per unit base step (the fraction d of it) above ``tolerance``
     rejects the step, which is halved and taken again; below COARSEN_BELOW·tolerance the next
     step doubles (at a boundary of the doubled step). Where the motor sticks the forces follow
@@ -303,12 +305,23 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     c = np.empty(n_inputs)
     gains = np.zeros((h_values.size, levels, nc))
     gains_x = np.zeros((h_values.size, levels, nc))
+    gains_err = np.zeros((h_values.size, levels, nc))
+    gains_x_err = np.zeros((h_values.size, levels, nc))
     for s in range(h_values.size):
         for l in range(levels):
             for j in range(nc):
                 for i in range(n):
                     gains[s, l, j] += Cv[j, i] * G_hold[s, l, i, j]
                     gains_x[s, l, j] += Cx[j, i] * G_hold[s, l, i, j]
+                    gains_err[s, l, j] += Cv[j, i] * G_err[s, l, i, j]
+                    gains_x_err[s, l, j] += Cx[j, i] * G_err[s, l, i, j]
+    smooth = np.zeros(nc)  # 1: a force held linear, which a third-order hold may refine
+    for j in range(nc):
+        smooth[j] = 0.0 if (law_ids[j] == COULOMB or law_ids[j] == NORMAL_CONTACT
+                            or law_ids[j] == END_STOP) else 1.0
+    G_eff = np.empty((n, nc))
+    gain_eff = np.empty(nc)
+    gain_x_eff = np.empty(nc)
     for j in range(nc):
         velocity[j] = _dot(Cv[j], x)
     t_out[0] = base_time[0]
@@ -333,8 +346,26 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
             tau = position / units
             d = size / units
             h = H / (1 << level)
+            # Under error control a force held linear gets a third-order hold: its parabola
+            # through the last two step ends and the new one, i.e. the linear hold plus
+            # Γerr·D(F1) with D linear in F1 (_hold_defect): weight r = h/(h + h1) on F1 - F0,
+            # the older change F0 - F-1 known. Solved implicitly with the contact.
+            ratio = 0.0
+            older = 0.0
+            if controlled and h1 > 0.0:
+                ratio = h / (h + h1)
+                older = h * h / (h1 * (h + h1))
+            for j in range(nc):
+                w = ratio * smooth[j]
+                gain_eff[j] = gains[s, level, j] + w * gains_err[s, level, j]
+                gain_x_eff[j] = gains_x[s, level, j] + w * gains_x_err[s, level, j]
+                for i in range(n):
+                    G_eff[i, j] = G_hold[s, level, i, j] + w * G_err[s, level, i, j]
             for i in range(n):
                 acc = Ge[s, level, i]
+                for j in range(nc):
+                    acc -= G_err[s, level, i, j] * smooth[j] * older * (forces[0, j]
+                                                                         - forces[1, j])
                 for q in range(n_inputs):
                     acc += (Gp0[s, level, i, q] * (a[q] + (b[q] + c[q] * tau) * tau)
                             + Gp1[s, level, i, q] * (b[q] + 2.0 * c[q] * tau) * d
@@ -346,8 +377,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                 xp[i] = acc
             for j in range(nc):
                 guess[j] = _extrapolated(forces[0, j], forces[1, j], forces[2, j], h, h1, h2)
-            status = _contact_forces(G_hold[s, level], gains[s, level], gains_x[s, level], Cv,
-                                     Cx, xp, h, law_ids, params, normal_force, normal_source,
+            status = _contact_forces(G_eff, gain_eff, gain_x_eff, Cv, Cx, xp, h, law_ids, params, normal_force, normal_source,
                                      velocity, z, forces[0], guess, stuck, new_force, new_z,
                                      new_stuck)
             error = 0.0
@@ -359,7 +389,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     acc = xp[i]
                     estimate = 0.0
                     for j in range(nc):
-                        acc += G_hold[s, level, i, j] * (new_force[j] - forces[0, j])
+                        acc += G_eff[i, j] * (new_force[j] - forces[0, j])
                         estimate += G_err[s, level, i, j] * defect[j]
                     x_new[i] = acc
                     error = max(error, weights[i] * abs(estimate))
