@@ -16,7 +16,8 @@ from stickslip.config import preset_names
 from stickslip.errors import ConfigError
 from stickslip.simulate import run_compiled
 from stickslip.validation import REGISTRY, evaluate
-from stickslip.validation.kernel import error_against_reference, lsoda_reference
+from stickslip.validation.kernel import (error_against_reference,
+                                         hold_error_column_departure, lsoda_reference, solves)
 
 STEP_FACTORS = np.geomspace(0.05, 20.0, 50)
 
@@ -148,3 +149,29 @@ def test_default_tolerance_and_progress_count_the_base_steps():
     x, _, _ = run_compiled(compiled)
     column = compiled.part.state_names.index("moving_velocity")
     np.testing.assert_array_equal(x[:, column], result.dataset["moving_velocity"].values)
+
+
+@pytest.mark.parametrize("law", ["lugre", "coulomb"])
+def test_hold_error_columns_are_the_response_to_the_departure_from_the_hold(law):
+    # Γerr (the embedded error estimate's columns) against quadrature of the exact response to
+    # the force's departure from its hold: σ² - σ held linear (bristle laws), σ - 1 held at the
+    # end value (Coulomb).
+    assert hold_error_column_departure(law) < 1e-8
+
+
+def test_the_embedded_estimate_costs_fewer_solves_than_the_fixed_step_at_a_smaller_error(
+        spa35xs_reference):
+    # One contact solve per step (no step doubling): at the default tolerance the run takes
+    # fewer solves, its rejected steps included, than the automatic fixed step, and errs less.
+    motor, reference = spa35xs_reference
+    taken, rejected = solves(compile_motor(motor, 4, tolerance=DEFAULT_TOLERANCE))
+    assert 0 < rejected < 0.2 * taken  # the estimate rejects a few steps, not most
+    assert taken + rejected < compile_motor(motor, 4).grid.step_set.size
+    h = automatic_step(motor, linear_part(motor))
+    assert (error_against_reference(motor, 4, reference, tolerance=DEFAULT_TOLERANCE)
+            < error_against_reference(motor, 4, reference, step=h))
+
+
+def test_solves_at_the_fixed_step_accuracy_check_passes():
+    outcome = evaluate(REGISTRY["kernel-solves-at-the-fixed-step-accuracy"])
+    assert outcome.status == "pass", outcome
