@@ -193,13 +193,15 @@ def _hold_matrices(part: LinearPart, E: np.ndarray, h: float, q: int, m: int):
     Γ0 = J0, Γ1 = J1/h, Γ2 = 2·J2/h².
     """
     n = part.A.shape[0]
-    Phi = E[:n, :n]
-    G0 = E[:n, n:n + m]
-    G1 = E[:n, n + m:n + 2 * m] / h
-    G2 = E[:n, n + 2 * m:] * (2.0 / (h * h))
+    # E may be a stack (..., N, N) of exponentials, h then broadcast against it (..., 1, 1).
+    Phi = E[..., :n, :n]
+    G0 = E[..., :n, n:n + m]
+    G1 = E[..., :n, n + m:n + 2 * m] / h
+    G2 = E[..., :n, n + 2 * m:] * (2.0 / (h * h))
     non_smooth = np.array([law in (COULOMB, NORMAL_CONTACT, END_STOP) for law in part.law_ids])
-    hold = np.where(non_smooth[None, :], G0[:, q:-1], G1[:, q:-1])
-    return Phi, G0[:, :q], G1[:, :q], G2[:, :q], G0[:, q:-1], hold, G0[:, -1]
+    hold = np.where(non_smooth, G0[..., q:-1], G1[..., q:-1])
+    return (Phi, G0[..., :q], G1[..., :q], G2[..., :q], G0[..., q:-1], hold,
+            G0[..., -1])
 
 
 def discretise(part: LinearPart, h: float):
@@ -216,6 +218,31 @@ def discretise(part: LinearPart, h: float):
     if q == 1:
         drive0, drive1 = drive0[:, 0], drive1[:, 0]
     return Phi, drive0, drive1, contact0, hold, constant
+
+
+def topology_key(part: LinearPart) -> tuple:
+    """What decides the shapes and hold orders of a linear part's discretisation: parts with
+    the same key are discretised together by :func:`discretise_stack`."""
+    M, q, m = _generator(part)
+    return (part.A.shape[0], q, m, part.law_ids.tobytes())
+
+
+def discretise_stack(parts: list[LinearPart], h_values: np.ndarray) -> tuple:
+    """:func:`discretise` of many linear parts of one :func:`topology_key`, each over its own
+    step lengths ``h_values`` (cases, sets): (Φ, Γp0, Γp1, Γc0, Γc_hold, Γe), each stacked
+    (cases, sets, ...), the driving inputs as columns. All the augmented exponentials are
+    taken in one call (:func:`stickslip.expm.expm_stack`)."""
+    from .expm import expm_stack
+
+    h_values = np.asarray(h_values, dtype=float)
+    generators = [_generator(part) for part in parts]
+    _, q, m = generators[0]
+    M = np.stack([g[0] for g in generators])  # (cases, N, N)
+    E = expm_stack(M[:, None] * h_values[:, :, None, None])
+    Phi, drive0, drive1, _, contact0, hold, constant = _hold_matrices(
+        parts[0], E, h_values[:, :, None, None], q, m)
+    return tuple(np.ascontiguousarray(a) for a in (Phi, drive0, drive1, contact0, hold,
+                                                   constant))
 
 
 def discretise_levels(part: LinearPart, h_values, levels: int) -> tuple:

@@ -1,9 +1,22 @@
 """Steady-state speed of many motors at once through the batch kernel.
 
-Each motor runs from rest for enough periods to settle (five decay times of its slowest stuck
-mode) and then ``measure_periods`` more; only the moving mass' position at period boundaries is
-kept, so thousands of design points cost little memory. The motors may differ in anything
-(structure, masses, drive), not only in the drive settings.
+Each motor runs from rest, one drive period at a time, until the moving mass' steps of its last
+``measure_periods`` periods agree within :data:`CONVERGED_SPREAD` (its per-pattern step has
+converged) or, at the latest, for five decay times of its slowest stuck mode and then
+``measure_periods`` more. Only the moving mass' position at period boundaries is kept, so
+thousands of design points cost little memory. The motors may differ in anything (structure,
+masses, drive), not only in the drive settings.
+
+The preparation is shared across the batch instead of compiling each motor on its own
+(:func:`stickslip.compile.compile_motor`): the time grid and the applied voltage are computed
+over three periods once per drive and grid (the grid is periodic; the first two periods hold
+the amplifier's start from 0 V, every later one is the third), and the exact discretisations of
+all the cases of one topology come from one stacked call
+(:func:`stickslip.compile.discretise_stack`). The kernel is the fixed-step stepper of
+:func:`stickslip.simulate.simulate` (``kernel.integrator._run``) chained period by period from
+each period's end state, which is the same run to rounding (a run continues exactly), so a
+case's positions equal ``simulate(motor, periods)``'s at the period ends; cases run in numba's
+threads (``prange``, ``NUMBA_NUM_THREADS``).
 """
 
 from __future__ import annotations
@@ -12,17 +25,34 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit, prange
 
-from ..compile import CompiledMotor, linear_part_key, compile_motor, linear_part, stuck_system
+from ..compile import (_segments, automatic_step, check_amplifier, discretise_stack,
+                       drive_voltage, linear_part, linear_part_key, planned_steps, stuck_system,
+                       time_grid, topology_key)
 from ..errors import AmplifierLimitError, ConfigError
-from ..kernel.integrator import OK, integrate_batch
+from ..kernel import integrator
+from ..kernel.cache import drop_stale_cache
+from ..kernel.integrator import OK, _run
+from ..limits import CASES, STEPS, guard
 from ..motor import Motor
+from ..piezo import slew_corners
 from ..threads import one_blas_thread
+from ..units import expect
+
+drop_stale_cache(__file__, integrator.__file__)
 
 MEASURE_PERIODS = 3
 SETTLING_DECAY_TIMES = 5.0
 MAX_PERIODS = 200
 STEADY_SPREAD = 0.05  # relative spread of the measured steps that still counts as steady
+# A case stops as soon as the relative spread of its last ``measure_periods`` steps is below
+# this: on SPA35XS the mean of such steps is within 0.3 % of the converged step.
+CONVERGED_SPREAD = 0.01
+# Periods whose applied voltage is tabulated on their own: the amplifier's start from 0 V
+# (initial slew windows) reaches into the second period at most; every later period is the
+# third one's.
+LEAD_PERIODS = 2
 
 
 @dataclass(frozen=True)
@@ -38,22 +68,26 @@ class SteadySpeed:
 
 def settling_periods(motor: Motor) -> int:
     """Periods to settle from rest: five decay times of the slowest stuck mode, at least 1."""
-    poles = _stuck_poles(motor)
+    return _settling(_stuck_poles(motor), motor.drive.period)
+
+
+def _settling(poles: np.ndarray, period: float) -> int:
     decaying = -poles.real[poles.real < 0]
     slowest = 1.0 / decaying.min() if decaying.size else 0.0
-    return max(1, math.ceil(SETTLING_DECAY_TIMES * slowest / motor.drive.period))
+    return max(1, math.ceil(SETTLING_DECAY_TIMES * slowest / period))
 
 
 _POLES: dict = {}
 
 
-def _stuck_poles(motor: Motor) -> np.ndarray:
+def _stuck_poles(motor: Motor, part=None) -> np.ndarray:
     """Eigenvalues of the stuck system (the drive does not enter: kept per linear part)."""
     key = linear_part_key(motor)
     poles = _POLES.get(key) if key is not None else None
     if poles is None:
         with one_blas_thread():
-            poles = np.linalg.eigvals(stuck_system(motor, linear_part(motor)))
+            part = linear_part(motor) if part is None else part
+            poles = np.linalg.eigvals(stuck_system(motor, part))
         if key is not None:
             if len(_POLES) >= 32:
                 _POLES.clear()
@@ -61,89 +95,251 @@ def _stuck_poles(motor: Motor) -> np.ndarray:
     return poles
 
 
-def _stack(compiled: list[CompiledMotor]) -> dict:
-    """Pad the compiled cases to common shapes (extra steps are never run)."""
-    count = len(compiled)
-    n = max(c.part.A.shape[0] for c in compiled)
-    nc = max(c.part.law_ids.size for c in compiled)
-    sets = max(c.grid.h_values.size for c in compiled)
-    steps = max(c.grid.step_set.size for c in compiled)
-    inputs = max(c.inputs.reshape(c.inputs.shape[0], -1).shape[1] for c in compiled)
-    cases = {
-        "step_set": np.zeros((count, steps), dtype=np.int64),
-        "n_steps": np.zeros(count, dtype=np.int64),
-        "h_values": np.ones((count, sets)),
-        "Phi": np.zeros((count, sets, n, n)),
-        "Gp0": np.zeros((count, sets, n, inputs)),
-        "Gp1": np.zeros((count, sets, n, inputs)),
-        "Gc0": np.zeros((count, sets, n, nc)),
-        "G_hold": np.zeros((count, sets, n, nc)),
-        "Ge": np.zeros((count, sets, n)),
-        "Cv": np.zeros((count, nc, n)),
-        "Cx": np.zeros((count, nc, n)),
-        "piezo": np.zeros((count, steps + 1, inputs)),
-        "x0": np.zeros((count, n)),
-        "law_ids": np.zeros((count, nc), dtype=np.int64),
-        "params": np.zeros((count, nc, compiled[0].part.law_params.shape[1])),
-        "normal_force": np.ones((count, nc)),
-        "normal_source": np.full((count, nc), -1, dtype=np.int64),
-        "stride": np.zeros(count, dtype=np.int64),
-    }
-    for i, c in enumerate(compiled):
-        ni, nci = c.part.A.shape[0], c.part.law_ids.size
-        si, ki = c.grid.h_values.size, c.grid.step_set.size
-        cases["step_set"][i, :ki] = c.grid.step_set
-        cases["n_steps"][i] = ki
-        cases["h_values"][i, :si] = c.grid.h_values
-        Phi, Gp0, Gp1, Gc0, G_hold, Ge = c.matrices
-        cases["Phi"][i, :si, :ni, :ni] = Phi
-        qi = c.inputs.reshape(ki + 1, -1).shape[1]  # piezo force (+ external slider force)
-        cases["Gp0"][i, :si, :ni, :qi] = Gp0.reshape(si, ni, qi)
-        cases["Gp1"][i, :si, :ni, :qi] = Gp1.reshape(si, ni, qi)
-        cases["Gc0"][i, :si, :ni, :nci] = Gc0
-        cases["G_hold"][i, :si, :ni, :nci] = G_hold
-        cases["Ge"][i, :si, :ni] = Ge
-        cases["Cv"][i, :nci, :ni] = c.part.C_relative
-        cases["Cx"][i, :nci, :ni] = c.part.C_relative_position
-        cases["x0"][i, :ni] = c.part.initial_state
-        cases["normal_source"][i, :nci] = c.part.normal_source
-        cases["piezo"][i, :ki + 1, :qi] = c.inputs.reshape(ki + 1, qi)
-        cases["law_ids"][i, :nci] = c.part.law_ids
-        cases["params"][i, :nci] = c.part.law_params
-        cases["normal_force"][i, :nci] = c.part.normal_force
-        cases["stride"][i] = c.grid.steps_per_period
-    return cases
+@njit(parallel=True, cache=True)
+def _run_periods(step_set, steps_per_period, tables, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge,
+                 Cv, Cx, piezo, x0, law_ids, params, normal_force, normal_source, position,
+                 limit, measure, converged_spread, positions, periods, status, failed):
+    """Each case (prange) one period at a time from rest (``_run`` chained by its end state),
+    the moving mass' position at each period's end into ``positions``, until its last
+    ``measure`` steps agree within ``converged_spread`` or ``limit`` periods are run."""
+    count, n = x0.shape
+    nc = law_ids.shape[1]
+    for c in prange(count):
+        per = steps_per_period[c]
+        contact_state = np.zeros((4, nc))
+        stuck = np.ones(nc, dtype=np.bool_)
+        x = x0[c].copy()
+        x_end = np.empty(n)
+        x_out = np.empty((2, n))
+        force_out = np.empty((2, nc))
+        z_out = np.empty((2, nc))
+        done = np.zeros(1, dtype=np.int64)
+        positions[c, 0] = x[position[c]]
+        for p in range(limit[c]):
+            table = min(p, tables[c] - 1)
+            outcome, k = _run(step_set[c, :per], per, h_values[c], Phi[c], Gp0[c], Gp1[c],
+                              Gc0[c], G_hold[c], Ge[c], Cv[c], Cx[c], piezo[c, table, :per + 1],
+                              x, law_ids[c], params[c], normal_force[c], normal_source[c], per,
+                              x_out, force_out, z_out, contact_state, stuck, x_end, done)
+            if outcome != OK:
+                status[c] = outcome
+                failed[c] = p * per + k
+                break
+            x[:] = x_end
+            positions[c, p + 1] = x[position[c]]
+            periods[c] = p + 1
+            if p + 1 > measure:  # the first period (from rest) is never measured
+                low, high, total = np.inf, -np.inf, 0.0
+                for j in range(p + 1 - measure, p + 1):
+                    step = positions[c, j + 1] - positions[c, j]
+                    low, high, total = min(low, step), max(high, step), total + step
+                if high - low < converged_spread * max(abs(total / measure), 1e-15):
+                    break
 
 
-def steady_speeds(motors: list[Motor], measure_periods: int = MEASURE_PERIODS) -> list[SteadySpeed]:
-    """Steady-state mean speed of each motor (one batch-kernel call for all)."""
-    results: list[SteadySpeed | None] = [None] * len(motors)
-    compiled, where, periods = [], [], []
+def _hashable(key):
+    try:
+        hash(key)
+    except TypeError:
+        return None
+    return key
+
+
+class _Shared:
+    """What cases of one drive share: amplifier check, slew corners, grid and voltage tables."""
+
+    def __init__(self):
+        self.amplifier, self.corners, self.tables = {}, {}, {}
+
+    def check_amplifier(self, motor: Motor) -> None:
+        key = _hashable((motor.drive, motor.amplifier, motor.actuator.capacitance))
+        if key is None:
+            return check_amplifier(motor)
+        if key not in self.amplifier:
+            try:
+                check_amplifier(motor)
+                self.amplifier[key] = None
+            except AmplifierLimitError as error:
+                self.amplifier[key] = error
+        if self.amplifier[key] is not None:
+            raise self.amplifier[key]
+
+    def grid_and_voltage(self, motor: Motor, h: float, periods: int):
+        """The time grid over ``periods`` periods at step ``h`` and the applied voltage on it
+        (compile.time_grid, compile.drive_voltage), shared by the cases whose segments of a
+        period get the same step counts (then the grids are the same)."""
+        drive, amplifier, capacitance = motor.drive, motor.amplifier, motor.actuator.capacitance
+        drive_key = _hashable((drive, amplifier, capacitance))
+        corners = self.corners.get(drive_key) if drive_key is not None else None
+        if corners is None:
+            corners = slew_corners(drive, amplifier, capacitance)
+            if drive_key is not None:
+                self.corners[drive_key] = corners
+        counts = _segments(drive, h, corners)[1]
+        key = None if drive_key is None else (drive_key, periods, counts.tobytes())
+        shared = self.tables.get(key) if key is not None else None
+        if shared is None:
+            grid = time_grid(drive, periods, h, corners)
+            shared = grid, drive_voltage(motor, grid)[1]
+            if key is not None:
+                self.tables[key] = shared
+        return shared
+
+
+@dataclass
+class _Case:
+    index: int
+    motor: Motor
+    part: object
+    grid: object
+    inputs: np.ndarray  # (tables, steps per period + 1, driving inputs)
+    limit: int
+
+
+def _prepare(motors, measure_periods: int, results: list) -> list[_Case]:
+    """Linear part, step, grid and input tables of each case; a case that cannot run gets its
+    result in ``results`` here (amplifier, configuration)."""
+    shared, cases = _Shared(), []
     for index, motor in enumerate(motors):
-        total = min(MAX_PERIODS, settling_periods(motor) + measure_periods)
+        expect(motor, Motor, f"motors[{index}]")
         try:
-            compiled.append(compile_motor(motor, total))
+            shared.check_amplifier(motor)
+            part = linear_part(motor)
+            limit = min(MAX_PERIODS, _settling(_stuck_poles(motor, part), motor.drive.period)
+                        + measure_periods)
+            h = automatic_step(motor, part)
+            guard(STEPS, planned_steps(motor.drive, limit, h),
+                  f"motors[{index}]: {limit} periods at a step of {h:.3g} s")
+            external = part.B_external is not None
+            # A time-varying external load is not periodic: each period gets its own table.
+            tables = limit if external else LEAD_PERIODS + 1
+            grid, voltage = shared.grid_and_voltage(motor, h, tables)
+            piezo = motor.actuator.piezo_force(voltage, motor.drive.amplitude)
+            inputs = piezo[:, None]
+            if external:
+                inputs = np.column_stack([piezo, motor.slider.load.external_force(grid.time)])
         except AmplifierLimitError:
             results[index] = SteadySpeed(math.nan, math.nan, False, 0, "amplifier")
             continue
         except ConfigError as error:
             results[index] = SteadySpeed(math.nan, math.nan, False, 0, str(error))
             continue
-        where.append(index)
-        periods.append(total)
-    if compiled:
-        rows = max(periods) + 1
-        x, _, _, status, _ = integrate_batch(_stack(compiled), rows)
-        for k, index in enumerate(where):
-            c = compiled[k]
-            if status[k] != OK:
-                results[index] = SteadySpeed(math.nan, math.nan, False, periods[k],
-                                             "simulation failed")
-                continue
-            position = x[k, : periods[k] + 1, c.part.A.shape[0] - 2]
-            steps = np.diff(position[-measure_periods - 1:])
-            mean_step = float(np.mean(steps))
-            spread = float(np.ptp(steps)) / max(abs(mean_step), 1e-15)
-            results[index] = SteadySpeed(mean_step / motors[index].drive.period, mean_step,
-                                         bool(spread < STEADY_SPREAD), periods[k], "ok")
+        per = grid.steps_per_period
+        rows = np.arange(tables)[:, None] * per + np.arange(per + 1)[None, :]
+        cases.append(_Case(index, motor, part, grid, inputs[rows], limit))
+    return cases
+
+
+def _stack(cases: list[_Case]) -> dict:
+    """Padded arrays of all the cases (extra steps, sets, states are never used), with the
+    discretisations of each topology from one stacked call."""
+    count = len(cases)
+    n = max(c.part.A.shape[0] for c in cases)
+    nc = max(c.part.law_ids.size for c in cases)
+    sets = max(c.grid.h_values.size for c in cases)
+    per = max(c.grid.steps_per_period for c in cases)
+    tables = max(c.inputs.shape[0] for c in cases)
+    q = max(c.inputs.shape[2] for c in cases)
+    arrays = {
+        "step_set": np.zeros((count, per), dtype=np.int64),
+        "steps_per_period": np.zeros(count, dtype=np.int64),
+        "tables": np.zeros(count, dtype=np.int64),
+        "h_values": np.ones((count, sets)),
+        "Phi": np.zeros((count, sets, n, n)),
+        "Gp0": np.zeros((count, sets, n, q)),
+        "Gp1": np.zeros((count, sets, n, q)),
+        "Gc0": np.zeros((count, sets, n, nc)),
+        "G_hold": np.zeros((count, sets, n, nc)),
+        "Ge": np.zeros((count, sets, n)),
+        "Cv": np.zeros((count, nc, n)),
+        "Cx": np.zeros((count, nc, n)),
+        "piezo": np.zeros((count, tables, per + 1, q)),
+        "x0": np.zeros((count, n)),
+        "law_ids": np.zeros((count, nc), dtype=np.int64),
+        "params": np.zeros((count, nc, cases[0].part.law_params.shape[1])),
+        "normal_force": np.ones((count, nc)),
+        "normal_source": np.full((count, nc), -1, dtype=np.int64),
+        "position": np.zeros(count, dtype=np.int64),
+        "limit": np.zeros(count, dtype=np.int64),
+    }
+    topologies: dict = {}
+    for i, c in enumerate(cases):
+        ni, nci, ki = c.part.A.shape[0], c.part.law_ids.size, c.grid.steps_per_period
+        ti, _, qi = c.inputs.shape
+        arrays["step_set"][i, :ki] = c.grid.step_set[:ki]
+        arrays["steps_per_period"][i] = ki
+        arrays["tables"][i] = ti
+        arrays["h_values"][i, :c.grid.h_values.size] = c.grid.h_values
+        arrays["Cv"][i, :nci, :ni] = c.part.C_relative
+        arrays["Cx"][i, :nci, :ni] = c.part.C_relative_position
+        arrays["x0"][i, :ni] = c.part.initial_state
+        arrays["piezo"][i, :ti, :ki + 1, :qi] = c.inputs
+        arrays["law_ids"][i, :nci] = c.part.law_ids
+        arrays["params"][i, :nci] = c.part.law_params
+        arrays["normal_force"][i, :nci] = c.part.normal_force
+        arrays["normal_source"][i, :nci] = c.part.normal_source
+        arrays["position"][i] = c.part.state_names.index("moving_displacement")
+        arrays["limit"][i] = c.limit
+        topologies.setdefault(topology_key(c.part), []).append(i)
+    for members in topologies.values():
+        first = cases[members[0]]
+        ni, nci, qi = first.part.A.shape[0], first.part.law_ids.size, first.inputs.shape[2]
+        # Padded sets repeat the case's first step length (valid, never used).
+        h = arrays["h_values"][members]
+        for row, i in enumerate(members):
+            h[row, cases[i].grid.h_values.size:] = cases[i].grid.h_values[0]
+        Phi, Gp0, Gp1, Gc0, G_hold, Ge = discretise_stack([cases[i].part for i in members], h)
+        arrays["Phi"][members, :, :ni, :ni] = Phi
+        arrays["Gp0"][members, :, :ni, :qi] = Gp0
+        arrays["Gp1"][members, :, :ni, :qi] = Gp1
+        arrays["Gc0"][members, :, :ni, :nci] = Gc0
+        arrays["G_hold"][members, :, :ni, :nci] = G_hold
+        arrays["Ge"][members, :, :ni] = Ge
+    return arrays
+
+
+def period_positions(motors: list[Motor], measure_periods: int = MEASURE_PERIODS,
+                     converged_spread: float = CONVERGED_SPREAD):
+    """The batch run: (cases that ran, positions (cases, periods + 1) of the moving mass at
+    the period ends [m], periods run, kernel status, failed step, results of the cases that
+    could not run) — what :func:`steady_speeds` reduces."""
+    if isinstance(measure_periods, bool) or not isinstance(measure_periods, int) \
+            or measure_periods < 1:
+        raise ConfigError(f"measure_periods must be an integer >= 1, got {measure_periods!r:.40}")
+    motors = list(motors)
+    guard(CASES, len(motors), "motors")
+    results: list[SteadySpeed | None] = [None] * len(motors)
+    with one_blas_thread():
+        cases = _prepare(motors, measure_periods, results)
+        if not cases:
+            return cases, np.zeros((0, 1)), np.zeros(0, dtype=np.int64), np.zeros(0, np.int64), \
+                np.zeros(0, np.int64), results
+        arrays = _stack(cases)
+    count = len(cases)
+    positions = np.full((count, int(arrays["limit"].max()) + 1), np.nan)
+    periods = np.zeros(count, dtype=np.int64)
+    status = np.zeros(count, dtype=np.int64)
+    failed = np.zeros(count, dtype=np.int64)
+    _run_periods(arrays["step_set"], arrays["steps_per_period"], arrays["tables"],
+                 arrays["h_values"], arrays["Phi"], arrays["Gp0"], arrays["Gp1"], arrays["Gc0"],
+                 arrays["G_hold"], arrays["Ge"], arrays["Cv"], arrays["Cx"], arrays["piezo"],
+                 arrays["x0"], arrays["law_ids"], arrays["params"], arrays["normal_force"],
+                 arrays["normal_source"], arrays["position"], arrays["limit"], measure_periods,
+                 float(converged_spread), positions, periods, status, failed)
+    return cases, positions, periods, status, failed, results
+
+
+def steady_speeds(motors: list[Motor], measure_periods: int = MEASURE_PERIODS) -> list[SteadySpeed]:
+    """Steady-state mean speed of each motor (one batch-kernel call for all)."""
+    cases, positions, periods, status, _, results = period_positions(motors, measure_periods)
+    for k, case in enumerate(cases):
+        if status[k] != OK:
+            results[case.index] = SteadySpeed(math.nan, math.nan, False, int(periods[k]),
+                                              "simulation failed")
+            continue
+        steps = np.diff(positions[k, periods[k] - measure_periods:periods[k] + 1])
+        mean_step = float(np.mean(steps))
+        spread = float(np.ptp(steps)) / max(abs(mean_step), 1e-15)
+        results[case.index] = SteadySpeed(mean_step / case.motor.drive.period, mean_step,
+                                          bool(spread < STEADY_SPREAD), int(periods[k]), "ok")
     return results
