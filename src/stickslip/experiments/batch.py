@@ -21,15 +21,17 @@ threads (``prange``, ``NUMBA_NUM_THREADS``).
 
 from __future__ import annotations
 
+import concurrent.futures
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 from numba import njit, prange
 
 from ..compile import (_segments, automatic_step, check_amplifier, discretise_stack,
-                       drive_voltage, linear_part, linear_part_key, planned_steps, stuck_system,
-                       time_grid, topology_key)
+                       drive_voltage, linear_part, linear_part_key, stuck_system, time_grid,
+                       topology_key)
 from ..errors import AmplifierLimitError, ConfigError
 from ..kernel import integrator
 from ..kernel.cache import drop_stale_cache
@@ -95,7 +97,7 @@ def _stuck_poles(motor: Motor, part=None) -> np.ndarray:
     return poles
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, nogil=True)
 def _run_periods(step_set, steps_per_period, tables, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge,
                  Cv, Cx, piezo, x0, law_ids, params, normal_force, normal_source, position,
                  limit, measure, converged_spread, positions, periods, status, failed):
@@ -146,10 +148,11 @@ def _hashable(key):
 
 
 class _Shared:
-    """What cases of one drive share: amplifier check, slew corners, grid and voltage tables."""
+    """What cases of one drive share: amplifier check, segments of a period, grid and voltage
+    tables."""
 
     def __init__(self):
-        self.amplifier, self.corners, self.tables = {}, {}, {}
+        self.amplifier, self.segments, self.tables = {}, {}, {}
 
     def check_amplifier(self, motor: Motor) -> None:
         key = _hashable((motor.drive, motor.amplifier, motor.actuator.capacitance))
@@ -164,22 +167,28 @@ class _Shared:
         if self.amplifier[key] is not None:
             raise self.amplifier[key]
 
-    def grid_and_voltage(self, motor: Motor, h: float, periods: int):
-        """The time grid over ``periods`` periods at step ``h`` and the applied voltage on it
-        (compile.time_grid, compile.drive_voltage), shared by the cases whose segments of a
-        period get the same step counts (then the grids are the same)."""
+    def step_counts(self, motor: Motor, h: float):
+        """(drive key, slew corners, steps of each segment of a period at step ``h``), as
+        compile.time_grid counts them."""
         drive, amplifier, capacitance = motor.drive, motor.amplifier, motor.actuator.capacitance
-        drive_key = _hashable((drive, amplifier, capacitance))
-        corners = self.corners.get(drive_key) if drive_key is not None else None
-        if corners is None:
+        key = _hashable((drive, amplifier, capacitance))
+        known = self.segments.get(key) if key is not None else None
+        if known is None:
             corners = slew_corners(drive, amplifier, capacitance)
-            if drive_key is not None:
-                self.corners[drive_key] = corners
-        counts = _segments(drive, h, corners)[1]
-        key = None if drive_key is None else (drive_key, periods, counts.tobytes())
+            known = corners, _segments(drive, drive.period, corners)[0]
+            if key is not None:
+                self.segments[key] = known
+        corners, lengths = known
+        return key, corners, np.maximum(1.0, np.ceil(lengths / h - 1e-9))  # as _segments
+
+    def grid_and_voltage(self, motor: Motor, h: float, periods: int, key, corners, counts):
+        """The time grid over ``periods`` periods at step ``h`` and the applied voltage on it
+        (compile.time_grid, compile.drive_voltage), shared by the cases of one drive whose
+        segments get the same step counts (then their grids are the same)."""
+        key = None if key is None else (key, periods, counts.tobytes())
         shared = self.tables.get(key) if key is not None else None
         if shared is None:
-            grid = time_grid(drive, periods, h, corners)
+            grid = time_grid(motor.drive, periods, h, corners)
             shared = grid, drive_voltage(motor, grid)[1]
             if key is not None:
                 self.tables[key] = shared
@@ -196,31 +205,52 @@ class _Case:
     limit: int
 
 
+def _settling_limits(motors, parts, measure_periods: int) -> list[int]:
+    """Periods each case may run: :func:`settling_periods` + ``measure_periods`` (at most
+    MAX_PERIODS), the stuck systems' eigenvalues of each state size in one stacked call."""
+    systems = [stuck_system(motor, part) for motor, part in zip(motors, parts)]
+    limits = [0] * len(motors)
+    for size in {a.shape[0] for a in systems}:
+        members = [i for i, a in enumerate(systems) if a.shape[0] == size]
+        poles = np.linalg.eigvals(np.stack([systems[i] for i in members]))
+        for row, i in enumerate(members):
+            limits[i] = min(MAX_PERIODS, _settling(poles[row], motors[i].drive.period)
+                            + measure_periods)
+    return limits
+
+
 def _prepare(motors, measure_periods: int, results: list) -> list[_Case]:
     """Linear part, step, grid and input tables of each case; a case that cannot run gets its
     result in ``results`` here (amplifier, configuration)."""
-    shared, cases = _Shared(), []
+    shared, ready = _Shared(), []
     for index, motor in enumerate(motors):
         expect(motor, Motor, f"motors[{index}]")
         try:
             shared.check_amplifier(motor)
-            part = linear_part(motor)
-            limit = min(MAX_PERIODS, _settling(_stuck_poles(motor, part), motor.drive.period)
-                        + measure_periods)
+            ready.append((index, motor, linear_part(motor)))
+        except AmplifierLimitError:
+            results[index] = SteadySpeed(math.nan, math.nan, False, 0, "amplifier")
+        except ConfigError as error:
+            results[index] = SteadySpeed(math.nan, math.nan, False, 0, str(error))
+    if not ready:
+        return []
+    indices, motors, parts = zip(*ready)
+    cases = []
+    for index, motor, part, limit in zip(indices, motors, parts,
+                                         _settling_limits(motors, parts, measure_periods)):
+        try:
             h = automatic_step(motor, part)
-            guard(STEPS, planned_steps(motor.drive, limit, h),
+            key, corners, counts = shared.step_counts(motor, h)
+            guard(STEPS, limit * float(counts.sum()),  # = compile.planned_steps
                   f"motors[{index}]: {limit} periods at a step of {h:.3g} s")
             external = part.B_external is not None
             # A time-varying external load is not periodic: each period gets its own table.
             tables = limit if external else LEAD_PERIODS + 1
-            grid, voltage = shared.grid_and_voltage(motor, h, tables)
+            grid, voltage = shared.grid_and_voltage(motor, h, tables, key, corners, counts)
             piezo = motor.actuator.piezo_force(voltage, motor.drive.amplitude)
             inputs = piezo[:, None]
             if external:
                 inputs = np.column_stack([piezo, motor.slider.load.external_force(grid.time)])
-        except AmplifierLimitError:
-            results[index] = SteadySpeed(math.nan, math.nan, False, 0, "amplifier")
-            continue
         except ConfigError as error:
             results[index] = SteadySpeed(math.nan, math.nan, False, 0, str(error))
             continue
@@ -231,26 +261,19 @@ def _prepare(motors, measure_periods: int, results: list) -> list[_Case]:
 
 
 def _stack(cases: list[_Case]) -> dict:
-    """Padded arrays of all the cases (extra steps, sets, states are never used), with the
-    discretisations of each topology from one stacked call."""
+    """Arrays of cases of one topology (compile.topology_key), padded to common step counts,
+    step sets and tables (never used), with their discretisations from one stacked call."""
     count = len(cases)
-    n = max(c.part.A.shape[0] for c in cases)
-    nc = max(c.part.law_ids.size for c in cases)
+    n, nc = cases[0].part.A.shape[0], cases[0].part.law_ids.size
     sets = max(c.grid.h_values.size for c in cases)
     per = max(c.grid.steps_per_period for c in cases)
     tables = max(c.inputs.shape[0] for c in cases)
-    q = max(c.inputs.shape[2] for c in cases)
+    q = cases[0].inputs.shape[2]
     arrays = {
         "step_set": np.zeros((count, per), dtype=np.int64),
         "steps_per_period": np.zeros(count, dtype=np.int64),
         "tables": np.zeros(count, dtype=np.int64),
         "h_values": np.ones((count, sets)),
-        "Phi": np.zeros((count, sets, n, n)),
-        "Gp0": np.zeros((count, sets, n, q)),
-        "Gp1": np.zeros((count, sets, n, q)),
-        "Gc0": np.zeros((count, sets, n, nc)),
-        "G_hold": np.zeros((count, sets, n, nc)),
-        "Ge": np.zeros((count, sets, n)),
         "Cv": np.zeros((count, nc, n)),
         "Cx": np.zeros((count, nc, n)),
         "piezo": np.zeros((count, tables, per + 1, q)),
@@ -262,59 +285,36 @@ def _stack(cases: list[_Case]) -> dict:
         "position": np.zeros(count, dtype=np.int64),
         "limit": np.zeros(count, dtype=np.int64),
     }
-    topologies: dict = {}
     for i, c in enumerate(cases):
-        ni, nci, ki = c.part.A.shape[0], c.part.law_ids.size, c.grid.steps_per_period
-        ti, _, qi = c.inputs.shape
+        ki, ti = c.grid.steps_per_period, c.inputs.shape[0]
         arrays["step_set"][i, :ki] = c.grid.step_set[:ki]
         arrays["steps_per_period"][i] = ki
         arrays["tables"][i] = ti
         arrays["h_values"][i, :c.grid.h_values.size] = c.grid.h_values
-        arrays["Cv"][i, :nci, :ni] = c.part.C_relative
-        arrays["Cx"][i, :nci, :ni] = c.part.C_relative_position
-        arrays["x0"][i, :ni] = c.part.initial_state
-        arrays["piezo"][i, :ti, :ki + 1, :qi] = c.inputs
-        arrays["law_ids"][i, :nci] = c.part.law_ids
-        arrays["params"][i, :nci] = c.part.law_params
-        arrays["normal_force"][i, :nci] = c.part.normal_force
-        arrays["normal_source"][i, :nci] = c.part.normal_source
+        arrays["Cv"][i] = c.part.C_relative
+        arrays["Cx"][i] = c.part.C_relative_position
+        arrays["x0"][i] = c.part.initial_state
+        arrays["piezo"][i, :ti, :ki + 1] = c.inputs
+        arrays["law_ids"][i] = c.part.law_ids
+        arrays["params"][i] = c.part.law_params
+        arrays["normal_force"][i] = c.part.normal_force
+        arrays["normal_source"][i] = c.part.normal_source
         arrays["position"][i] = c.part.state_names.index("moving_displacement")
         arrays["limit"][i] = c.limit
-        topologies.setdefault(topology_key(c.part), []).append(i)
-    for members in topologies.values():
-        first = cases[members[0]]
-        ni, nci, qi = first.part.A.shape[0], first.part.law_ids.size, first.inputs.shape[2]
         # Padded sets repeat the case's first step length (valid, never used).
-        h = arrays["h_values"][members]
-        for row, i in enumerate(members):
-            h[row, cases[i].grid.h_values.size:] = cases[i].grid.h_values[0]
-        Phi, Gp0, Gp1, Gc0, G_hold, Ge = discretise_stack([cases[i].part for i in members], h)
-        arrays["Phi"][members, :, :ni, :ni] = Phi
-        arrays["Gp0"][members, :, :ni, :qi] = Gp0
-        arrays["Gp1"][members, :, :ni, :qi] = Gp1
-        arrays["Gc0"][members, :, :ni, :nci] = Gc0
-        arrays["G_hold"][members, :, :ni, :nci] = G_hold
-        arrays["Ge"][members, :, :ni] = Ge
+        arrays["h_values"][i, c.grid.h_values.size:] = c.grid.h_values[0]
+    matrices = discretise_stack([c.part for c in cases], arrays["h_values"])
+    for name, value in zip(("Phi", "Gp0", "Gp1", "Gc0", "G_hold", "Ge"), matrices):
+        arrays[name] = value
     return arrays
 
 
-def period_positions(motors: list[Motor], measure_periods: int = MEASURE_PERIODS,
-                     converged_spread: float = CONVERGED_SPREAD):
-    """The batch run: (cases that ran, positions (cases, periods + 1) of the moving mass at
-    the period ends [m], periods run, kernel status, failed step, results of the cases that
-    could not run) — what :func:`steady_speeds` reduces."""
-    if isinstance(measure_periods, bool) or not isinstance(measure_periods, int) \
-            or measure_periods < 1:
-        raise ConfigError(f"measure_periods must be an integer >= 1, got {measure_periods!r:.40}")
-    motors = list(motors)
-    guard(CASES, len(motors), "motors")
-    results: list[SteadySpeed | None] = [None] * len(motors)
-    with one_blas_thread():
-        cases = _prepare(motors, measure_periods, results)
-        if not cases:
-            return cases, np.zeros((0, 1)), np.zeros(0, dtype=np.int64), np.zeros(0, np.int64), \
-                np.zeros(0, np.int64), results
-        arrays = _stack(cases)
+# Cases prepared (Python, one core) while the kernel runs the previous chunk in its threads.
+CHUNK = 200
+
+
+def _run_chunk(cases: list[_Case], arrays: dict, measure_periods: int,
+               converged_spread: float):
     count = len(cases)
     positions = np.full((count, int(arrays["limit"].max()) + 1), np.nan)
     periods = np.zeros(count, dtype=np.int64)
@@ -325,21 +325,77 @@ def period_positions(motors: list[Motor], measure_periods: int = MEASURE_PERIODS
                  arrays["G_hold"], arrays["Ge"], arrays["Cv"], arrays["Cx"], arrays["piezo"],
                  arrays["x0"], arrays["law_ids"], arrays["params"], arrays["normal_force"],
                  arrays["normal_source"], arrays["position"], arrays["limit"], measure_periods,
-                 float(converged_spread), positions, periods, status, failed)
-    return cases, positions, periods, status, failed, results
+                 converged_spread, positions, periods, status, failed)
+    return cases, positions, periods, status
 
 
-def steady_speeds(motors: list[Motor], measure_periods: int = MEASURE_PERIODS) -> list[SteadySpeed]:
-    """Steady-state mean speed of each motor (one batch-kernel call for all)."""
-    cases, positions, periods, status, _, results = period_positions(motors, measure_periods)
-    for k, case in enumerate(cases):
-        if status[k] != OK:
-            results[case.index] = SteadySpeed(math.nan, math.nan, False, int(periods[k]),
-                                              "simulation failed")
-            continue
-        steps = np.diff(positions[k, periods[k] - measure_periods:periods[k] + 1])
-        mean_step = float(np.mean(steps))
-        spread = float(np.ptp(steps)) / max(abs(mean_step), 1e-15)
-        results[case.index] = SteadySpeed(mean_step / case.motor.drive.period, mean_step,
-                                          bool(spread < STEADY_SPREAD), int(periods[k]), "ok")
+def _batch_runs(motors, measure_periods: int, converged_spread: float, results: list):
+    """Yield (cases, positions, periods, status) chunk by chunk; the next chunk is prepared
+    while the kernel (which releases the GIL) runs this one."""
+    if isinstance(measure_periods, bool) or not isinstance(measure_periods, int) \
+            or measure_periods < 1:
+        raise ConfigError(f"measure_periods must be an integer >= 1, got {measure_periods!r:.40}")
+    if isinstance(converged_spread, bool) or not isinstance(converged_spread, numbers.Real) \
+            or not 0.0 <= converged_spread < 1.0:
+        raise ConfigError(f"converged_spread must be in [0, 1), got {converged_spread!r:.40}")
+    spread = float(converged_spread)
+    guard(CASES, len(motors), "motors")
+    with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+        running = None
+        for first in range(0, len(motors), CHUNK):
+            chunk = motors[first:first + CHUNK]
+            part_results = [None] * len(chunk)
+            with one_blas_thread():
+                cases = _prepare(chunk, measure_periods, part_results)
+                # One kernel call per topology: padding a contact would run a law on zeros.
+                groups: dict = {}
+                for case in cases:
+                    case.index += first
+                    groups.setdefault(topology_key(case.part), []).append(case)
+                stacked = [(group, _stack(group)) for group in groups.values()]
+            results[first:first + len(chunk)] = part_results
+            for group, arrays in stacked:
+                if running is not None:
+                    yield running.result()
+                running = pool.submit(_run_chunk, group, arrays, measure_periods, spread)
+        if running is not None:
+            yield running.result()
+
+
+def period_positions(motors: list[Motor], measure_periods: int = MEASURE_PERIODS,
+                     converged_spread: float = CONVERGED_SPREAD) -> list[np.ndarray | None]:
+    """The moving mass' position [m] at each period end of each motor's batch run (periods
+    run + 1 values from rest, the run stopped as :func:`steady_speeds` stops it), None for a
+    motor that could not run or whose run failed."""
+    motors = list(motors)
+    results: list = [None] * len(motors)
+    out: list[np.ndarray | None] = [None] * len(motors)
+    for cases, positions, periods, status in _batch_runs(motors, measure_periods,
+                                                         converged_spread, results):
+        for k, case in enumerate(cases):
+            if status[k] == OK:
+                out[case.index] = positions[k, :periods[k] + 1].copy()
+    return out
+
+
+def steady_speeds(motors: list[Motor], measure_periods: int = MEASURE_PERIODS,
+                  converged_spread: float = CONVERGED_SPREAD) -> list[SteadySpeed]:
+    """Steady-state mean speed of each motor: each runs from rest until its last
+    ``measure_periods`` steps agree within ``converged_spread`` (0: never earlier than the
+    settling bound of :func:`settling_periods`), all in the batch kernel."""
+    motors = list(motors)
+    results: list[SteadySpeed | None] = [None] * len(motors)
+    for cases, positions, periods, status in _batch_runs(motors, measure_periods,
+                                                         converged_spread, results):
+        for k, case in enumerate(cases):
+            if status[k] != OK:
+                results[case.index] = SteadySpeed(math.nan, math.nan, False, int(periods[k]),
+                                                  "simulation failed")
+                continue
+            steps = np.diff(positions[k, periods[k] - measure_periods:periods[k] + 1])
+            mean_step = float(np.mean(steps))
+            spread = float(np.ptp(steps)) / max(abs(mean_step), 1e-15)
+            results[case.index] = SteadySpeed(mean_step / case.motor.drive.period, mean_step,
+                                              bool(spread < STEADY_SPREAD), int(periods[k]),
+                                              "ok")
     return results
