@@ -15,8 +15,9 @@ Sections (medians; the machine's cores are shared, so ratios within one run are 
   patterns at the coarsest step accepted (10 per pattern: the memory of 10^6 patterns in
   seconds); target a 10^6-pattern run in <= 300 MB;
 * ``batch``: 1000 heterogeneous motors (moving mass, preload, actuator stiffness ±20 %), steady
-  speeds through the batch kernel, against ``simulate`` one by one (baseline); target
-  >= 1000 runs/s;
+  speeds through the batch kernel, against ``simulate`` one by one (baseline), with the cost
+  per case before (``compile_motor`` + kernel per case) and after (shared preparation,
+  stacked discretisation, kernel) and the kernel's floor; target >= 1000 runs/s;
 * ``map``: the 100 × 100 map, both directions, 2 workers, brute force and shooting, against
   a 20 × 20 subset run with the workers' BLAS threads left as they were (baseline, scaled);
   target <= 20 s;
@@ -160,25 +161,68 @@ def _variants(count: int, seed: int = 11):
 def bench_batch(count: int = 1000) -> None:
     import numba
 
-    from stickslip.experiments.batch import steady_speeds
-    from stickslip.simulate import simulate
+    from stickslip.experiments import batch
+    from stickslip.simulate import run_compiled, simulate
+    from stickslip.threads import one_blas_thread
 
     motors = _variants(count)
-    numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
-    steady_speeds(motors[:4])
+    threads = min(2, numba.config.NUMBA_NUM_THREADS)
+    batch.steady_speeds(motors[:4])  # compiled kernels loaded
+    rates = {}
+    for used in sorted({1, threads}):
+        numba.set_num_threads(used)
+        start = time.perf_counter()
+        results = batch.steady_speeds(motors)
+        rates[used] = count / (time.perf_counter() - start)
+    periods = [r.periods for r in results]
+    bound = [min(batch.MAX_PERIODS, batch.settling_periods(m) + batch.MEASURE_PERIODS)
+             for m in motors]
+    # Per case, after: the stages of steady_speeds on one thread.
+    numba.set_num_threads(1)
+    with one_blas_thread():
+        start = time.perf_counter()
+        cases = batch._prepare(motors, batch.MEASURE_PERIODS, [None] * count)
+        prepare = (time.perf_counter() - start) / count
+        start = time.perf_counter()
+        arrays = batch._stack(cases)
+        stack = (time.perf_counter() - start) / count
     start = time.perf_counter()
-    results = steady_speeds(motors)
-    elapsed = time.perf_counter() - start
-    periods = statistics.median(r.periods for r in results)
+    batch._run_chunk(cases, arrays, batch.MEASURE_PERIODS, batch.CONVERGED_SPREAD)
+    kernel = (time.perf_counter() - start) / count
+    steps = sum(p * c.grid.steps_per_period for p, c in zip(periods, cases))
+    # Per case, before (the batch API compiled each case for its whole run): compile_motor,
+    # and the same fixed-step stepper on its arrays (simulate's kernel call, no Dataset).
     sample = motors[:40]
+    start = time.perf_counter()
+    compiled = [compile_motor(m, b) for m, b in zip(sample, bound)]
+    compile_each = (time.perf_counter() - start) / len(sample)
+    run_compiled(compiled[0])
+    start = time.perf_counter()
+    for c in compiled:
+        run_compiled(c)
+    kernel_each = (time.perf_counter() - start) / len(sample)
+    # Baseline: simulate one by one, each for the periods its batch case ran.
     simulate(sample[0], 2)
     start = time.perf_counter()
     for motor, result in zip(sample, results):
         simulate(motor, result.periods)
     one_by_one = (time.perf_counter() - start) / len(sample)
-    print(f"[batch] {count} heterogeneous motors, steady speeds ({periods:.0f} periods each): "
-          f"{count / elapsed:7.0f} runs/s batched on {numba.get_num_threads()} threads, "
-          f"{1 / one_by_one:7.0f} runs/s one by one with simulate (baseline, one thread)")
+    print(f"[batch] {count} heterogeneous SPA35XS (mass, preload, actuator stiffness ±20 %), "
+          f"steady speeds: {rates[threads]:6.0f} runs/s on {threads} threads "
+          f"({rates[1]:.0f} on one); baseline simulate one by one {1 / one_by_one:6.0f} runs/s "
+          f"(one thread): {rates[threads] * one_by_one:4.1f}x")
+    print(f"  periods per case: median {statistics.median(periods):.0f} (settling bound "
+          f"{statistics.median(bound):.0f}); {sum(p < b for p, b in zip(periods, bound))} of "
+          f"{count} stopped early on a converged step; "
+          f"{sum(r.steady for r in results)} steady")
+    print(f"  per case, before: compile_motor {compile_each * 1e3:6.2f} ms + kernel "
+          f"{kernel_each * 1e3:6.2f} ms; after: prepare {prepare * 1e3:6.2f} ms + stack and "
+          f"discretise {stack * 1e3:6.2f} ms + kernel {kernel * 1e3:6.2f} ms (one thread)")
+    floor = 1.0 / (steps / count * (kernel * count / steps)) * threads
+    print(f"  floor: the kernel, {kernel * count / steps * 1e9:5.0f} ns per step x "
+          f"{steps / count:5.0f} steps per case ({statistics.median(periods):.0f} periods of "
+          f"{cases[0].grid.steps_per_period} steps) = {kernel * 1e3:5.2f} ms per case per core:"
+          f" at most {floor:5.0f} runs/s on {threads} cores")
     print("  target: >= 1000 runs/s")
 
 

@@ -128,7 +128,8 @@ def test_chunks_keep_the_order_and_the_results(monkeypatch):
 
 
 def test_each_case_stops_once_its_step_has_converged():
-    motors = variants(12, seed=7)
+    motors = variants(6, seed=7) + [load_preset(n) for n in ("MSPA-rotary", "SPA-tribometer",
+                                                             "LSPA35XS")]
     bound = [settling_periods(m) + batch.MEASURE_PERIODS for m in motors]
     full = period_positions(motors, converged_spread=0.0)
     assert [p.size - 1 for p in full] == bound  # never converged: the settling bound
@@ -152,7 +153,7 @@ def test_steady_speeds_agree_with_long_brute_force_runs():
     for motor, result in zip(variants(3, seed=2), steady_speeds(variants(3, seed=2))):
         assert result.status == "ok" and result.steady
         reference = brute_force_step(motor, 60)
-        assert result.step_size == pytest.approx(reference, rel=5e-3)
+        assert result.step_size == pytest.approx(reference, rel=2e-3)
 
 
 def test_a_drive_the_amplifier_cannot_follow_is_reported_not_run():

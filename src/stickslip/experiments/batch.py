@@ -49,8 +49,9 @@ SETTLING_DECAY_TIMES = 5.0
 MAX_PERIODS = 200
 STEADY_SPREAD = 0.05  # relative spread of the measured steps that still counts as steady
 # A case stops as soon as the relative spread of its last ``measure_periods`` steps is below
-# this: on SPA35XS the mean of such steps is within 0.3 % of the converged step.
-CONVERGED_SPREAD = 0.01
+# this. Their mean is then within 0.1 % of a long run's step (SPA-noise under x² at 800 Hz:
+# 0.06 % at 0.2 %, 0.16 % at 0.5 %, 0.44 % at 1 % against 80 periods).
+CONVERGED_SPREAD = 0.002
 # Periods whose applied voltage is tabulated on their own: the amplifier's start from 0 V
 # (initial slew windows) reaches into the second period at most; every later period is the
 # third one's.
