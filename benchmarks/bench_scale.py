@@ -172,8 +172,11 @@ def bench_batch(count: int = 1000) -> None:
     for used in sorted({1, threads}):
         numba.set_num_threads(used)
         start = time.perf_counter()
-        results = batch.steady_speeds(motors)
+        results = batch.steady_speeds(motors, converged_spread=batch.CONVERGED_SPREAD)
         rates[used] = count / (time.perf_counter() - start)
+    start = time.perf_counter()
+    batch.steady_speeds(motors)
+    to_bound = count / (time.perf_counter() - start)
     periods = [r.periods for r in results]
     bound = [min(batch.MAX_PERIODS, batch.settling_periods(m) + batch.MEASURE_PERIODS)
              for m in motors]
@@ -187,7 +190,7 @@ def bench_batch(count: int = 1000) -> None:
         arrays = batch._stack(cases)
         stack = (time.perf_counter() - start) / count
     start = time.perf_counter()
-    batch._run_chunk(cases, arrays, batch.MEASURE_PERIODS, batch.CONVERGED_SPREAD)
+    batch._run_chunk(cases, arrays, batch.MEASURE_PERIODS, batch.CONVERGED_SPREAD)  # as above
     kernel = (time.perf_counter() - start) / count
     steps = sum(p * c.grid.steps_per_period for p, c in zip(periods, cases))
     # Per case, before (the batch API compiled each case for its whole run): compile_motor,
@@ -210,7 +213,8 @@ def bench_batch(count: int = 1000) -> None:
     print(f"[batch] {count} heterogeneous SPA35XS (mass, preload, actuator stiffness ±20 %), "
           f"steady speeds: {rates[threads]:6.0f} runs/s on {threads} threads "
           f"({rates[1]:.0f} on one); baseline simulate one by one {1 / one_by_one:6.0f} runs/s "
-          f"(one thread): {rates[threads] * one_by_one:4.1f}x")
+          f"(one thread): {rates[threads] * one_by_one:4.1f}x; every case to its settling "
+          f"bound (the default) {to_bound:6.0f} runs/s")
     print(f"  periods per case: median {statistics.median(periods):.0f} (settling bound "
           f"{statistics.median(bound):.0f}); {sum(p < b for p, b in zip(periods, bound))} of "
           f"{count} stopped early on a converged step; "
@@ -218,7 +222,7 @@ def bench_batch(count: int = 1000) -> None:
     print(f"  per case, before: compile_motor {compile_each * 1e3:6.2f} ms + kernel "
           f"{kernel_each * 1e3:6.2f} ms; after: prepare {prepare * 1e3:6.2f} ms + stack and "
           f"discretise {stack * 1e3:6.2f} ms + kernel {kernel * 1e3:6.2f} ms (one thread)")
-    floor = 1.0 / (steps / count * (kernel * count / steps)) * threads
+    floor = threads / kernel
     print(f"  floor: the kernel, {kernel * count / steps * 1e9:5.0f} ns per step x "
           f"{steps / count:5.0f} steps per case ({statistics.median(periods):.0f} periods of "
           f"{cases[0].grid.steps_per_period} steps) = {kernel * 1e3:5.2f} ms per case per core:"

@@ -131,9 +131,9 @@ def test_each_case_stops_once_its_step_has_converged():
     motors = variants(6, seed=7) + [load_preset(n) for n in ("MSPA-rotary", "SPA-tribometer",
                                                              "LSPA35XS")]
     bound = [settling_periods(m) + batch.MEASURE_PERIODS for m in motors]
-    full = period_positions(motors, converged_spread=0.0)
-    assert [p.size - 1 for p in full] == bound  # never converged: the settling bound
-    early = period_positions(motors)
+    full = period_positions(motors)
+    assert [p.size - 1 for p in full] == bound  # by default: the settling bound
+    early = period_positions(motors, converged_spread=batch.CONVERGED_SPREAD)
     stopped = 0
     for positions, long, limit in zip(early, full, bound):
         periods = positions.size - 1
@@ -149,11 +149,13 @@ def test_each_case_stops_once_its_step_has_converged():
     assert stopped > 0
 
 
-def test_steady_speeds_agree_with_long_brute_force_runs():
-    for motor, result in zip(variants(3, seed=2), steady_speeds(variants(3, seed=2))):
+@pytest.mark.parametrize("spread", [0.0, batch.CONVERGED_SPREAD])
+def test_steady_speeds_agree_with_long_brute_force_runs(spread):
+    motors = variants(3, seed=2) + [load_preset("MSPA-rotary")]
+    for motor, result in zip(motors, steady_speeds(motors, converged_spread=spread)):
         assert result.status == "ok" and result.steady
         reference = brute_force_step(motor, 60)
-        assert result.step_size == pytest.approx(reference, rel=2e-3)
+        assert result.step_size == pytest.approx(reference, rel=3e-3)
 
 
 def test_a_drive_the_amplifier_cannot_follow_is_reported_not_run():

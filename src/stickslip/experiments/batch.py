@@ -1,9 +1,9 @@
 """Steady-state speed of many motors at once through the batch kernel.
 
-Each motor runs from rest, one drive period at a time, until the moving mass' steps of its last
-``measure_periods`` periods agree within :data:`CONVERGED_SPREAD` (its per-pattern step has
-converged) or, at the latest, for five decay times of its slowest stuck mode and then
-``measure_periods`` more. Only the moving mass' position at period boundaries is kept, so
+Each motor runs from rest, one drive period at a time, for five decay times of its slowest stuck
+mode and then ``measure_periods`` more (the settling bound); with ``converged_spread`` (e.g.
+:data:`CONVERGED_SPREAD`) it stops earlier, as soon as the moving mass' steps of its last
+``measure_periods`` periods agree within that fraction (its per-pattern step has converged). Only the moving mass' position at period boundaries is kept, so
 thousands of design points cost little memory. The motors may differ in anything (structure,
 masses, drive), not only in the drive settings.
 
@@ -48,9 +48,10 @@ MEASURE_PERIODS = 3
 SETTLING_DECAY_TIMES = 5.0
 MAX_PERIODS = 200
 STEADY_SPREAD = 0.05  # relative spread of the measured steps that still counts as steady
-# A case stops as soon as the relative spread of its last ``measure_periods`` steps is below
-# this. Their mean is then within 0.1 % of a long run's step (SPA-noise under x² at 800 Hz:
-# 0.06 % at 0.2 %, 0.16 % at 0.5 %, 0.44 % at 1 % against 80 periods).
+# A spread of the last ``measure_periods`` steps that stops a case early (opt-in: the
+# default runs every case to its settling bound, so that both senses of a symmetric motor stop
+# at the same period). Their mean is then within 0.1 % of a long run's step (SPA-noise under
+# x² at 800 Hz: 0.06 % at 0.2 %, 0.16 % at 0.5 %, 0.44 % at 1 % against 80 periods).
 CONVERGED_SPREAD = 0.002
 # Periods whose applied voltage is tabulated on their own: the amplifier's start from 0 V
 # (initial slew windows) reaches into the second period at most; every later period is the
@@ -364,7 +365,7 @@ def _batch_runs(motors, measure_periods: int, converged_spread: float, results: 
 
 
 def period_positions(motors: list[Motor], measure_periods: int = MEASURE_PERIODS,
-                     converged_spread: float = CONVERGED_SPREAD) -> list[np.ndarray | None]:
+                     converged_spread: float = 0.0) -> list[np.ndarray | None]:
     """The moving mass' position [m] at each period end of each motor's batch run (periods
     run + 1 values from rest, the run stopped as :func:`steady_speeds` stops it), None for a
     motor that could not run or whose run failed."""
@@ -380,10 +381,11 @@ def period_positions(motors: list[Motor], measure_periods: int = MEASURE_PERIODS
 
 
 def steady_speeds(motors: list[Motor], measure_periods: int = MEASURE_PERIODS,
-                  converged_spread: float = CONVERGED_SPREAD) -> list[SteadySpeed]:
-    """Steady-state mean speed of each motor: each runs from rest until its last
-    ``measure_periods`` steps agree within ``converged_spread`` (0: never earlier than the
-    settling bound of :func:`settling_periods`), all in the batch kernel."""
+                  converged_spread: float = 0.0) -> list[SteadySpeed]:
+    """Steady-state mean speed of each motor, all in the batch kernel: each runs from rest to
+    its settling bound (:func:`settling_periods` + ``measure_periods``), or with
+    ``converged_spread`` > 0 (e.g. :data:`CONVERGED_SPREAD`) only until its last
+    ``measure_periods`` steps agree within that fraction."""
     motors = list(motors)
     results: list[SteadySpeed | None] = [None] * len(motors)
     for cases, positions, periods, status in _batch_runs(motors, measure_periods,
