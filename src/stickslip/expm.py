@@ -5,8 +5,11 @@ length (:func:`stickslip.compile.discretise_stack`); ``scipy.linalg.expm`` takes
 at a time (≈ 30-80 µs each for a 15 × 15 matrix, most of it call overhead). Here the whole
 stack goes through one compiled loop of the scaling-and-squaring method with the degree-13 Padé
 approximant (Higham 2005, "The scaling and squaring method for the matrix exponential
-revisited", Algorithm 2.3): each matrix is scaled by 2^-s so that its 1-norm is at most θ13,
-the approximant is evaluated and solved, and the result squared s times (its own s).
+revisited", Algorithm 2.3) after a diagonal balancing in powers of 2 (exact): each matrix is
+scaled by 2^-s so that its balanced 1-norm is at most θ13, the approximant is evaluated and
+solved, and the result squared s times (its own s). Unbalanced, the augmented matrices of a
+motor asked for ten squarings and their small input blocks lost four digits against
+``scipy.linalg.expm``; balanced they agree to rounding.
 """
 
 from __future__ import annotations

@@ -3,9 +3,10 @@
 Each motor runs from rest, one drive period at a time, for five decay times of its slowest stuck
 mode and then ``measure_periods`` more (the settling bound); with ``converged_spread`` (e.g.
 :data:`CONVERGED_SPREAD`) it stops earlier, as soon as the moving mass' steps of its last
-``measure_periods`` periods agree within that fraction (its per-pattern step has converged). Only the moving mass' position at period boundaries is kept, so
-thousands of design points cost little memory. The motors may differ in anything (structure,
-masses, drive), not only in the drive settings.
+``measure_periods`` periods agree within that fraction (its per-pattern step has converged).
+Only the moving mass' position at period boundaries is kept, so thousands of design points cost
+little memory. The motors may differ in anything (structure, masses, drive), not only in the
+drive settings.
 
 The preparation is shared across the batch instead of compiling each motor on its own
 (:func:`stickslip.compile.compile_motor`): the time grid and the applied voltage are computed
@@ -16,7 +17,14 @@ all the cases of one topology come from one stacked call
 :func:`stickslip.simulate.simulate` (``kernel.integrator._run``) chained period by period from
 each period's end state, which is the same run to rounding (a run continues exactly), so a
 case's positions equal ``simulate(motor, periods)``'s at the period ends; cases run in numba's
-threads (``prange``, ``NUMBA_NUM_THREADS``).
+threads (``prange``, ``NUMBA_NUM_THREADS``), and the next chunk of :data:`CHUNK` cases is
+prepared while the kernel, which releases the GIL, runs this one. Threads rather than the sweep
+engine's processes: a worker process costs seconds to start and load the compiled kernels, more
+than a thousand cases take in all.
+
+What is left is the kernel (``benchmarks/bench_scale.py --only batch``): SPA35XS settles in
+9 periods of 600 automatic steps, ≈ 5300 steps a case; its steps never agree within 0.2 %
+earlier, so stopping on convergence rarely saves a period there.
 """
 
 from __future__ import annotations
