@@ -15,6 +15,7 @@ from stickslip.compile import _generator, automatic_step, discretise, discretise
 from stickslip.errors import ConfigError
 from stickslip.experiments import batch
 from stickslip.experiments.batch import period_positions, settling_periods, steady_speeds
+from stickslip.experiments.impact import with_separation
 from stickslip.experiments.steady import brute_force_step
 from stickslip.expm import expm_stack
 
@@ -110,9 +111,11 @@ def test_discretise_stack_equals_discretise_case_by_case():
 # ---- the batch against one-by-one runs ---------------------------------------------------
 
 def test_batch_positions_equal_simulate_one_by_one():
-    # Heterogeneous SPA35XS variants and presets of other topologies (MSPA-linear: a guidance
-    # contact, US-SPA: another drive) in one batch, padded to common shapes.
+    # Heterogeneous SPA35XS variants and motors of other topologies in one batch (MSPA-linear:
+    # a guidance contact; the impact mode: a normal degree of freedom whose states follow the
+    # moving mass'; US-SPA: another drive).
     motors = variants(3) + [load_preset("MSPA-linear"), load_preset("SPA30uXS"),
+                            with_separation(load_preset("SPA-tribometer"), True),
                             load_preset("US-SPA")]
     positions = period_positions(motors)
     for motor, got in zip(motors, positions):
