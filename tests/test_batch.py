@@ -37,7 +37,7 @@ def period_ends(motor, periods):
     """The moving mass' position at each period end of simulate(motor, periods)."""
     dataset = simulate(motor, periods).dataset
     time = dataset["time"].values
-    ends = np.searchsorted(time, np.arange(periods + 1) * motor.drive.period - 1e-12 * motor.drive.period)
+    ends = np.searchsorted(time, (np.arange(periods + 1) - 1e-12) * motor.drive.period)
     np.testing.assert_allclose(time[ends], np.arange(periods + 1) * motor.drive.period, rtol=0,
                                atol=1e-12 * motor.drive.period)
     return dataset["moving_displacement"].values[ends]

@@ -16,10 +16,11 @@ from . import Measured, check
 
 
 def _variant(motor, mass=1.0, preload=1.0, stiffness=1.0):
+    slider, contact, actuator = motor.slider, motor.contact, motor.actuator
     return motor.replace(
-        slider=dataclasses.replace(motor.slider, mass=motor.slider.mass * mass),
-        contact=dataclasses.replace(motor.contact, normal_force=motor.contact.normal_force * preload),
-        actuator=dataclasses.replace(motor.actuator, stiffness=motor.actuator.stiffness * stiffness))
+        slider=dataclasses.replace(slider, mass=slider.mass * mass),
+        contact=dataclasses.replace(contact, normal_force=contact.normal_force * preload),
+        actuator=dataclasses.replace(actuator, stiffness=actuator.stiffness * stiffness))
 
 
 @check("batch-vs-simulate", quantity="SPA35XS ±20 % variants: largest |batch − simulate| of the "
