@@ -223,8 +223,9 @@ def discretise(part: LinearPart, h: float):
 def topology_key(part: LinearPart) -> tuple:
     """What decides the shapes and hold orders of a linear part's discretisation: parts with
     the same key are discretised together by :func:`discretise_stack`."""
-    M, q, m = _generator(part)
-    return (part.A.shape[0], q, m, part.law_ids.tobytes())
+    # The inputs of _generator: the piezo column(s), an external force's, the contacts'.
+    return (part.A.shape[0], part.B_piezo.shape, part.B_external is None,
+            part.law_ids.tobytes())
 
 
 def discretise_stack(parts: list[LinearPart], h_values: np.ndarray) -> tuple:
