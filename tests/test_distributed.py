@@ -73,9 +73,9 @@ def test_workers_are_warm_and_single_threaded(cluster):
             import numba
             from threadpoolctl import threadpool_info
 
-            from stickslip.kernel.integrator import _run_batch
+            from stickslip.experiments.batch import _run_periods
 
-            return (len(_run_batch.signatures),
+            return (len(_run_periods.signatures),
                     sorted({pool["num_threads"] for pool in threadpool_info()}))
 
         backend.client  # registers the warm-kernel plugin on every worker

@@ -182,7 +182,7 @@ def test_motor_slider_takes_a_time_varying_external_force(tmp_path):
         full.slider, load=Load("external", history=lambda t: np.full_like(t, -0.5))))
     # A constant history is the constant load, through the kernel's second input column.
     speeds = [s.mean_speed for s in steady_speeds([constant, external])]
-    assert speeds[0] == speeds[1] < 0.0
+    assert speeds[1] == pytest.approx(speeds[0], rel=1e-12) and speeds[0] < 0.0  # rounding
     # From the motor file: a CSV force history, read relative to the file's folder. A 3 N
     # pull back after 4 ms (above μd·F_N = 1.5 N) turns the slider round.
     data = tomllib.loads(preset_text("SPA35XS"))
