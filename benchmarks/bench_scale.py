@@ -169,14 +169,12 @@ def bench_batch(count: int = 1000) -> None:
     threads = min(2, numba.config.NUMBA_NUM_THREADS)
     batch.steady_speeds(motors[:4])  # compiled kernels loaded
     rates = {}
-    for used in sorted({1, threads}):
+    for used in sorted({1, threads}):  # medians of 3 batches
         numba.set_num_threads(used)
-        start = time.perf_counter()
-        results = batch.steady_speeds(motors, converged_spread=batch.CONVERGED_SPREAD)
-        rates[used] = count / (time.perf_counter() - start)
-    start = time.perf_counter()
-    batch.steady_speeds(motors)
-    to_bound = count / (time.perf_counter() - start)
+        rates[used] = count / median_time(lambda: batch.steady_speeds(
+            motors, converged_spread=batch.CONVERGED_SPREAD), 3)
+    results = batch.steady_speeds(motors, converged_spread=batch.CONVERGED_SPREAD)
+    to_bound = count / median_time(lambda: batch.steady_speeds(motors), 3)
     periods = [r.periods for r in results]
     bound = [min(batch.MAX_PERIODS, batch.settling_periods(m) + batch.MEASURE_PERIODS)
              for m in motors]
