@@ -4,30 +4,32 @@ Fig.2.12 measures a 10–15 % displacement asymmetry on SPA35XS; the thesis name
 sources without separating them. Each source is an option of the motor (symmetric by default);
 each check states the parameter value that gives an asymmetry inside that band on the SPA35XS
 preset at Fig.2.12's operating point (its 0 V -> 150 V patterns; x² + dead time at 2 kHz,
-Fig.5.6's signal; the preset's own drive is Fig.5.6's 37.5 V) and the sense physics gives it:
+Fig.5.6's signal; the preset's own drive is Fig.5.6's 43.3 V) and the sense physics gives it:
 
-* amplifier rise/fall asymmetry: ``falling_current_limit`` = 0.85 A against 1 A rising (a 18 %
-  slower falling response; Breguet's 2.3 µs/4 µs would be 0.575 A, which on this motor halves
-  the forward speed). The forward x² slips on the falling edge: slewed more slowly, it gives a
-  weaker kick and a smaller forward step, |v+| < |v−|.
-* actuator tension/compression asymmetry: ``contraction_force_ratio`` = 0.9 (a 10 % weaker
-  force factor below mid-range). The backward fast phase starts from 0 V, in the contraction
-  half, so the backward kick is the weaker one: |v+| > |v−|.
-* direction-dependent normal force: ``reverse_normal_force`` = 1.03 × the preload (3 %). More
+* amplifier rise/fall asymmetry: ``falling_current_limit`` = 0.7 A against 1 A rising (a 43 %
+  slower falling response; Breguet's 2.3 µs/4 µs would be 0.575 A). The forward x² slips on the
+  falling edge: slewed more slowly, it gives a weaker kick and a smaller forward step,
+  |v+| < |v−|.
+* actuator tension/compression asymmetry: ``contraction_force_ratio`` = 0.8 (a 20 % weaker
+  force factor below mid-range), the preset's own value. The backward fast phase starts from
+  0 V, in the contraction half, so the backward kick is the weaker one: |v+| > |v−|.
+* direction-dependent normal force: ``reverse_normal_force`` = 1.08 × the preload (8 %). More
   friction against the slider slipping backwards on the driver (the backward slip phase, and the
   backward creep of the forward stick phase): |v+| > |v−|.
 
 The asymmetry is (|v+| - |v−|) / ((|v+| + |v−|)/2).
 
-Attribution (§2.2.3.3): the actuator source. Fig.2.12's asymmetry shows on the OM displacement
-(dashed curves) and the text calls it "inherent to the motor vibratory behaviour", depending "on
-conception and manufacturing processes" -- the actuator's, not the amplifier's (Breguet's 2.3/4 µs
-electrical response times are 20-40 times shorter than the SPA35XS amplifier's 45 µs slew,
-C·ΔV/I_lim) nor the friction interface's (which would leave the OM curves symmetric). Measured
-with ``contraction_force_ratio`` 0.9 in the preset: +12.6 % at 150 V; the Fig.5.6 drive then
-needs 39.5 ± 1.0 V (stickslip identify) for its 1.4 mm/s, and the load curves at 150 V differ by
-17 % in blocked force. The preset stays symmetric: its symmetric Fig.5.6 drive, the scanning
-closed forms (Eq.1.6, Eq.1.8) and the signal examples are built on it.
+Attribution (§2.2.3.3): the actuator source, which the SPA35XS preset carries
+(``contraction_force_ratio`` 0.8: +12.8 % at 150 V, with Fig.5.6's 1.4 mm/s identified at 43.3 V).
+Fig.2.12's asymmetry shows on the OM displacement (dashed curves) and the text calls it "inherent
+to the motor vibratory behaviour", depending "on conception and manufacturing processes"; §8.2
+attributes it "to the dynamic behaviour of actuator (section 2.2.3.3)" -- the actuator's, not the
+amplifier's (Breguet's 2.3/4 µs electrical response times are 10-20 times shorter than the
+SPA35XS amplifier's slew at Fig.2.12's 150 V, C·ΔV/I_lim = 45 µs, and its falling limit would
+have to be 30 % lower) nor the friction interface's (which would leave the OM curves symmetric;
+the thrust-axis offset that makes the preload depend on the direction is what §3.1.1.4 blames for
+the tribometer's asymmetry, "more important than that on classical SPA"). ``fig_2_12_motor()`` is the
+preset made symmetric (ratio 1), the base each source is put on alone.
 """
 
 from __future__ import annotations
@@ -39,9 +41,9 @@ from ..experiments.batch import steady_speeds
 from . import check
 
 # Parameter values giving a 10–15 % asymmetry on SPA35XS (found with speed_asymmetry).
-FALLING_CURRENT_LIMIT = 0.85  # [A], rising 1 A (SPA35XS preset)
-CONTRACTION_FORCE_RATIO = 0.9
-REVERSE_NORMAL_FACTOR = 1.03
+FALLING_CURRENT_LIMIT = 0.7  # [A], rising 1 A (SPA35XS preset): -12.2 %
+CONTRACTION_FORCE_RATIO = load_preset("SPA35XS").actuator.contraction_force_ratio  # 0.8: +12.8 %
+REVERSE_NORMAL_FACTOR = 1.08  # +12.9 %
 FIG_2_12_AMPLITUDE = 150.0  # [V], Fig.2.12's 0 V -> 150 V patterns
 
 

@@ -1,6 +1,12 @@
 """Checks of the SPA35XS preset (Table 5.1's lumped/LuGre motor) against §5.1.1, Fig.2.10 and
-Fig.2.15: Fig.5.6's drive (x² + one pattern of dead time at 2 kHz), what the motor can reach, and
-its hanging-mode load and power curves.
+Fig.2.15: Fig.5.6's drive (x² + one pattern of dead time at 2 kHz), what the motor can reach, the
+shape of Fig.2.10's speed map, and its hanging-mode load and power curves.
+
+Fig.2.10 (§2.2.3.2) gives a shape, two numbers: a threshold ≈ 30 V, speed linear in voltage below
+the first resonance (≈ 500 Hz on the measured motor; 2.3 kHz on Table 5.1's chain, Fig.5.7), a
+strong rise at the resonance, a fall beyond. The threshold of a line is where the line through the
+speeds above it meets zero; the map's own threshold (5 % of the largest speed) lies higher on a
+line by 0.05·(150 V − 30 V) = 6 V, and its check is in ``validation/thesis_motors.py``.
 
 Fig.2.15 prints no number: the text (§2.2.4) gives the method -- the moving mass runs against a
 spring, "results independent of the spring stiffness as long as it is sufficiently low" (Hunstig
@@ -17,7 +23,7 @@ from functools import cache
 
 import numpy as np
 
-from ..compile import free_oscillation, linear_part
+from ..compile import free_oscillation, linear_part, stuck_modes
 from ..config import load_preset
 from ..experiments.batch import steady_speeds
 from ..experiments.loadcurve import load_curves, spring_independence
@@ -42,7 +48,7 @@ def _():
        quantity="SPA35XS speed x² + one pattern of dead time, 4 kHz, 150 V",
        source="thesis §5.1.1 (\"30 mm/s can be reached\")", reference=30e-3, unit="mm/s",
        rel_tol=0.30, departure="the thesis names a speed that can be reached, a lower bound: "
-       "the model's drive exceeds it by a third (40 mm/s)")
+       "the model's drive exceeds it by four fifths (55 mm/s)")
 def _():
     motor = load_preset("SPA35XS")
     drive = make_signal("x2-delay", frequency=4000.0, amplitude=150.0)
@@ -59,6 +65,66 @@ def _():
         "x2", frequency=2000.0, amplitude=v, dead_time=0.5e-3)) for v in voltages])]
     slope, intercept = np.polyfit(voltages, speeds, 1)
     return float(-intercept / slope)
+
+
+FIG_2_10_VOLTAGES = (60.0, 90.0, 120.0)  # [V], the linear range at 300 Hz (Fig.2.10's blue area)
+FIG_2_10_FREQUENCY = 300.0  # [Hz], below Fig.2.10's first resonance
+SHAPE_VOLTAGE = 100.0  # [V], a mid-range voltage for the speed-against-frequency shape
+
+
+def _x2_speeds(pairs) -> list[float]:
+    """Steady speeds [m/s] of the preset under x² (no dead time) at (frequency, voltage) pairs."""
+    motor = load_preset("SPA35XS")
+    return [s.mean_speed for s in steady_speeds([motor.with_drive(make_signal(
+        "x2", frequency=f, amplitude=v)) for f, v in pairs])]
+
+
+@check("fig2.10-spa35xs-line-threshold-300hz",
+       quantity="SPA35XS x² 300 Hz: zero of the line through the speeds at 60, 90, 120 V",
+       source="thesis Fig.2.10 (threshold ≈ 30 V, linear rise below ≈ 500 Hz)", reference=30.0,
+       unit="V", rel_tol=0.20)
+def _():
+    voltages = np.array(FIG_2_10_VOLTAGES)
+    speeds = _x2_speeds([(FIG_2_10_FREQUENCY, v) for v in voltages])
+    slope, intercept = np.polyfit(voltages, speeds, 1)
+    return float(-intercept / slope)
+
+
+def _first_resonance() -> float:
+    motor = load_preset("SPA35XS")
+    return float(stuck_modes(motor, linear_part(motor))[0][0])
+
+
+@check("fig2.10-spa35xs-resonance-rise",
+       quantity="SPA35XS x² 100 V: step at the first stuck mode over the step at 300 Hz",
+       source="thesis Fig.2.10 (§2.2.3.2: \"speed drastically increases\" at the first "
+       "resonance; the text gives no factor)", reference=2.0, unit="", rel_tol=0.5)
+def _():
+    # step = speed / frequency: below the resonance it is the same at every frequency (Eq.1.12)
+    resonance = _first_resonance()
+    low, peak = _x2_speeds([(FIG_2_10_FREQUENCY, SHAPE_VOLTAGE), (resonance, SHAPE_VOLTAGE)])
+    return (peak / resonance) / (low / FIG_2_10_FREQUENCY)
+
+
+@check("fig2.10-spa35xs-fall-beyond-resonance",
+       quantity="SPA35XS x² 100 V: speed at 1.3 × the first stuck mode over the speed at it",
+       source="thesis Fig.2.10 (§2.2.3.2: speed decreases when the frequency is too high; no "
+       "number)", reference=0.5, unit="", abs_tol=0.45)
+def _():
+    resonance = _first_resonance()
+    peak, beyond = _x2_speeds([(resonance, SHAPE_VOLTAGE), (1.3 * resonance, SHAPE_VOLTAGE)])
+    return beyond / peak
+
+
+@check("fig2.12-spa35xs-asymmetry",
+       quantity="SPA35XS (as shipped) speed asymmetry (|v+| - |v-|)/mean at 150 V, x² + dead "
+       "time 2 kHz", source="thesis Fig.2.12 (10-15 %, §2.2.3.3); attributed to the actuator "
+       "(contraction_force_ratio, validation/asymmetry.py)", reference=0.125, unit="%",
+       abs_tol=0.025)
+def _():
+    from .asymmetry import fig_2_12_motor, speed_asymmetry
+
+    return speed_asymmetry(fig_2_12_motor(symmetric=False))[2]
 
 
 def _full_voltage():

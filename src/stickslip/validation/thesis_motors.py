@@ -157,12 +157,10 @@ def _():
 
 @check("fig2.10-speed-linear-in-voltage", quantity="SPA35XS x² 300 Hz: speed slope 90–120 V over "
        "slope 60–90 V", source="thesis Fig.2.10 (linear increase of speed with voltage below "
-       "≈ 500 Hz)", reference=1.0, unit="", abs_tol=0.30,
-       departure="the speed saturates: 1.33, 1.70, 1.74 mm/s at 60, 90, 120 V; with an ideal "
-                 "amplifier the slope ratio is 0.58 instead of 0.11, so the preset's assumed "
-                 "1 A current limit (drop slewed over C·ΔV/I_lim) is most of the cause, the rest "
-                 "is the model's own saturation")
+       "≈ 500 Hz)", reference=1.0, unit="", abs_tol=0.30)
 def _():
+    # 1.03, 2.37, 3.41 mm/s: linear once the casing's ringing is damped (Q = 2, SPA35XS.toml);
+    # with Q = 5 the moving mass rode it back and the speed saturated (1.33, 1.70, 1.74 mm/s)
     low, middle, high = (_spa35xs_speed(300.0, v) for v in (60.0, 90.0, 120.0))
     return (high - middle) / (middle - low)
 
