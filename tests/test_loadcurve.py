@@ -13,12 +13,13 @@ from stickslip.experiments.loadcurve import (
     spring_independence, with_load)
 from stickslip.motor import STANDARD_GRAVITY
 from stickslip.simulate import simulate
+from stickslip.validation import asymmetry
 
 
 @pytest.fixture(scope="module")
 def spa35xs():
     # At Fig.2.12's full 150 V (Fig.2.15's curves are full-voltage ones). The preset's own drive
-    # is Fig.5.6's 37.5 V, just above the threshold: there the motor steps 1.4 µm per period
+    # is Fig.5.6's 43.3 V, just above the threshold: there the motor steps 1.4 µm per period
     # against free oscillations as large, and the load curve is no longer close to a line.
     preset = load_preset("SPA35XS")
     return preset.with_drive(dataclasses.replace(preset.drive, amplitude=150.0))
@@ -69,9 +70,23 @@ def test_both_directions_are_mirror_images_on_the_axis(curves):
     assert backward.direction == -1
     assert np.all(backward.thrust <= 0) and np.all(backward.velocity <= 0)
     assert backward.velocity[0] < 0 and backward.thrust[-1] < 0
-    # the x² drive reversed by its voltage mirror (Fig.2.12) is symmetric on this preset
-    assert backward.blocked_force == pytest.approx(forward.blocked_force, rel=0.02)
-    assert backward.no_load_speed == pytest.approx(forward.no_load_speed, rel=0.02)
+    # the x² drive reversed by its voltage mirror (Fig.2.12) on a symmetric motor: the preset
+    # without its actuator asymmetry (contraction_force_ratio 1)
+    symmetric = load_curves(asymmetry.fig_2_12_motor(symmetric=True))
+    assert symmetric[-1].blocked_force == pytest.approx(symmetric[1].blocked_force, rel=0.02)
+    assert symmetric[-1].no_load_speed == pytest.approx(symmetric[1].no_load_speed, rel=0.02)
+
+
+def test_the_presets_asymmetry_shows_in_both_load_curves(spa35xs, curves):
+    # Fig.2.12's asymmetry (the actuator weaker in its contraction half, which the backward kick
+    # starts from): the backward curve lies inside the forward one, its no-load speeds are the
+    # steady speeds of both senses (validation/asymmetry.py).
+    forward, backward = curves[1], curves[-1]
+    v_plus, v_minus, _ = asymmetry.speed_asymmetry(spa35xs)
+    assert forward.no_load_speed == pytest.approx(v_plus, rel=0.02)
+    assert backward.no_load_speed == pytest.approx(-v_minus, rel=0.02)
+    assert backward.no_load_speed < forward.no_load_speed
+    assert backward.blocked_force < forward.blocked_force
 
 
 def test_result_does_not_depend_on_a_soft_enough_spring(spa35xs, curves):

@@ -16,7 +16,7 @@ from importlib import resources
 import numpy as np
 import pytest
 
-from stickslip.compile import free_oscillation, linear_part
+from stickslip.compile import free_oscillation, linear_part, stuck_modes
 from stickslip.config import load_preset, preset_text
 from stickslip.experiments.batch import steady_speeds
 from stickslip.experiments.compare import THESIS_FIG_6_13, compare_signals
@@ -179,8 +179,8 @@ def test_spa35xs_preset_drive_gives_fig_5_6s_speed_and_free_oscillation(spa35xs)
 
 
 def test_spa35xs_at_150_v_is_far_too_fast_for_fig_5_6_at_any_dead_time(spa35xs):
-    # The evidence for fitting the voltage: the 150 V of Fig.2.12 gives 5.5-9.9 mm/s for dead
-    # times of one to four patterns, four to seven times Fig.5.6's 1.4 mm/s.
+    # The evidence for fitting the voltage: the 150 V of Fig.2.12 gives 8.2-18 mm/s for dead
+    # times of one to four patterns, six to thirteen times Fig.5.6's 1.4 mm/s.
     speeds = [s.mean_speed for s in steady_speeds(
         [spa35xs.with_drive(drive("x2", 2000.0, 150.0, dead_time=b))
          for b in (0.5e-3, 1e-3, 2e-3)])]
@@ -189,7 +189,7 @@ def test_spa35xs_at_150_v_is_far_too_fast_for_fig_5_6_at_any_dead_time(spa35xs):
 
 def test_spa35xs_can_reach_30_mm_s(spa35xs):
     # "Resulting speed - 1.4 mm/s - is far below what can be reached - 30 mm/s" (§5.1.1), a
-    # speed some drive reaches: x² with one pattern of dead time at 4 kHz and 150 V gives 40.
+    # speed some drive reaches: x² with one pattern of dead time at 4 kHz and 150 V gives 55.
     speed = steady_speeds([spa35xs.with_drive(drive("x2-delay", 4000.0))])[0].mean_speed
     assert speed > (1 - SPEED_TOLERANCE) * 30e-3
 
@@ -206,8 +206,57 @@ def test_spa35xs_voltage_threshold_is_fig_2_10s_order(spa35xs):
     assert abs(below[0].mean_speed) < 0.1 * speeds[-1]
 
 
+def x2_speeds(motor, pairs):
+    return np.array([s.mean_speed for s in steady_speeds(
+        [motor.with_drive(drive("x2", f, v)) for f, v in pairs])])
+
+
+def test_spa35xs_speed_is_linear_in_voltage_below_the_first_resonance(spa35xs):
+    # Fig.2.10: above the ≈ 30 V threshold the speed rises linearly with the voltage below the
+    # first resonance. Line through 60, 90, 120 V at 300 Hz: equal slopes, zero near 30 V.
+    voltages = np.array([60.0, 90.0, 120.0])
+    low, middle, high = x2_speeds(spa35xs, [(300.0, v) for v in voltages])
+    assert (high - middle) / (middle - low) == pytest.approx(1.0, abs=0.3)
+    slope, intercept = np.polyfit(voltages, [low, middle, high], 1)
+    assert -intercept / slope == pytest.approx(30.0, rel=0.2)
+    # The cause of the former saturation: a casing ringing at Q = 5 (instead of the preset's
+    # Q = 2), which the re-stuck moving mass rides back -- the slope above 90 V collapses.
+    structure = spa35xs.structure
+    ringing = spa35xs.replace(structure=dataclasses.replace(
+        structure, ground_damping=math.sqrt(structure.ground_stiffness * structure.casing_mass) / 5))
+    low, middle, high = x2_speeds(ringing, [(300.0, v) for v in voltages])
+    assert (high - middle) / (middle - low) < 0.4
+
+
+def test_spa35xs_speed_against_frequency_has_fig_2_10s_shape(spa35xs):
+    # Fig.2.10 at one voltage: one step per period far below the first resonance (speed ∝ f,
+    # Eq.1.12), a larger step at the resonance, a lower speed beyond it.
+    resonance = float(stuck_modes(spa35xs, linear_part(spa35xs))[0][0])
+    v100, v200, v300, peak, beyond = x2_speeds(spa35xs, [
+        (100.0, 100.0), (200.0, 100.0), (300.0, 100.0), (resonance, 100.0),
+        (1.3 * resonance, 100.0)])
+    assert v200 / v100 == pytest.approx(2.0, rel=0.1)
+    assert v300 / v100 == pytest.approx(3.0, rel=0.1)
+    assert peak / resonance > 1.3 * v300 / 300.0
+    assert 0 < beyond < peak
+
+
+def test_spa35xs_carries_fig_2_12s_asymmetry_and_mirrors_without_it(spa35xs):
+    # Fig.2.12: 10-15 % between the directions at 150 V (x² 2 kHz + dead time), attributed to
+    # the actuator (contraction_force_ratio < 1: the backward kick starts in the weaker half).
+    from stickslip.validation.asymmetry import fig_2_12_motor, speed_asymmetry
+
+    assert spa35xs.actuator.contraction_force_ratio < 1.0
+    v_plus, v_minus, value = speed_asymmetry(fig_2_12_motor(symmetric=False))
+    assert v_plus > 0 > v_minus and abs(v_plus) > abs(v_minus)
+    assert 0.10 <= value <= 0.15
+    v_plus, v_minus, value = speed_asymmetry(fig_2_12_motor(symmetric=True))
+    assert abs(value) < 1e-5  # the ratio is the only asymmetry of the preset
+
+
 # -- the targets files ------------------------------------------------------------------------
-TARGET_UNITS = {"speed": "m/s", "blocked_force": "N", "free_oscillation": "Hz"}
+TARGET_UNITS = {"speed": "m/s", "blocked_force": "N", "free_oscillation": "Hz",
+                "threshold_voltage": "V"}
 FREE_UNITS = {"ground_stiffness": "N/m", "casing_mass": "kg", "normal_force": "N",
               "free_stroke": "m", "damping": "N*s/m", "ground_damping": "N*s/m",
               "current_limit": "A", "amplitude": "V", "mass": "kg",

@@ -55,28 +55,30 @@ def _():
     return steady_speeds([motor.with_drive(drive)])[0].mean_speed
 
 
-@check("fig2.10-spa35xs-threshold", quantity="SPA35XS voltage threshold, x² 2 kHz + dead time",
-       source="thesis Fig.2.10", reference=30.0, unit="V", rel_tol=0.50)
-def _():
-    # the zero of the line through the speeds at 30-50 V (speed linear in voltage, Fig.2.10)
-    motor = load_preset("SPA35XS")
-    voltages = np.array([30.0, 40.0, 50.0])
-    speeds = [s.mean_speed for s in steady_speeds([motor.with_drive(make_signal(
-        "x2", frequency=2000.0, amplitude=v, dead_time=0.5e-3)) for v in voltages])]
-    slope, intercept = np.polyfit(voltages, speeds, 1)
-    return float(-intercept / slope)
-
-
 FIG_2_10_VOLTAGES = (60.0, 90.0, 120.0)  # [V], the linear range at 300 Hz (Fig.2.10's blue area)
 FIG_2_10_FREQUENCY = 300.0  # [Hz], below Fig.2.10's first resonance
 SHAPE_VOLTAGE = 100.0  # [V], a mid-range voltage for the speed-against-frequency shape
 
 
-def _x2_speeds(pairs) -> list[float]:
-    """Steady speeds [m/s] of the preset under x² (no dead time) at (frequency, voltage) pairs."""
+def _x2_speeds(pairs, dead_time=None) -> list[float]:
+    """Steady speeds [m/s] of the preset under x² at (frequency, voltage) pairs."""
     motor = load_preset("SPA35XS")
     return [s.mean_speed for s in steady_speeds([motor.with_drive(make_signal(
-        "x2", frequency=f, amplitude=v)) for f, v in pairs])]
+        "x2", frequency=f, amplitude=v, dead_time=dead_time)) for f, v in pairs])]
+
+
+def _line_zero(frequency: float, voltages, dead_time=None) -> float:
+    """Voltage [V] where the line through the speeds at ``voltages`` meets zero (Fig.2.10's
+    threshold of a linear rise)."""
+    speeds = _x2_speeds([(frequency, v) for v in voltages], dead_time)
+    slope, intercept = np.polyfit(voltages, speeds, 1)
+    return float(-intercept / slope)
+
+
+@check("fig2.10-spa35xs-threshold", quantity="SPA35XS voltage threshold, x² 2 kHz + dead time",
+       source="thesis Fig.2.10", reference=30.0, unit="V", rel_tol=0.50)
+def _():
+    return _line_zero(2000.0, [30.0, 40.0, 50.0], dead_time=0.5e-3)  # Fig.5.6's drive
 
 
 @check("fig2.10-spa35xs-line-threshold-300hz",
@@ -84,15 +86,17 @@ def _x2_speeds(pairs) -> list[float]:
        source="thesis Fig.2.10 (threshold ≈ 30 V, linear rise below ≈ 500 Hz)", reference=30.0,
        unit="V", rel_tol=0.20)
 def _():
-    voltages = np.array(FIG_2_10_VOLTAGES)
-    speeds = _x2_speeds([(FIG_2_10_FREQUENCY, v) for v in voltages])
-    slope, intercept = np.polyfit(voltages, speeds, 1)
-    return float(-intercept / slope)
+    return _line_zero(FIG_2_10_FREQUENCY, FIG_2_10_VOLTAGES)
 
 
-def _first_resonance() -> float:
+@cache
+def _frequency_shape() -> tuple[float, float, float, float]:
+    """(first stuck mode [Hz], speeds [m/s] at 300 Hz, at that mode and at 1.3 × it), x² 100 V."""
     motor = load_preset("SPA35XS")
-    return float(stuck_modes(motor, linear_part(motor))[0][0])
+    resonance = float(stuck_modes(motor, linear_part(motor))[0][0])
+    low, peak, beyond = _x2_speeds([(FIG_2_10_FREQUENCY, SHAPE_VOLTAGE),
+                                    (resonance, SHAPE_VOLTAGE), (1.3 * resonance, SHAPE_VOLTAGE)])
+    return resonance, low, peak, beyond
 
 
 @check("fig2.10-spa35xs-resonance-rise",
@@ -101,8 +105,7 @@ def _first_resonance() -> float:
        "resonance; the text gives no factor)", reference=2.0, unit="", rel_tol=0.5)
 def _():
     # step = speed / frequency: below the resonance it is the same at every frequency (Eq.1.12)
-    resonance = _first_resonance()
-    low, peak = _x2_speeds([(FIG_2_10_FREQUENCY, SHAPE_VOLTAGE), (resonance, SHAPE_VOLTAGE)])
+    resonance, low, peak, _ = _frequency_shape()
     return (peak / resonance) / (low / FIG_2_10_FREQUENCY)
 
 
@@ -111,8 +114,7 @@ def _():
        source="thesis Fig.2.10 (§2.2.3.2: speed decreases when the frequency is too high; no "
        "number)", reference=0.5, unit="", abs_tol=0.45)
 def _():
-    resonance = _first_resonance()
-    peak, beyond = _x2_speeds([(resonance, SHAPE_VOLTAGE), (1.3 * resonance, SHAPE_VOLTAGE)])
+    _, _, peak, beyond = _frequency_shape()
     return beyond / peak
 
 
