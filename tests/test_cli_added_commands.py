@@ -60,7 +60,7 @@ def test_scan_at_low_frequency_follows_the_actuator_stuck(capsys):
     assert payload["stuck"] is True
     expected = MOTOR.actuator.free_stroke / MOTOR.actuator.max_voltage
     assert payload["quasi_static_displacement_per_volt"] == pytest.approx(expected, rel=1e-9)
-    # an actuator weaker below mid-range (Fig.2.12's asymmetry, contraction_force_ratio r; 1 on
+    # an actuator weaker below mid-range (Fig.2.12's asymmetry, contraction_force_ratio r; 0.8 on
     # this preset) moves over the scan's 0-100 V by the mean stroke per volt, (1 + r)/2
     ratio = MOTOR.actuator.contraction_force_ratio
     assert payload["displacement_per_volt"] == pytest.approx(expected * (1 + ratio) / 2, rel=1e-3)

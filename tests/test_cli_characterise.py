@@ -33,7 +33,7 @@ def test_loadcurve_json_has_both_directions(loadcurve_json):
     forward, backward = payload["forward"], payload["backward"]
     for curve in (forward, backward):
         assert 0.2 < curve["blocked_force"] < 2.0  # below μs·F_N = 2 N
-        # the preset drive is Fig.5.6's (37.5 V fitted to its 1.4 mm/s): the no-load speed is it
+        # the preset drive is Fig.5.6's (43.3 V fitted to its 1.4 mm/s): the no-load speed is it
         assert curve["no_load_speed"] == pytest.approx(1.4e-3, rel=0.1)
         assert curve["spring_stiffness"] == pytest.approx(500.0)
         assert len(curve["force"]) == len(curve["speed"]) == len(curve["power"]) > 10

@@ -394,7 +394,7 @@ def test_frf_default_grid_is_logarithmic(capsys):
 def test_a_run_against_its_direction_says_which_mode_its_harmonics_excite(capsys):
     # SPA35XS, stuck modes 2300 / 5999 Hz: QST-3f at 800 Hz puts its 3rd harmonic (2400 Hz)
     # just above the first stuck mode, which inverts it, and the motor runs backwards. At
-    # Fig.6.9's operating point, 150 V (the preset's own drive is Fig.5.6's 37.5 V).
+    # Fig.6.9's operating point, 150 V (the preset's own drive is Fig.5.6's 43.3 V).
     code, out, err = run(capsys, "simulate", "--signal", "qst3", "--frequency", "800Hz",
                          "--voltage", "150V", "--periods", "6", "--json")
     assert code == 0 and json.loads(out)["mean_speed"] < 0

@@ -1,16 +1,19 @@
 """Signal comparison (Fig.6.13 as an experiment) on SPA35XS at 800 Hz (Fig.6.9's frequency) and
-150 V (Fig.2.12; the preset's own drive is Fig.5.6's 37.5 V). The motor of Fig.6.13 itself is the
+150 V (Fig.2.12; the preset's own drive is Fig.5.6's 43.3 V). The motor of Fig.6.13 itself is the
 SPA-noise preset (tests/test_presets_thesis.py); this is Table 5.1's motor under the same drives.
 
 What the model reproduces of Fig.6.13 (x² 80 dBA, 7.5 mm/s, 2 N; QST-2f 61 dBA, 1.5 mm/s, 0.5 N;
-QST-3f 64 dBA, 7.5 mm/s, 1 N): the order of the levels, QST-2f much slower than x², QST-3f as
-fast as x² with less force. What it does not: QST-3f runs the motor *against* its nominal
-direction. Its third harmonic (2.4 kHz) lies just above the stuck mode (2.3 kHz, Q = 5), whose
-phase lag inverts that harmonic in the oscillating mass' motion: the fast phase becomes the rise.
-Below resonance a smooth 800 Hz pattern has far too little acceleration to slip the slider
-(μs·F_N/m = 2.8e3 m/s² against ~5e2), so in this model QST-3f moves only through that
-resonance; the test states it rather than hiding it behind magnitudes.
+QST-3f 64 dBA, 7.5 mm/s, 1 N): the order of the levels, QST-2f much slower than x², QST-3f
+moving with less force than x². What it does not: QST-3f runs the motor *against* its nominal
+direction, at a third of x²'s speed. Its third harmonic (2.4 kHz) lies just above the stuck mode
+(2.3 kHz, Q = 4.7), whose phase lag inverts that harmonic in the oscillating mass' motion: the
+fast phase becomes the rise. Below resonance a smooth 800 Hz pattern has far too little
+acceleration to slip the slider (μs·F_N/m = 2.8e3 m/s² against ~5e2), so in this model QST-3f
+moves only through that resonance -- and QST-2f, whose harmonics miss it, not at all; the test
+states it rather than hiding it behind magnitudes.
 """
+
+import dataclasses
 
 import numpy as np
 import pytest
@@ -57,9 +60,12 @@ def test_qst2_is_quieter_and_much_slower_than_x2(comparison):
     assert qst2.force_forward < 0.25 * x2.force_forward  # thesis 0.5 against 2 N
 
 
-def test_qst3_keeps_x2_speed_with_less_force_but_runs_backwards(comparison):
-    x2, qst3 = comparison.row("x2"), comparison.row("qst3")
-    assert speed(qst3) > 0.8 * speed(x2)  # thesis: "a same speed as x²"
+def test_qst3_moves_through_the_resonance_with_less_force_but_runs_backwards(comparison):
+    x2, qst2, qst3 = (comparison.row(name) for name in ("x2", "qst2", "qst3"))
+    # QST-3f's third harmonic drives the stuck mode, QST-2f's pattern does not: one moves, the
+    # other stands (thesis: QST-3f as fast as x², a departure on this motor, module docstring).
+    assert speed(qst3) > 100 * speed(qst2)
+    assert speed(qst3) < speed(x2)
     assert 0 < qst3.force_forward < x2.force_forward  # thesis: 1 N against 2 N
     assert qst3.noise.dba < x2.noise.dba
     # The model's departure from the thesis (module docstring): resonant inversion.
@@ -74,10 +80,21 @@ def test_dead_time_lowers_level_and_speed_of_x2(comparison):
     assert delayed.noise.acoustic_fundamental == pytest.approx(400.0)
 
 
-def test_symmetric_motor_and_peak_currents(comparison, motor):
-    limit = motor.amplifier.current_limit
-    for row in comparison.rows:
+def test_mirror_on_a_symmetric_motor_asymmetry_on_the_preset_and_peak_currents(comparison,
+                                                                               motor):
+    # Each signal reversed by its voltage mirror mirrors the motion of a symmetric motor: the
+    # preset without its actuator asymmetry (contraction_force_ratio 1).
+    symmetric = motor.replace(actuator=dataclasses.replace(motor.actuator,
+                                                           contraction_force_ratio=1.0))
+    mirrored = compare_signals(symmetric, SIGNALS, frequency=800.0, amplitude=150.0,
+                               forces=False)
+    for row in mirrored.rows:
         assert row.speed_backward == pytest.approx(-row.speed_forward, rel=0.02, abs=1e-5)
+    # The preset's actuator is weaker in its contraction half, where x²'s backward kick starts
+    # (Fig.2.12): the backward x² is the slower one.
+    x2 = comparison.row("x2")
+    assert 0 < -x2.speed_backward < x2.speed_forward
+    limit = motor.amplifier.current_limit
     # The x² drop is slewed at the current limit; the smooth QST patterns stay below it.
     assert comparison.row("x2").peak_current == pytest.approx(limit)
     qst2 = comparison.row("qst2")

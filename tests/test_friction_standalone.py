@@ -173,13 +173,13 @@ def test_motor_slider_takes_a_time_varying_external_force(tmp_path):
     from stickslip.motor import Load
 
     motor = stickslip.load_preset("SPA35XS")
-    # At Fig.2.12's full 150 V, where a 0.5 N pull takes the slider backwards (at the preset's
-    # own drive, Fig.5.6's 37.5 V, it still creeps forward at ~46 µm/s).
+    # At Fig.2.12's full 150 V, where a 1 N pull takes the slider backwards: more than the
+    # forward blocked force there (0.71 N, hanging-mode load curve), less than μd·F_N = 1.5 N.
     full = motor.with_drive(dataclasses.replace(motor.drive, amplitude=150.0))
     constant = full.replace(slider=dataclasses.replace(full.slider,
-                                                       load=Load("constant", force=-0.5)))
+                                                       load=Load("constant", force=-1.0)))
     external = full.replace(slider=dataclasses.replace(
-        full.slider, load=Load("external", history=lambda t: np.full_like(t, -0.5))))
+        full.slider, load=Load("external", history=lambda t: np.full_like(t, -1.0))))
     # A constant history is the constant load, through the kernel's second input column.
     speeds = [s.mean_speed for s in steady_speeds([constant, external])]
     assert speeds[0] == speeds[1] < 0.0

@@ -369,7 +369,7 @@ def test_load_curve_targets_and_signal_files(spa35xs, tmp_path):
     from stickslip.signals import make_signal, save_signal
 
     # The file's sawtooth at 150 V; the named one states the same voltage (without it, it would
-    # take the preset's own 37.5 V, Fig.5.6's drive).
+    # take the preset's own 43.3 V, Fig.5.6's drive).
     save_signal(make_signal("sawtooth", frequency=1000.0, amplitude=150.0), tmp_path / "s.toml")
     targets = targets_from_dict({"target": [
         {"kind": "blocked_force", "value": "0.5 N"},

@@ -30,7 +30,7 @@ FAST = dict(frequency=800.0, periods=3, workers=1, progress=False)
 @pytest.fixture(scope="module")
 def motor():
     # At Fig.2.12's 150 V, the voltage of Fig.6.9-6.13; the preset's own drive is Fig.5.6's
-    # near-threshold 37.5 V, where smooth 800 Hz patterns do not slip at all.
+    # near-threshold 43.3 V, where smooth 800 Hz patterns do not slip at all.
     preset = load_preset("SPA35XS")
     return preset.with_drive(dataclasses.replace(preset.drive, amplitude=150.0))
 

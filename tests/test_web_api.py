@@ -121,7 +121,7 @@ def test_a_run_gives_what_simulate_gives_and_more_preload_is_slower(client):
     for key in ("mean_speed", "step_size", "free_oscillation_frequency", "peak_current"):
         assert result["metrics"][key] == pytest.approx(direct[key], rel=1e-12)
     assert len(result["time"]) == len(result["moving_displacement"]) > 100
-    # Near the ~30 V threshold (37.5 V, Fig.2.10) a larger preload holds the slider more in the
+    # Near the ~30 V threshold (43.3 V, Fig.2.10) a larger preload holds the slider more in the
     # slip phase: the step shrinks (5 N -> 7 N).
     heavier = run(client, start, {"contact.normal_force": "7 N"})
     assert heavier["normal_force"] == 7.0

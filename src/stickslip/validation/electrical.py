@@ -66,7 +66,7 @@ def _():
 
     import dataclasses
 
-    motor = load_preset("SPA35XS")  # at the stated 150 V (its own drive is Fig.5.6's 37.5 V)
+    motor = load_preset("SPA35XS")  # at the stated 150 V (its own drive is Fig.5.6's 43.3 V)
     motor = motor.with_drive(dataclasses.replace(motor.drive, amplitude=DV))
     dataset = simulate(motor, periods=2).dataset
     voltage, time = dataset["voltage"].values, dataset["time"].values

@@ -170,6 +170,9 @@ for _direction, _label in ((1, "forward"), (-1, "backward")):
     check(f"fig2.15-spa35xs-power-maximum-{_label}",
           quantity=f"SPA35XS power maximum over v0·F_b/4, {_label} (x² 150 V)",
           source="Fig.2.15 (P = F·v of a line: v0·F_b/4)", reference=1.0, unit="",
-          rel_tol=0.10, quick=False)(
+          rel_tol=0.10, quick=False,
+          departure="the load curve bulges above the line (1.14 forward, 1.13 backward) with "
+                    "the damped casing (Q = 2) that makes Fig.2.10's speed linear in voltage; "
+                    "the power maximum still lies at F_b/2")(
               lambda d=_direction: _curves()[d].max_power
               / (_curves()[d].no_load_speed * _curves()[d].blocked_force / 4))

@@ -48,7 +48,7 @@ def _():
     return Measured(result.metrics()["free_oscillation_frequency"], plot=plot)
 
 
-# The preset's 37.5 V is fitted to this speed (Fig.5.6 states no voltage): the check keeps the
+# The preset's 43.3 V is fitted to this speed (Fig.5.6 states no voltage): the check keeps the
 # fit true, it predicts nothing.
 @check("fig5.6-speed", quantity="SPA35XS speed with its Fig.5.6 drive (x² + dead time, 2 kHz, "
        "voltage fitted to it)", source="thesis Fig.5.6 (1.4 mm/s)", reference=1.4e-3,
