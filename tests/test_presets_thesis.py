@@ -301,3 +301,16 @@ def test_preset_meets_its_speed_targets_within_two_uncertainties(preset):
         value = quantity(target["value"], "m/s", "value")
         sigma = quantity(target["uncertainty"], "m/s", "uncertainty")
         assert abs(result.mean_speed - value) <= 2 * sigma, target["signal"]
+
+
+def test_spa35xs_shipped_values_meet_every_target_of_its_file():
+    # The file stickslip identify fitted the preset's free stroke and drive voltage to: Fig.5.6's
+    # speed, the free oscillation and Fig.2.10's threshold, each within two uncertainties.
+    from stickslip.identify import load_targets, model
+
+    path = resources.files("stickslip") / "data" / "targets" / "SPA35XS.toml"
+    targets = load_targets(path).targets
+    values = model.evaluate(load_preset("SPA35XS"), targets)
+    assert [t.kind for t in targets] == ["speed", "free_oscillation", "threshold_voltage"]
+    for target, value in zip(targets, values):
+        assert abs(value[0] - target.value) <= 2 * target.uncertainty, target.kind
