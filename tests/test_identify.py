@@ -24,8 +24,11 @@ from stickslip.simulate import simulate
 
 # Five targets the SPA35XS preset is smooth in (a speed, three stuck-mode frequencies, the BVD
 # anti-resonance) and three parameters they determine.
-TRUE = {"actuator.free_stroke": 40e-6, "structure.ground_stiffness": 7.4e5,
-        "actuator.stiffness": 4.9e5}
+# The true values are the preset's own (the targets are synthesised from it).
+_PRESET = load_preset("SPA35XS")
+TRUE = {"actuator.free_stroke": _PRESET.actuator.free_stroke,
+        "structure.ground_stiffness": _PRESET.structure.ground_stiffness,
+        "actuator.stiffness": _PRESET.actuator.stiffness}
 FREE = (FreeParameter("actuator.free_stroke", 10e-6, 100e-6),
         FreeParameter("structure.ground_stiffness", 1e5, 3e6),
         FreeParameter("actuator.stiffness", 1e5, 2e6))
@@ -213,7 +216,8 @@ def test_curve_target_recovers_the_stroke(spa35xs, tmp_path):
     targets = load_targets(tmp_path / "t.toml")
     start = paths.with_values(spa35xs, {"actuator.free_stroke": 80e-6})
     fit = identify(start, targets, **FAST)
-    assert fit.values["actuator.free_stroke"] == pytest.approx(40e-6, rel=1e-3)
+    assert fit.values["actuator.free_stroke"] == pytest.approx(TRUE["actuator.free_stroke"],
+                                                               rel=1e-3)
     written = fit.write(tmp_path / "out", motor_file="SPA35XS")
     assert "curve-1.png" in written
 

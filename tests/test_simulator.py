@@ -56,12 +56,18 @@ def test_kernel_agrees_with_adaptive_reference(name):
 
 @pytest.mark.parametrize("name", PRESETS)
 def test_reversing_the_signal_reverses_the_motion(name):
-    motor = load_preset(name)
+    preset = load_preset(name)
+    # without the actuator asymmetry SPA35XS carries for Fig.2.12 (§2.2.3.3), the preset's only
+    # one: a symmetric motor
+    motor = preset.replace(actuator=dataclasses.replace(preset.actuator,
+                                                        contraction_force_ratio=1.0))
+    assert motor.amplifier.falling_current_limit is None
+    assert motor.contact.reverse_normal_change == 0
     forward = simulate(motor, periods=10).metrics()["mean_speed"]
     backward = simulate(motor.with_drive(motor.drive.reversed()), periods=10).metrics()["mean_speed"]
-    # The lumped model is symmetric and the reversed x² negates the actuator's acceleration, so
-    # the steady motion is mirrored; only the start from rest differs (the asymmetry of §2.2.3.3
-    # comes from features this model does not have).
+    # The lumped model of a symmetric motor is symmetric and the reversed x² negates the
+    # actuator's acceleration, so the steady motion is mirrored; only the start from rest
+    # differs.
     assert forward > 0 > backward
     assert backward == pytest.approx(-forward, rel=0.01)
 

@@ -50,7 +50,12 @@ def test_map_dataset_both_directions_and_regions():
     forward = dataset["mean_speed"].sel(direction=1).values
     backward = dataset["mean_speed"].sel(direction=-1).values
     assert np.all(forward[:, -1] > 0) and np.all(backward[:, -1] < 0)
-    assert np.all(np.abs(dataset["asymmetry"].values[:, -1]) < 0.1)
+    # the asymmetry is (|v+| - |v-|)/mean of the map's own speeds; the preset carries Fig.2.12's
+    # actuator asymmetry (10-15 % at 2 kHz + dead time), which stays of that order on the map
+    mean = 0.5 * (np.abs(forward) + np.abs(backward))
+    np.testing.assert_allclose(dataset["asymmetry"].values,
+                               (np.abs(forward) - np.abs(backward)) / mean, rtol=1e-9)
+    assert np.all(np.abs(dataset["asymmetry"].values[:, -1]) <= 0.15)
     # 2300 Hz sits on the stuck actuation mode (2302 Hz), 500 Hz does not.
     assert dataset["resonance_region"].values.tolist() == [False, True, False]
     # Partial slip: the moving mass' inertia beats static friction at high frequency and voltage.

@@ -1,6 +1,8 @@
 """Periodic steady state by shooting (stickslip.experiments.steady) against long brute-force
 runs, its periodicity, warm starts, the symmetry of a symmetric motor, and the speed map."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -55,9 +57,12 @@ def test_a_warm_start_from_a_neighbour_is_the_same_orbit_for_fewer_patterns():
 
 
 def test_a_symmetric_motor_runs_as_fast_both_ways():
-    motor = load_preset("SPA35XS")
-    assert motor.contact.reverse_normal_change == 0  # no asymmetry in the preset (§2.2.3.3)
-    for frequency, voltage in ((2000.0, 37.5), (400.0, 120.0)):
+    preset = load_preset("SPA35XS")
+    # the preset without its one asymmetry, the actuator's (Fig.2.12, §2.2.3.3)
+    motor = preset.replace(actuator=dataclasses.replace(preset.actuator,
+                                                        contraction_force_ratio=1.0))
+    assert motor.contact.reverse_normal_change == 0 and motor.amplifier.falling_current_limit is None
+    for frequency, voltage in ((2000.0, 43.3), (400.0, 120.0)):
         forward = periodic_orbit(drive_at(motor, frequency, voltage, 1))
         backward = periodic_orbit(drive_at(motor, frequency, voltage, -1))
         assert backward.step_size == pytest.approx(-forward.step_size, rel=1e-7)
@@ -76,7 +81,10 @@ def test_the_walk_equals_brute_force_point_by_point_and_falls_back():
 
 
 def test_shooting_map_is_the_brute_force_map_where_that_one_has_settled():
-    motor = load_preset("SPA35XS")
+    preset = load_preset("SPA35XS")
+    # symmetric (without the preset's actuator asymmetry), for the mirror check at the end
+    motor = preset.replace(actuator=dataclasses.replace(preset.actuator,
+                                                        contraction_force_ratio=1.0))
     frequencies, voltages = [500.0, 2000.0], [40.0, 100.0, 150.0]
     kwargs = dict(progress=False, workers=1)
     brute = speed_map(motor, frequencies, voltages, **kwargs)
