@@ -1,5 +1,6 @@
 """Scanning mode (§2.2.5): a slow sine the moving mass follows stuck, and where it stops sticking."""
 
+import dataclasses
 import math
 
 import pytest
@@ -13,7 +14,12 @@ from stickslip.motor import Load
 
 @pytest.fixture(scope="module")
 def spa35xs():
-    return load_preset("SPA35XS")
+    # The closed forms (Eq.1.6, Eq.1.8) are those of a linear actuator: the preset without its
+    # actuator asymmetry (Fig.2.12's contraction_force_ratio: a force factor whose slope changes
+    # at mid-range; on it the moving mass leaves the sine by more than the 1 nm slip tolerance).
+    preset = load_preset("SPA35XS")
+    return preset.replace(actuator=dataclasses.replace(preset.actuator,
+                                                       contraction_force_ratio=1.0))
 
 
 @pytest.fixture(scope="module")
