@@ -392,7 +392,7 @@ def test_frf_default_grid_is_logarithmic(capsys):
 
 # -- direction -------------------------------------------------------------------------------
 def test_a_run_against_its_direction_says_which_mode_its_harmonics_excite(capsys):
-    # SPA35XS, stuck modes 2300 / 5999 Hz: QST-3f at 800 Hz puts its 3rd harmonic (2400 Hz)
+    # SPA35XS, stuck modes 2304 / 5987 Hz: QST-3f at 800 Hz puts its 3rd harmonic (2400 Hz)
     # just above the first stuck mode, which inverts it, and the motor runs backwards. At
     # Fig.6.9's operating point, 150 V (the preset's own drive is Fig.5.6's 43.3 V).
     code, out, err = run(capsys, "simulate", "--signal", "qst3", "--frequency", "800Hz",
@@ -400,7 +400,7 @@ def test_a_run_against_its_direction_says_which_mode_its_harmonics_excite(capsys
     assert code == 0 and json.loads(out)["mean_speed"] < 0
     assert err.startswith("stickslip: warning: SPA35XS moves against the commanded direction +1")
     assert err.count("\n") == 1
-    assert "harmonic 3 of the drive (2400 Hz" in err and "stuck mode at 2300 Hz" in err
+    assert "harmonic 3 of the drive (2400 Hz" in err and "stuck mode at 2304 Hz" in err
     code, out, err = run(capsys, "simulate", "--periods", "6")  # the preset's x² runs forward
     assert code == 0 and err == ""
 

@@ -74,6 +74,10 @@ def test_peaks_are_the_eigenvalues(spa35xs, transfer):
 
 
 def test_a_small_sine_through_the_kernel_gives_the_linear_response(spa35xs):
+    # the linear response of a linear actuator: the preset without Fig.2.12's contraction
+    # ratio, whose force factor changes slope at mid-range (not a linear system)
+    spa35xs = spa35xs.replace(actuator=dataclasses.replace(spa35xs.actuator,
+                                                           contraction_force_ratio=1.0))
     frequency, amplitude = 2000.0, 1.0  # near the first mode, far below any slip
     driven = spa35xs.with_drive(make_signal("sine", frequency=frequency, amplitude=amplitude))
     dataset = simulate(driven, 30).dataset

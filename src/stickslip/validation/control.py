@@ -46,7 +46,9 @@ def _():
 
 @check("control-scanning-static-gain", quantity="SPA35XS scanning move of 60 V: displacement "
        "per volt", source="stuck motor's static gain −c·A⁻¹·b (free_stroke/max_voltage for a "
-       "free moving mass, Eq.1.6)", reference=40e-6 / 150.0, unit="nm/V", rel_tol=5e-3)
+       "free moving mass, Eq.1.6)",
+       reference=_spa35xs().actuator.free_stroke / _spa35xs().actuator.max_voltage,
+       unit="nm/V", rel_tol=5e-3)
 def _():
     from ..control.loop import Plant, Scanning
 

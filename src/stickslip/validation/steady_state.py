@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from ..config import load_preset
 from ..experiments.speedmap import drive_at
 from ..experiments.steady import brute_force_step, periodic_orbit
@@ -26,10 +28,13 @@ def _():
 
 
 @check("steady-direction-symmetry", quantity="SPA35XS at 400 Hz, 120 V: (v+ + v−)/v+ of the "
-       "periodic orbits", source="symmetry: the preset has no direction asymmetry "
-       "(§2.2.3.3, reverse_normal_change = 0)", reference=0.0, unit="", abs_tol=1e-6)
+       "periodic orbits, the preset made symmetric", source="symmetry: a motor without direction "
+       "asymmetry (§2.2.3.3; the preset's Fig.2.12 actuator ratio set to 1)", reference=0.0,
+       unit="", abs_tol=1e-6)
 def _():
-    motor = load_preset("SPA35XS")
+    preset = load_preset("SPA35XS")
+    motor = preset.replace(actuator=dataclasses.replace(preset.actuator,
+                                                        contraction_force_ratio=1.0))
     forward = periodic_orbit(drive_at(motor, 400.0, 120.0, 1)).mean_speed
     backward = periodic_orbit(drive_at(motor, 400.0, 120.0, -1)).mean_speed
     return (forward + backward) / forward
