@@ -1,10 +1,12 @@
 """`stickslip noise` and `stickslip signals` as a user runs them: JSON, files, one-line errors."""
 
 import json
+import re
 
 import pytest
 
 from stickslip.cli import main
+from stickslip.config import preset_text
 
 FAST = ["--preset", "SPA35XS", "--frequency", "800Hz", "--periods", "3"]
 
@@ -67,8 +69,13 @@ def test_signals_compare_json(capsys, tmp_path):
 
 
 def test_signals_optimise_writes_its_folder_and_resumes(capsys, tmp_path):
+    # SPA35XS at Fig.6.9's 150 V: at its own near-threshold drive (Fig.5.6's 43.3 V) a budget of
+    # four finds no signal that moves forward, and the front (best_01.toml) is empty.
+    config = tmp_path / "spa35xs-150V.toml"
+    config.write_text(re.sub(r"^amplitude = .*$", 'amplitude = { value = "150 V", source = '
+                             '"Fig.6.9" }', preset_text("SPA35XS"), flags=re.M))
     out_dir = tmp_path / "search"
-    argv = ["signals", "optimise", "--preset", "SPA35XS", "--frequency", "800Hz", "--objectives",
+    argv = ["signals", "optimise", "--config", str(config), "--frequency", "800Hz", "--objectives",
             "speed,dba", "--budget", "4", "--population", "4", "--seed", "2", "--periods", "2",
             "--workers", "1", "--out", str(out_dir)]
     code, out, err = run(capsys, *argv)
