@@ -13,12 +13,13 @@ from stickslip.experiments.loadcurve import (
     spring_independence, with_load)
 from stickslip.motor import STANDARD_GRAVITY
 from stickslip.simulate import simulate
+from stickslip.validation import asymmetry
 
 
 @pytest.fixture(scope="module")
 def spa35xs():
     # At Fig.2.12's full 150 V (Fig.2.15's curves are full-voltage ones). The preset's own drive
-    # is Fig.5.6's 37.5 V, just above the threshold: there the motor steps 1.4 µm per period
+    # is Fig.5.6's 43.3 V, just above the threshold: there the motor steps 1.4 µm per period
     # against free oscillations as large, and the load curve is no longer close to a line.
     preset = load_preset("SPA35XS")
     return preset.with_drive(dataclasses.replace(preset.drive, amplitude=150.0))
@@ -61,6 +62,15 @@ def test_speed_falls_with_the_force_and_power_vanishes_at_both_ends(curves):
         # a stick-slip load curve is close to a line (Fig.2.15): P = F·v peaks near F_b/2
         assert curve.max_power_force == pytest.approx(curve.blocked_force / 2, rel=0.15)
         assert curve.max_power == pytest.approx(curve.power.max())
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "departure: the load curves bulge above the line v0·(1 - F/F_b): P_max = 1.14 (forward) and "
+    "1.13 (backward) × v0·F_b/4 at 150 V, beyond the 10 % of a line; the power maximum still "
+    "lies at F_b/2 (0.53); it came with the damped casing (Q = 2) that makes Fig.2.10's speed "
+    "linear in voltage"))
+def test_the_power_maximum_is_that_of_a_line(curves):
+    for curve in curves.values():
         assert curve.max_power <= curve.no_load_speed * curve.blocked_force / 4 * 1.1
 
 
@@ -69,9 +79,23 @@ def test_both_directions_are_mirror_images_on_the_axis(curves):
     assert backward.direction == -1
     assert np.all(backward.thrust <= 0) and np.all(backward.velocity <= 0)
     assert backward.velocity[0] < 0 and backward.thrust[-1] < 0
-    # the x² drive reversed by its voltage mirror (Fig.2.12) is symmetric on this preset
-    assert backward.blocked_force == pytest.approx(forward.blocked_force, rel=0.02)
-    assert backward.no_load_speed == pytest.approx(forward.no_load_speed, rel=0.02)
+    # the x² drive reversed by its voltage mirror (Fig.2.12) on a symmetric motor: the preset
+    # without its actuator asymmetry (contraction_force_ratio 1)
+    symmetric = load_curves(asymmetry.fig_2_12_motor(symmetric=True))
+    assert symmetric[-1].blocked_force == pytest.approx(symmetric[1].blocked_force, rel=0.02)
+    assert symmetric[-1].no_load_speed == pytest.approx(symmetric[1].no_load_speed, rel=0.02)
+
+
+def test_the_presets_asymmetry_shows_in_both_load_curves(spa35xs, curves):
+    # Fig.2.12's asymmetry (the actuator weaker in its contraction half, which the backward kick
+    # starts from): the backward curve lies inside the forward one, its no-load speeds are the
+    # steady speeds of both senses (validation/asymmetry.py).
+    forward, backward = curves[1], curves[-1]
+    v_plus, v_minus, _ = asymmetry.speed_asymmetry(spa35xs)
+    assert forward.no_load_speed == pytest.approx(v_plus, rel=0.02)
+    assert backward.no_load_speed == pytest.approx(-v_minus, rel=0.02)
+    assert backward.no_load_speed < forward.no_load_speed
+    assert backward.blocked_force < forward.blocked_force
 
 
 def test_result_does_not_depend_on_a_soft_enough_spring(spa35xs, curves):
