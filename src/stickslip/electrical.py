@@ -17,8 +17,6 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-import scipy.linalg
-from scipy.optimize import minimize_scalar
 
 from .outputs import save_figure
 from .errors import ConfigError, SimulationError
@@ -129,6 +127,8 @@ class BVD:
         Without losses they are Eq.1.10; with Rm > 0 they are searched on either side of
         √(f_r·f_a), where |Y| is unimodal.
         """
+        from scipy.optimize import minimize_scalar
+
         f_r, f_a = self.resonance_frequency, self.antiresonance_frequency
         if self.motional_resistance == 0:
             return f_r, f_a
@@ -199,6 +199,8 @@ def bvd_from_motor(motor) -> BVD:
     pair = np.sign(piezo)
     stiffness = -mass @ chain.A[n:, :n]
     damping = -mass @ chain.A[n:, n:]
+    import scipy.linalg
+
     eigenvalues, shapes = scipy.linalg.eigh(0.5 * (stiffness + stiffness.T), mass)
     mode = shapes[:, 0]
     elongation = float(pair @ mode)

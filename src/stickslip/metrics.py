@@ -5,8 +5,12 @@ All take the Dataset of :func:`stickslip.simulate` (variables over ``time``, att
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import xarray as xr
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 STEADY_TOLERANCE = 0.02  # relative change of the step size between periods that counts as steady
 

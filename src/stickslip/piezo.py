@@ -27,7 +27,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .errors import ConfigError
 from .limits import in_physical_range
@@ -183,6 +182,8 @@ def _ramp_end(drive, nodes, start, level, sign, rate, inset):
                 k = int(behind[0])
                 if k == 0:
                     return a
+                from scipy.optimize import brentq
+
                 return brentq(gap, samples[k - 1], samples[k], xtol=1e-15 * max(node, 1.0),
                               rtol=4 * np.finfo(float).eps)
         if gap(node + inset) <= 0.0:  # the command jumps onto or past the ramp at the node

@@ -32,7 +32,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
 from .inputs import read_text
 from .outputs import write_text
@@ -885,6 +884,8 @@ def quadrature(signal: Signal, harmonics: int = 1) -> tuple[np.ndarray, np.ndarr
 
 def largest_magnitude(function, times: np.ndarray) -> float:
     """max |function(t)| over the sorted ``times``, refined between the best sample's neighbours."""
+    from scipy.optimize import minimize_scalar
+
     values = np.abs(function(times))
     best = int(np.argmax(values))
     low, high = times[max(best - 1, 0)], times[min(best + 1, times.size - 1)]
@@ -951,6 +952,8 @@ def _series_terms(coefficients, phases, offset, normalise, amplitude):
     span = values.max() - values.min()
     if not span > 1e-12 * max(np.abs(c).sum(), 1e-300):
         raise ConfigError("coefficients: the harmonics sum to a constant; no waveform to drive")
+
+    from scipy.optimize import brentq
 
     def extremum(index):
         # The slope changes sign across the grid extremum; refine it to rounding.

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import concurrent.futures
+from types import SimpleNamespace
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from . import metrics
 from .compile import CompiledMotor, RunState, checked_periods, compile_motor, free_oscillation
@@ -13,6 +14,9 @@ from .errors import ConfigError, SimulationError
 from .kernel.integrator import CONTACT_DIVERGED, NON_FINITE, integrate, integrate_levels
 from .motor import Motor
 from .threads import one_blas_thread
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 DEFAULT_PERIODS = 20
 
@@ -25,10 +29,18 @@ class Result:
     ``start_time``: when it started, counted from the first run it continues).
     """
 
-    def __init__(self, dataset: xr.Dataset, motor: Motor, final_state: RunState | None = None):
-        self.dataset = dataset
+    def __init__(self, dataset: xr.Dataset | Columns, motor: Motor,
+                 final_state: RunState | None = None):
+        self._data = dataset  # Columns until the Dataset is asked for (xarray loads then)
         self.motor = motor
         self.final_state = final_state
+
+    @property
+    def dataset(self) -> xr.Dataset:
+        """The run as an xarray Dataset (variables over ``time``, units, the run's attributes)."""
+        if isinstance(self._data, Columns):
+            self._data = self._data.to_xarray()
+        return self._data
 
     def metrics(self) -> dict:
         """Headline metrics of the run (:func:`stickslip.metrics.summary`, SI units), with the
@@ -37,7 +49,7 @@ class Result:
         :func:`stickslip.mechanisms.mechanism_speeds`)."""
         from .mechanisms import mechanism_speeds
 
-        summary = metrics.summary(self.dataset)
+        summary = metrics.summary(self._data)
         return {**summary, **mechanism_speeds(self.motor, summary["mean_speed"],
                                               summary["step_size"])}
 
@@ -56,7 +68,7 @@ class Result:
 
     def __repr__(self) -> str:
         m = self.metrics()
-        return (f"<Result {self.dataset.attrs['motor']} {self.dataset.attrs['signal']}: "
+        return (f"<Result {self._data.attrs['motor']} {self._data.attrs['signal']}: "
                 f"mean speed {m['mean_speed'] * 1e3:.3g} mm/s, step {m['step_size'] * 1e6:.3g} µm>")
 
 
@@ -97,7 +109,7 @@ def simulate(motor: Motor, periods: int = DEFAULT_PERIODS, step: float | None = 
     final = RunState(offset + float(compiled.grid.time[-1]), x_end, (forces, stuck),
                      float(compiled.voltage[-1]), tuple(compiled.part.state_names))
     with one_blas_thread():  # small products over many samples: threads only cost
-        dataset = to_dataset(compiled, x, force, z, output_every)
+        dataset = dataset_columns(compiled, x, force, z, output_every)
     dataset.attrs["start_time"] = offset
     return Result(dataset, motor, final)
 
@@ -192,8 +204,40 @@ def structure_outputs(part, x, piezo, friction) -> np.ndarray:
     return x @ part.C_out.T + piezo * part.D_piezo + friction * part.D_contact
 
 
+class Columns:
+    """A run's variables over time as plain arrays, what :func:`to_dataset` wraps in xarray:
+    ``columns["name"].values`` and ``.attrs``, ``"name" in columns``, ``columns.attrs``, as a
+    Dataset has them, enough for :mod:`stickslip.metrics` without importing xarray."""
+
+    def __init__(self, data: dict, time: np.ndarray, attrs: dict):
+        self.data = data  # name -> ("time", values, attributes)
+        self.time = time
+        self.attrs = attrs
+
+    def __contains__(self, name) -> bool:
+        return name in self.data or name == "time"
+
+    def __getitem__(self, name):
+        if name == "time":
+            return SimpleNamespace(values=self.time, attrs={"units": "s"})
+        _, values, attributes = self.data[name]
+        return SimpleNamespace(values=values, attrs=attributes)
+
+    def to_xarray(self) -> xr.Dataset:
+        """The xarray Dataset of these columns (importing xarray)."""
+        import xarray as xr
+
+        return xr.Dataset(self.data, coords={"time": ("time", self.time, {"units": "s"})},
+                          attrs=self.attrs)
+
+
 def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> xr.Dataset:
     """The kernel's arrays as an xarray Dataset over time, with units and the run's attributes."""
+    return dataset_columns(compiled, x, force, z, output_every).to_xarray()
+
+
+def dataset_columns(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> Columns:
+    """The variables and attributes of :func:`to_dataset`, as :class:`Columns`."""
     part, motor = compiled.part, compiled.motor
     index = slice(None, None, output_every)
     record_time = compiled.record_time
@@ -252,7 +296,7 @@ def to_dataset(compiled: CompiledMotor, x, force, z, output_every: int = 1) -> x
         "free_oscillation_frequency": free_oscillation(motor, part),
         **_coordinate_attributes(motor),
     }
-    return xr.Dataset(data, coords={"time": ("time", time, {"units": "s"})}, attrs=attrs)
+    return Columns(data, time, attrs)
 
 
 def _coordinate_attributes(motor: Motor) -> dict:

@@ -22,7 +22,6 @@ import re
 from dataclasses import dataclass
 
 import numpy as np
-import xarray as xr
 
 from . import metrics
 from .compile import CompiledMotor, RunState, compile_motor
@@ -195,6 +194,8 @@ def _stream(motor, periods, record, step, start, progress, periods_per_chunk):
         if progress is not None:
             progress(done * per, periods * per)
     displacement[periods] = state.state[moving]
+    import xarray as xr
+
     series = (xr.concat(pieces, dim="time", data_vars="minimal", coords="minimal",
                         compat="override", combine_attrs="override") if pieces else empty)
     series.attrs.update(periods=periods, start_time=offset, record=str(record))

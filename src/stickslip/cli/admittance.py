@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..electrical import BVD, admittance_curve, bvd_from_motor, plot_admittance
 from ..errors import ConfigError
 from ..units import non_negative, positive
 from .common import print_json, shown
@@ -39,6 +38,8 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    from ..electrical import admittance_curve, plot_admittance
+
     targets = output_targets(args)
     circuit = _circuit(args)
     f_r, f_a = circuit.resonance_frequency, circuit.antiresonance_frequency
@@ -70,7 +71,10 @@ def run(args) -> int:
     return 0
 
 
-def _circuit(args) -> BVD:
+def _circuit(args):
+    """The BVD circuit of the motor (--preset/--config) or of --c0/--cm/--lm/--rm."""
+    from ..electrical import BVD, bvd_from_motor
+
     given = [f"--{name}" for name, _ in _CIRCUIT if getattr(args, name) is not None]
     if args.preset or args.config or not given:
         if given:

@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ..contact.hertz import GEOMETRIES, bristle_stiffness_estimate
 from ..contact.materials import contact_bodies
 from ..errors import ConfigError
-from ..motor import ContactGeometry
 from ..limits import in_physical_range
 from ..units import positive
 from .common import print_json, shown
 from .options import add_motor_options, load_motor_from, motor_source, read_quantity
+
+if TYPE_CHECKING:
+    from ..motor import ContactGeometry
 
 
 def register(subparsers) -> None:
@@ -51,6 +55,8 @@ def _length(text, option: str) -> float | None:
 
 def contact_geometry(args, motor) -> ContactGeometry:
     """The motor's pin and pad with the command line's options replacing their values."""
+    from ..motor import ContactGeometry
+
     known: ContactGeometry | None = motor.contact.geometry
     if known is None and args.geometry is None and args.radius is None:
         raise ConfigError(

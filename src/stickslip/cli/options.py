@@ -155,7 +155,6 @@ def load_motor_from(args):
     """The motor of ``--preset``/``--config`` (the default preset when neither is given), in
     the ``--environment`` given."""
     from ..config import load_motor
-    from ..control.environments import in_environment
 
     # A motor file may leave out the drive frequency or voltage the command line gives.
     given = {key: value for key, value in drive_overrides(args).items()
@@ -163,7 +162,11 @@ def load_motor_from(args):
     motor = load_motor(preset=args.preset, config=args.config, default_preset=DEFAULT_PRESET,
                        **({"drive": given} if given else {}))
     environment = getattr(args, "environment", None)
-    return motor if environment is None else in_environment(motor, environment)
+    if environment is None:
+        return motor
+    from ..control.environments import in_environment
+
+    return in_environment(motor, environment)
 
 
 def motor_source(args, motor) -> dict:
@@ -297,15 +300,24 @@ def report_written(args, *paths) -> None:
 
 
 # -- accuracy ----------------------------------------------------------------------------------
+class _DefaultTolerance:
+    """:data:`stickslip.compile.DEFAULT_TOLERANCE` in a help text, read when help is printed
+    (building the parser does not import the compiler, numba and scipy with it)."""
+
+    def __str__(self) -> str:
+        from ..compile import DEFAULT_TOLERANCE
+
+        return f"{DEFAULT_TOLERANCE:g}"
+
+
 def add_tolerance_option(parser) -> None:
     """``--tolerance TOL``: the error-controlled kernel's tolerance (stickslip.compile)."""
-    from ..compile import DEFAULT_TOLERANCE
-
-    parser.add_argument("--tolerance", metavar="TOL",
-                        help="error-controlled time step with this local error tolerance, "
-                             "relative to the actuator's stroke (e.g. "
-                             f"{DEFAULT_TOLERANCE:g}; smaller is more accurate and slower; "
-                             "default: the fixed automatic step)")
+    action = parser.add_argument(
+        "--tolerance", metavar="TOL",
+        help="error-controlled time step with this local error tolerance, relative to the "
+             "actuator's stroke (e.g. %(example)s; smaller is more accurate and slower; "
+             "default: the fixed automatic step)")
+    action.example = _DefaultTolerance()  # argparse fills %(example)s from the action
 
 
 def tolerance(args) -> float | None:

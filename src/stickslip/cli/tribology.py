@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-from ..tribology.circuits import load_circuit, plot_circuit, to_html, to_markdown
-from ..tribology.lifetime import (SAMPLE_LOG, compare_tests, comparison_table, plot_lifetime,
-                                  read_lifetime_log)
 from ..outputs import write_text
 from .common import print_json
 from .options import add_output_options, output_path, output_targets, report_written
@@ -62,6 +59,9 @@ def register(subparsers) -> None:
 
 
 def run_lifetime(args) -> int:
+    from ..tribology.lifetime import (SAMPLE_LOG, compare_tests, comparison_table,
+                                      plot_lifetime, read_lifetime_log)
+
     plot_path = output_targets(args)["plot"]
     paths = list(args.logs)
     if args.sample or not paths:
@@ -90,6 +90,8 @@ def run_lifetime(args) -> int:
 
 
 def run_circuit(args) -> int:
+    from ..tribology.circuits import load_circuit, plot_circuit, to_html, to_markdown
+
     html_path = output_path(args.html, (".html", ".htm"), "--html", args.overwrite)
     plot_path = output_targets(args)["plot"]
     circuit = load_circuit(args.circuit)

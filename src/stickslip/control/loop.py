@@ -20,13 +20,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from ..errors import ConfigError
 from ..motor import Motor
 from ..units import non_negative, positive
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 RAMP_SAMPLES = 33  # samples of a scanning ramp (a raised cosine, tabulated)
 MAX_ACTIONS = 5_000  # default bound of one loop
@@ -221,6 +224,8 @@ class Plant:
 
     def recorded(self) -> xr.Dataset | None:
         """The full-rate series of all actions (``record=True``), one Dataset over time."""
+        import xarray as xr
+
         if not self.series:
             return None
         pieces = [self.series[0]] + [piece.isel(time=slice(1, None)) for piece in self.series[1:]]
@@ -281,6 +286,8 @@ def run_loop(motor: Motor, controller, sensor: Sensor | None = None, *, step: fl
             break
         plant.apply(action)
         plant.keep_recent(sensor.delay)
+    import xarray as xr
+
     columns = list(zip(*rows))
     units = ("s", "m", "m", "V", "", "1", "1", "V")
     names = ("time", "true_position", "measured_position", "voltage", "kind", "periods",

@@ -26,7 +26,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg
 
 from ..errors import ConfigError, unknown_name
 from .lumped import LumpedStructure
@@ -121,6 +120,8 @@ def lumped_modal_model(structure: LumpedStructure, actuator_stiffness: float,
         stiffness = np.array([[k_g + k, -k], [-k, k]])
         damping = np.array([[c_g + c, -c], [-c, c]])
         casing = 0
+    import scipy.linalg  # here: a lumped motor's command line needs no scipy to start
+
     squared, shapes = scipy.linalg.eigh(stiffness, mass)  # columns with φᵀ M φ = 1
     rigid = np.ones(mass.shape[0])
     modes = []
