@@ -158,6 +158,28 @@ class SlewWindow:
     sign: float  # +1 ramping up, -1 down
 
 
+_CROSSING_POINTS = 33  # samples per narrowing of _crossing: the bracket shrinks 32-fold
+_CROSSING_ROUNDS = 40
+
+
+def _crossing(gap, low: float, high: float) -> float:
+    """The root of ``gap`` (a function of an array of times, > 0 at ``low``, <= 0 at ``high``,
+    decreasing through its one root there) to 4 ulp: sampled across the bracket, which narrows
+    to the samples around the first one <= 0 (numpy alone: a run's set-up imports no root
+    finder). The time returned is the bracket's start, the last where the gap is still > 0:
+    the ramp never ends past the command."""
+    for _ in range(_CROSSING_ROUNDS):
+        if not high - low > 4 * np.finfo(float).eps * abs(high):
+            break
+        samples = np.linspace(low, high, _CROSSING_POINTS)
+        behind = np.nonzero(gap(samples) <= 0.0)[0]
+        k = int(behind[0]) if behind.size else samples.size - 1
+        if k == 0:  # rounding put the sign change at the bracket's start
+            return float(low)
+        low, high = samples[k - 1], samples[k]
+    return float(low)
+
+
 def _ramp_end(drive, nodes, start, level, sign, rate, inset):
     """Where the ramp level + sign·rate·(t - start) meets the command again, or None.
 
@@ -165,27 +187,23 @@ def _ramp_end(drive, nodes, start, level, sign, rate, inset):
     sign·(command - ramp) is smooth on each segment; on a segment whose slope stays below the
     slew rate (what check_amplifier accepts) it decreases strictly and has one root at most.
     Each segment is searched in turn, wherever it lies in the period, so a ramp of any length
-    against any period is found: its end is a root on a segment (brentq) or a node where the
-    command jumps onto or past the ramp.
+    against any period is found: its end is a root on a segment (:func:`_crossing`) or a node
+    where the command jumps onto or past the ramp.
     """
-    def gap(t):
-        return sign * (float(drive.voltage(t)) - (level + sign * rate * (t - start)))
+    def gap(t):  # t: a time or an array of times
+        return sign * (drive.voltage(t) - (level + sign * rate * (t - start)))
 
     low = start
     for node in nodes:
         a, b = low + inset, node - inset
         if b > a:
             samples = a + (b - a) * np.concatenate([[0.0], np.geomspace(1e-9, 1.0, _SEGMENT_SAMPLES)])
-            values = sign * (drive.voltage(samples) - (level + sign * rate * (samples - start)))
-            behind = np.nonzero(values <= 0.0)[0]
+            behind = np.nonzero(gap(samples) <= 0.0)[0]
             if behind.size:
                 k = int(behind[0])
                 if k == 0:
                     return a
-                from scipy.optimize import brentq
-
-                return brentq(gap, samples[k - 1], samples[k], xtol=1e-15 * max(node, 1.0),
-                              rtol=4 * np.finfo(float).eps)
+                return _crossing(gap, samples[k - 1], samples[k])
         if gap(node + inset) <= 0.0:  # the command jumps onto or past the ramp at the node
             return node
         low = node

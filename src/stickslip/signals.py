@@ -882,16 +882,29 @@ def quadrature(signal: Signal, harmonics: int = 1) -> tuple[np.ndarray, np.ndarr
     return np.concatenate(nodes), np.concatenate(weights)
 
 
-def largest_magnitude(function, times: np.ndarray) -> float:
-    """max |function(t)| over the sorted ``times``, refined between the best sample's neighbours."""
-    from scipy.optimize import minimize_scalar
+_REFINE_POINTS = 33  # samples per narrowing of largest_magnitude: the bracket shrinks 16-fold
+_REFINE_ROUNDS = 40  # at most (16^40: far below any rounding)
 
+
+def largest_magnitude(function, times: np.ndarray) -> float:
+    """max |function(t)| over the sorted ``times``, refined between the best sample's neighbours:
+    sampled again there, and narrowed to the best new sample's neighbours, until the bracket is
+    1e-12 of the span of ``times`` (``function`` takes an array of times; numpy alone, so that
+    a run's amplifier check imports no optimiser)."""
     values = np.abs(function(times))
     best = int(np.argmax(values))
+    peak = float(values[best])
     low, high = times[max(best - 1, 0)], times[min(best + 1, times.size - 1)]
-    refined = minimize_scalar(lambda time: -abs(float(function(time))), bounds=(low, high),
-                              method="bounded", options={"xatol": 1e-12 * (times[-1] - times[0])})
-    return max(float(values[best]), -float(refined.fun))
+    tolerance = 1e-12 * (times[-1] - times[0])
+    for _ in range(_REFINE_ROUNDS):
+        if not high - low > tolerance:
+            break
+        samples = np.linspace(low, high, _REFINE_POINTS)
+        magnitudes = np.abs(function(samples))
+        k = int(np.argmax(magnitudes))
+        peak = max(peak, float(magnitudes[k]))
+        low, high = samples[max(k - 1, 0)], samples[min(k + 1, samples.size - 1)]
+    return peak
 
 
 # -- helpers -----------------------------------------------------------------------------------
