@@ -20,8 +20,11 @@ Sections (medians; the machine's cores are shared, so ratios within one run are 
 * ``map``: the 100 × 100 map, both directions, 2 workers, brute force and shooting, against
   a 20 × 20 subset run with the workers' BLAS threads left as they were (baseline, scaled);
   target <= 20 s;
-* ``cli``: warm ``stickslip simulate`` wall time, against the interpreter with numpy alone
-  (baseline); target <= 1 s.
+* ``cli``: warm ``stickslip simulate --json`` wall time (medians of 5 fresh interpreters), with
+  the import of the package, of the parser and of a run, against the interpreter with numpy
+  alone (baseline) and, with ``--baseline-src DIR``, an earlier source tree interleaved in the
+  same run; ``--cold``: the first run with numba's cache empty, and after ``stickslip compile``;
+  target <= 1 s.
 """
 
 from __future__ import annotations
@@ -227,24 +230,75 @@ def bench_map(motor, size: int = 100) -> None:
     print("  target: <= 20 s")
 
 
-def bench_cli() -> None:
-    env = dict(os.environ, NUMBA_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+CLI_HEAVY = ("xarray", "pandas", "matplotlib", "dask", "fastapi", "numba", "scipy")
 
-    def wall(argv):
-        times = []
-        for _ in range(3):
-            start = time.perf_counter()
-            subprocess.run(argv, env=env, capture_output=True, check=True)
-            times.append(time.perf_counter() - start)
-        return statistics.median(times)
 
-    wall([sys.executable, "-m", "stickslip", "simulate"])  # the numba cache is written
-    numpy_only = wall([sys.executable, "-c", "import numpy"])
-    imports = wall([sys.executable, "-c", "import stickslip.simulate, stickslip.config"])
-    command = wall([sys.executable, "-m", "stickslip", "simulate"])
-    print(f"[cli] warm stickslip simulate: {command:5.2f} s wall; baseline python + numpy "
-          f"{numpy_only:5.2f} s, the imports of a run {imports:5.2f} s")
-    print("  target: <= 1 s")
+def bench_cli(baseline_src: str | None = None, repeats: int = 5, cold: bool = False) -> None:
+    """Warm ``stickslip simulate --json`` (and what a command imports) in fresh interpreters,
+    medians of ``repeats``, against ``python -c "import numpy"`` in the same run; with
+    ``baseline_src`` the same for another source tree (``src/`` of an earlier checkout), run
+    interleaved with this one. ``cold``: the first run after installing, numba's cache empty
+    (a fresh NUMBA_CACHE_DIR), then ``stickslip compile`` and the first run after it."""
+    import tempfile
+
+    trees = {"this tree": os.environ.get("PYTHONPATH", "")}
+    if baseline_src:
+        trees["baseline"] = os.path.abspath(baseline_src)
+
+    def environment(tree, **extra):
+        return dict(os.environ, NUMBA_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
+                    OMP_NUM_THREADS="1", PYTHONPATH=trees[tree], **extra)
+
+    def once(argv, env):
+        start = time.perf_counter()
+        subprocess.run(argv, env=env, capture_output=True, check=True)
+        return time.perf_counter() - start
+
+    runs = {
+        "python + numpy": [sys.executable, "-c", "import numpy"],
+        "import stickslip": [sys.executable, "-c", "import stickslip"],
+        "parser (stickslip --help)": [sys.executable, "-m", "stickslip", "--help"],
+        "imports of a run": [sys.executable, "-c", "import stickslip.cli, stickslip.simulate, "
+                             "stickslip.config"],
+        "stickslip simulate --json": [sys.executable, "-m", "stickslip", "simulate", "--json"],
+    }
+    for tree in trees:  # the numba cache is written (or checked) before any timing
+        subprocess.run([sys.executable, "-m", "stickslip", "simulate"], env=environment(tree),
+                       capture_output=True, check=True)
+    times = {(tree, label): [] for tree in trees for label in runs}
+    for _ in range(repeats):  # interleaved: the machine's load falls on every row alike
+        for label, argv in runs.items():
+            for tree in trees:
+                times[tree, label].append(once(argv, environment(tree)))
+    for tree in trees:
+        probe = subprocess.run(
+            [sys.executable, "-c", "import sys\nfrom stickslip.cli import main\nimport io, "
+             "contextlib\nwith contextlib.redirect_stdout(io.StringIO()): main(['simulate', "
+             "'--json'])\nprint(sorted({m.split('.')[0] for m in sys.modules} & "
+             f"{set(CLI_HEAVY)!r}))"], env=environment(tree), capture_output=True, text=True,
+            check=True)
+        print(f"[cli] {tree}: medians of {repeats} (s wall); a simulate --json run loads "
+              f"{probe.stdout.strip()}")
+        for label in runs:
+            print(f"  {label:28s} {statistics.median(times[tree, label]):6.2f}")
+    print("  target: warm stickslip simulate <= 1 s")
+    if not cold:
+        return
+    for tree in trees:
+        with tempfile.TemporaryDirectory() as cache:
+            env = environment(tree, NUMBA_CACHE_DIR=cache)
+            first = once(runs["stickslip simulate --json"], env)
+            warm = once(runs["stickslip simulate --json"], env)
+        with tempfile.TemporaryDirectory() as cache:
+            env = environment(tree, NUMBA_CACHE_DIR=cache)
+            try:
+                compiling = once([sys.executable, "-m", "stickslip", "compile"], env)
+            except subprocess.CalledProcessError:
+                compiling = float("nan")  # a tree without the command
+            after = once(runs["stickslip simulate --json"], env)
+        print(f"[cli] {tree}, numba cache empty: first simulate {first:6.1f} s (warm "
+              f"{warm:5.2f} s); stickslip compile {compiling:6.1f} s, then the first simulate "
+              f"{after:5.2f} s")
 
 
 def main() -> None:
@@ -253,6 +307,10 @@ def main() -> None:
     parser.add_argument("--patterns", type=int, default=20_000,
                         help="length of the long streamed run (default 20000)")
     parser.add_argument("--map-size", type=int, default=100)
+    parser.add_argument("--baseline-src", metavar="DIR",
+                        help="cli: also time this source tree (src/ of an earlier checkout)")
+    parser.add_argument("--cold", action="store_true",
+                        help="cli: also the first run with numba's cache empty (minutes)")
     args = parser.parse_args()
     chosen = args.only.split(",")
     motor = load_preset("SPA35XS")
@@ -267,7 +325,7 @@ def main() -> None:
     if "map" in chosen:
         bench_map(motor, args.map_size)
     if "cli" in chosen:
-        bench_cli()
+        bench_cli(args.baseline_src, cold=args.cold)
 
 
 if __name__ == "__main__":

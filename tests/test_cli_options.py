@@ -26,6 +26,7 @@ PLATFORM = str(resources.files("stickslip") / "data" / "platforms" / "MSPA-3dof.
 REQUIRED = {
     ("simulate",): ["--periods", "2"],
     ("presets",): [],
+    ("compile",): [],
     ("map",): ["--frequencies", "2kHz:2kHz:1", "--voltages", "150V:150V:1", "--directions", "1",
                "--workers", "1", "--out", "{tmp}/map.nc"],
     ("loadcurve",): [],
