@@ -284,11 +284,18 @@ def bench_cli(baseline_src: str | None = None, repeats: int = 5, cold: bool = Fa
     print("  target: warm stickslip simulate <= 1 s")
     if not cold:
         return
+    def first_map(env, folder):  # a small map on 2 worker processes
+        return once([sys.executable, "-m", "stickslip", "map", "--frequencies", "2kHz:2kHz:1",
+                     "--voltages", "100V:150V:2", "--directions", "1", "--workers", "2",
+                     "--quiet", "--out", os.path.join(folder, "map.nc")], env)
+
     for tree in trees:
         with tempfile.TemporaryDirectory() as cache:
             env = environment(tree, NUMBA_CACHE_DIR=cache)
             first = once(runs["stickslip simulate --json"], env)
             warm = once(runs["stickslip simulate --json"], env)
+        with tempfile.TemporaryDirectory() as cache:
+            cold_map = first_map(environment(tree, NUMBA_CACHE_DIR=cache), cache)
         with tempfile.TemporaryDirectory() as cache:
             env = environment(tree, NUMBA_CACHE_DIR=cache)
             try:
@@ -296,9 +303,11 @@ def bench_cli(baseline_src: str | None = None, repeats: int = 5, cold: bool = Fa
             except subprocess.CalledProcessError:
                 compiling = float("nan")  # a tree without the command
             after = once(runs["stickslip simulate --json"], env)
-        print(f"[cli] {tree}, numba cache empty: first simulate {first:6.1f} s (warm "
-              f"{warm:5.2f} s); stickslip compile {compiling:6.1f} s, then the first simulate "
-              f"{after:5.2f} s")
+            warm_map = first_map(env, cache)
+        print(f"[cli] {tree}, numba cache empty: first simulate {first:6.1f} s (then "
+              f"{warm:5.2f} s), first map on 2 workers {cold_map:6.1f} s; after stickslip "
+              f"compile ({compiling:6.1f} s): first simulate {after:5.2f} s, first map "
+              f"{warm_map:5.2f} s")
 
 
 def main() -> None:

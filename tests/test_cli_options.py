@@ -69,7 +69,8 @@ MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", 
                                          "control")]
 DRIVE = [("simulate",), ("loadcurve",), ("noise",), ("signals", "compare"), ("power",)]
 SIGNAL = DRIVE + [("map",)]
-PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals", "optimise"),
+PLOT = [c for c in REQUIRED if c not in (("presets",), ("compile",), ("datasheet",),
+                                         ("signals", "optimise"),
                                          ("contact", "hertz"), ("validate",), ("identify",), ("design",),
                                          ("modes", "import"), ("modes", "fem"),
                                          ("modes", "export"), ("run",), ("scan",),
