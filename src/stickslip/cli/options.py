@@ -465,9 +465,11 @@ def against_direction_reason(motor) -> str:
 
 def warn_if_against_direction(motor, speed: float) -> None:
     """One line on stderr when a steady ``speed`` [m/s] opposes the commanded direction."""
+    direction = motor.drive.direction
+    if not speed * direction < 0:  # along it, zero or NaN: no warning
+        return
     from ..experiments.compare import stalled
 
-    direction = motor.drive.direction
-    if speed * direction < 0 and not stalled(motor, speed):
+    if not stalled(motor, speed):
         print_warning(f"{motor.name} moves against the commanded direction {direction:+d} "
                       f"({speed * 1e3:+.3g} mm/s): {against_direction_reason(motor)}")
