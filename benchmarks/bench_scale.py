@@ -15,11 +15,13 @@ Sections (medians; the machine's cores are shared, so ratios within one run are 
   patterns at the coarsest step accepted (10 per pattern: the memory of 10^6 patterns in
   seconds); target a 10^6-pattern run in <= 300 MB;
 * ``batch``: 1000 heterogeneous motors (moving mass, preload, actuator stiffness ±20 %), steady
-  speeds through the batch kernel, against ``simulate`` one by one (baseline); target
-  >= 1000 runs/s;
-* ``map``: the 100 × 100 map, both directions, 2 workers, brute force and shooting, against
-  a 20 × 20 subset run with the workers' BLAS threads left as they were (baseline, scaled);
-  target <= 20 s;
+  speeds through the batch kernel, against ``simulate`` one by one (baseline), with the cost
+  per case before (``compile_motor`` + kernel per case) and after (shared preparation,
+  stacked discretisation, kernel) and the kernel's floor; target >= 1000 runs/s;
+* ``map``: one map point's cost (set-up, patterns, kernel; continuation against brute force),
+  then the 100 × 100 map, both directions, 2 workers, continuation (the default) and brute
+  force (``--map-methods``), against a 20 × 20 brute-force subset run with the workers' BLAS
+  threads left as they were (baseline, scaled); target <= 20 s;
 * ``cli``: warm ``stickslip simulate --json`` wall time (medians of 5 fresh interpreters), with
   the import of the package, of the parser and of a run, against the interpreter with numpy
   alone (baseline) and, with ``--baseline-src DIR``, an earlier source tree interleaved in the
@@ -163,25 +165,70 @@ def _variants(count: int, seed: int = 11):
 def bench_batch(count: int = 1000) -> None:
     import numba
 
-    from stickslip.experiments.batch import steady_speeds
-    from stickslip.simulate import simulate
+    from stickslip.experiments import batch
+    from stickslip.simulate import run_compiled, simulate
+    from stickslip.threads import one_blas_thread
 
     motors = _variants(count)
-    numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
-    steady_speeds(motors[:4])
+    threads = min(2, numba.config.NUMBA_NUM_THREADS)
+    batch.steady_speeds(motors[:4])  # compiled kernels loaded
+    rates = {}
+    for used in sorted({1, threads}):  # medians of 3 batches
+        numba.set_num_threads(used)
+        rates[used] = count / median_time(lambda: batch.steady_speeds(
+            motors, converged_spread=batch.CONVERGED_SPREAD), 3)
+    results = batch.steady_speeds(motors, converged_spread=batch.CONVERGED_SPREAD)
+    to_bound = count / median_time(lambda: batch.steady_speeds(motors), 3)
+    periods = [r.periods for r in results]
+    bound = [min(batch.MAX_PERIODS, batch.settling_periods(m) + batch.MEASURE_PERIODS)
+             for m in motors]
+    # Per case, after: the stages of steady_speeds on one thread.
+    numba.set_num_threads(1)
+    with one_blas_thread():
+        start = time.perf_counter()
+        cases = batch._prepare(motors, batch.MEASURE_PERIODS, [None] * count)
+        prepare = (time.perf_counter() - start) / count
+        start = time.perf_counter()
+        arrays = batch._stack(cases)
+        stack = (time.perf_counter() - start) / count
     start = time.perf_counter()
-    results = steady_speeds(motors)
-    elapsed = time.perf_counter() - start
-    periods = statistics.median(r.periods for r in results)
+    batch._run_chunk(cases, arrays, batch.MEASURE_PERIODS, batch.CONVERGED_SPREAD)  # as above
+    kernel = (time.perf_counter() - start) / count
+    steps = sum(p * c.grid.steps_per_period for p, c in zip(periods, cases))
+    # Per case, before (the batch API compiled each case for its whole run): compile_motor,
+    # and the same fixed-step stepper on its arrays (simulate's kernel call, no Dataset).
     sample = motors[:40]
+    start = time.perf_counter()
+    compiled = [compile_motor(m, b) for m, b in zip(sample, bound)]
+    compile_each = (time.perf_counter() - start) / len(sample)
+    run_compiled(compiled[0])
+    start = time.perf_counter()
+    for c in compiled:
+        run_compiled(c)
+    kernel_each = (time.perf_counter() - start) / len(sample)
+    # Baseline: simulate one by one, each for the periods its batch case ran.
     simulate(sample[0], 2)
     start = time.perf_counter()
     for motor, result in zip(sample, results):
         simulate(motor, result.periods)
     one_by_one = (time.perf_counter() - start) / len(sample)
-    print(f"[batch] {count} heterogeneous motors, steady speeds ({periods:.0f} periods each): "
-          f"{count / elapsed:7.0f} runs/s batched on {numba.get_num_threads()} threads, "
-          f"{1 / one_by_one:7.0f} runs/s one by one with simulate (baseline, one thread)")
+    print(f"[batch] {count} heterogeneous SPA35XS (mass, preload, actuator stiffness ±20 %), "
+          f"steady speeds: {rates[threads]:6.0f} runs/s on {threads} threads "
+          f"({rates[1]:.0f} on one); baseline simulate one by one {1 / one_by_one:6.0f} runs/s "
+          f"(one thread): {rates[threads] * one_by_one:4.1f}x; every case to its settling "
+          f"bound (the default) {to_bound:6.0f} runs/s")
+    print(f"  periods per case: median {statistics.median(periods):.0f} (settling bound "
+          f"{statistics.median(bound):.0f}); {sum(p < b for p, b in zip(periods, bound))} of "
+          f"{count} stopped early on a converged step; "
+          f"{sum(r.steady for r in results)} steady")
+    print(f"  per case, before: compile_motor {compile_each * 1e3:6.2f} ms + kernel "
+          f"{kernel_each * 1e3:6.2f} ms; after: prepare {prepare * 1e3:6.2f} ms + stack and "
+          f"discretise {stack * 1e3:6.2f} ms + kernel {kernel * 1e3:6.2f} ms (one thread)")
+    floor = threads / kernel
+    print(f"  floor: the kernel, {kernel * count / steps * 1e9:5.0f} ns per step x "
+          f"{steps / count:5.0f} steps per case ({statistics.median(periods):.0f} periods of "
+          f"{cases[0].grid.steps_per_period} steps) = {kernel * 1e3:5.2f} ms per case per core:"
+          f" at most {floor:5.0f} runs/s on {threads} cores")
     print("  target: >= 1000 runs/s")
 
 
@@ -200,11 +247,35 @@ def _threaded_workers(workers):
     return Threaded(workers)
 
 
-def bench_map(motor, size: int = 100) -> None:
+def _map_point_breakdown(motor, frequency: float = 1500.0, count: int = 40) -> None:
+    """Per point of one row of voltages: set-up (compile_motor of a pattern), patterns and kernel
+    time, continuation against brute force (the batch kernel from rest)."""
+    from stickslip.compile import compile_motor
+    from stickslip.experiments.batch import steady_speeds
+    from stickslip.experiments.speedmap import drive_at
+    from stickslip.experiments.steady import steady_continuation
+    from stickslip.simulate import run_compiled
+
+    points = [drive_at(motor, frequency, v, 1) for v in np.linspace(10.0, 150.0, count)]
+    steady_continuation(points[:2]), steady_speeds(points[:2])
+    brute = median_time(lambda: steady_speeds(points), 3) / count
+    walk = median_time(lambda: steady_continuation(points), 3) / count
+    setup = median_time(lambda: [compile_motor(p, 1) for p in points], 3) / count
+    compiled = compile_motor(points[-1], 1)
+    kernel = median_time(lambda: run_compiled(compiled, compiled.grid.step_set.size), 5)
+    patterns = [r.periods for r in steady_continuation(points)]
+    print(f"[map] one point at {frequency:.0f} Hz (median of {count} voltages): brute force "
+          f"{brute * 1e3:6.2f} ms ({steady_speeds(points[:1])[0].periods} patterns from rest); "
+          f"continuation {walk * 1e3:6.2f} ms = {np.mean(patterns):.1f} patterns x "
+          f"{kernel * 1e3:.2f} ms kernel + set-up {setup * 1e3:.2f} ms")
+
+
+def bench_map(motor, size: int = 100, methods=("continuation", "brute-force")) -> None:
     import functools
 
     from stickslip.experiments import speedmap
 
+    _map_point_breakdown(motor)
     frequencies = np.linspace(100.0, 3000.0, size)
     voltages = np.linspace(10.0, 150.0, size)
     points = 2 * size * size
@@ -217,16 +288,26 @@ def bench_map(motor, size: int = 100) -> None:
     run_cases(functools.partial(speedmap._evaluate, motor, None), cases,
               backend=_threaded_workers(2), progress=False)
     baseline = (time.perf_counter() - start) * points / len(cases)
-    print(f"[map] baseline, BLAS threads left in 2 workers: {baseline:7.1f} s for {points} "
-          f"points (from {len(cases)})")
-    for method in ("brute-force", "shooting"):
+    print(f"[map] baseline, brute force with BLAS threads left in 2 workers: {baseline:7.1f} s "
+          f"for {points} points (from {len(cases)})")
+    maps = {}
+    for method in methods:
         start = time.perf_counter()
         dataset = speedmap.speed_map(motor, frequencies, voltages, workers=2, progress=False,
                                      method=method)
         elapsed = time.perf_counter() - start
+        maps[method] = dataset
         steady = float(dataset["steady"].mean())
-        print(f"[map] {size} x {size} x 2, {method:11s}: {elapsed:7.1f} s "
+        print(f"[map] {size} x {size} x 2, {method:12s}: {elapsed:7.1f} s "
               f"({points / elapsed:6.0f} points/s, {steady:.0%} steady)")
+    if "continuation" in maps and "brute-force" in maps:
+        fast = maps["continuation"]["mean_speed"].values
+        slow = maps["brute-force"]["mean_speed"].values
+        moving = np.abs(slow) > 0.05 * np.nanmax(np.abs(slow), axis=2, keepdims=True)
+        change = np.abs(fast / slow - 1)[moving]
+        print(f"  continuation against brute force where the motor moves: median "
+              f"{np.median(change):.1e}, 99th percentile {np.percentile(change, 99):.1e} "
+              f"(brute force from rest is still settling near the threshold)")
     print("  target: <= 20 s")
 
 
@@ -316,6 +397,8 @@ def main() -> None:
     parser.add_argument("--patterns", type=int, default=20_000,
                         help="length of the long streamed run (default 20000)")
     parser.add_argument("--map-size", type=int, default=100)
+    parser.add_argument("--map-methods", default="continuation,brute-force",
+                        help="speed_map methods timed on the full map (also: shooting)")
     parser.add_argument("--baseline-src", metavar="DIR",
                         help="cli: also time this source tree (src/ of an earlier checkout)")
     parser.add_argument("--cold", action="store_true",
@@ -332,7 +415,7 @@ def main() -> None:
     if "batch" in chosen:
         bench_batch()
     if "map" in chosen:
-        bench_map(motor, args.map_size)
+        bench_map(motor, args.map_size, tuple(args.map_methods.split(",")))
     if "cli" in chosen:
         bench_cli(args.baseline_src, cold=args.cold)
 

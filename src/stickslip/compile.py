@@ -62,7 +62,8 @@ _LINEAR_PARTS_KEPT = 32
 def linear_part_key(motor: Motor):
     """What the linear part depends on, or None where part of it cannot be hashed."""
     try:
-        key = (motor.structure, motor.actuator, motor.slider, repr(motor.contact))
+        key = (motor.structure, motor.actuator, motor.slider, repr(motor.contact),
+               motor.mechanism)  # a mechanism's backlash and end stops (mechanisms.transmission)
         hash(key)
     except TypeError:  # a structure holding arrays (modal): built each time
         return None
@@ -85,7 +86,10 @@ def linear_part(motor: Motor) -> LinearPart:
 
 
 def _build_linear_part(motor: Motor) -> LinearPart:
-    structure = motor.structure.state_space(motor.actuator.stiffness, motor.actuator.damping)
+    from .mechanisms import actuation_structure  # a thrust-axis offset's hinge (Fig.3.5)
+
+    structure = actuation_structure(motor).state_space(motor.actuator.stiffness,
+                                                       motor.actuator.damping)
     if np.any(structure.D[:2] != 0):
         raise ConfigError("structure: contact displacement/velocity must not feed through inputs")
     ns = structure.order
@@ -151,11 +155,15 @@ def _build_linear_part(motor: Motor) -> LinearPart:
     C_out = np.zeros((3, n))
     C_out[:, :ns] = structure.C
     columns, velocity_rows, position_rows, law_ids, params, normals, sources = zip(*contacts)
-    return LinearPart(A, B_piezo, np.column_stack(columns), b_constant, np.array(velocity_rows),
+    part = LinearPart(A, B_piezo, np.column_stack(columns), b_constant, np.array(velocity_rows),
                       np.array(position_rows), C_out, structure.D[:, 0].copy(),
                       structure.D[:, 1].copy(), state_names, np.array(law_ids, dtype=np.int64),
                       np.array(params), np.array(normals, dtype=float),
                       np.array(sources, dtype=np.int64), initial_state, B_external)
+    # The driven side's backlash and end stops: extra states and the last contacts.
+    from .mechanisms.transmission import extend_part
+
+    return extend_part(motor, part)
 
 
 def _normal_parameters(separation) -> np.ndarray:
@@ -187,19 +195,26 @@ def _generator(part: LinearPart) -> tuple[np.ndarray, int, int]:
 
 
 def _hold_matrices(part: LinearPart, E: np.ndarray, h: float, q: int, m: int):
-    """(Φ, Γp0, Γp1, Γp2, Γc0, Γc_hold, Γe) over a step h from E = exp(M·h) (:func:`_generator`).
+    """(Φ, Γp0, Γp1, Γp2, Γc0, Γc_hold, Γe, Γerr) over a step h from E = exp(M·h)
+    (:func:`_generator`); Γerr: the response to each contact force's departure from its hold
+    (the error-controlled kernel's estimate, kernel.integrator._hold_defect).
 
     An input u(σ) = a + b·σ + c·σ², σ = s/h in [0, 1], adds Γ0·a + Γ1·b + Γ2·c to the state:
     Γ0 = J0, Γ1 = J1/h, Γ2 = 2·J2/h².
     """
     n = part.A.shape[0]
-    Phi = E[:n, :n]
-    G0 = E[:n, n:n + m]
-    G1 = E[:n, n + m:n + 2 * m] / h
-    G2 = E[:n, n + 2 * m:] * (2.0 / (h * h))
+    # E may be a stack (..., N, N) of exponentials, h then broadcast against it (..., 1, 1).
+    Phi = E[..., :n, :n]
+    G0 = E[..., :n, n:n + m]
+    G1 = E[..., :n, n + m:n + 2 * m] / h
+    G2 = E[..., :n, n + 2 * m:] * (2.0 / (h * h))
     non_smooth = np.array([law in (COULOMB, NORMAL_CONTACT, END_STOP) for law in part.law_ids])
-    hold = np.where(non_smooth[None, :], G0[:, q:-1], G1[:, q:-1])
-    return Phi, G0[:, :q], G1[:, :q], G2[:, :q], G0[:, q:-1], hold, G0[:, -1]
+    hold = np.where(non_smooth, G0[..., q:-1], G1[..., q:-1])
+    # The hold's error columns: a force held linear departs from its chord by D·(σ² - σ)
+    # (D = F''h²/2), one held at its end value by D·(σ - 1) (D = its change over the step).
+    error = np.where(non_smooth, G1[..., q:-1] - G0[..., q:-1], G2[..., q:-1] - G1[..., q:-1])
+    return (Phi, G0[..., :q], G1[..., :q], G2[..., :q], G0[..., q:-1], hold,
+            G0[..., -1], error)
 
 
 def discretise(part: LinearPart, h: float):
@@ -212,15 +227,42 @@ def discretise(part: LinearPart, h: float):
     hold gives a non-smooth force.
     """
     M, q, m = _generator(part)
-    Phi, drive0, drive1, _, contact0, hold, constant = _hold_matrices(part, expm(M * h), h, q, m)
+    Phi, drive0, drive1, _, contact0, hold, constant, _ = _hold_matrices(part, expm(M * h), h,
+                                                                        q, m)
     if q == 1:
         drive0, drive1 = drive0[:, 0], drive1[:, 0]
     return Phi, drive0, drive1, contact0, hold, constant
 
 
+def topology_key(part: LinearPart) -> tuple:
+    """What decides the shapes and hold orders of a linear part's discretisation: parts with
+    the same key are discretised together by :func:`discretise_stack`."""
+    # The inputs of _generator: the piezo column(s), an external force's, the contacts'.
+    return (part.A.shape[0], part.B_piezo.shape, part.B_external is None,
+            part.law_ids.tobytes())
+
+
+def discretise_stack(parts: list[LinearPart], h_values: np.ndarray) -> tuple:
+    """:func:`discretise` of many linear parts of one :func:`topology_key`, each over its own
+    step lengths ``h_values`` (cases, sets): (Φ, Γp0, Γp1, Γc0, Γc_hold, Γe), each stacked
+    (cases, sets, ...), the driving inputs as columns. All the augmented exponentials are
+    taken in one call (:func:`stickslip.expm.expm_stack`)."""
+    from .expm import expm_stack
+
+    h_values = np.asarray(h_values, dtype=float)
+    generators = [_generator(part) for part in parts]
+    _, q, m = generators[0]
+    M = np.stack([g[0] for g in generators])  # (cases, N, N)
+    E = expm_stack(M[:, None] * h_values[:, :, None, None])
+    Phi, drive0, drive1, _, contact0, hold, constant, _ = _hold_matrices(
+        parts[0], E, h_values[:, :, None, None], q, m)
+    return tuple(np.ascontiguousarray(a) for a in (Phi, drive0, drive1, contact0, hold,
+                                                   constant))
+
+
 def discretise_levels(part: LinearPart, h_values, levels: int) -> tuple:
     """The discretisations of the steps h·2^-l, l = 0..levels-1, for each h of ``h_values``:
-    (Φ, Γp0, Γp1, Γp2, Γc0, Γc_hold, Γe), each stacked (sets, levels, ...), driving inputs as
+    (Φ, Γp0, Γp1, Γp2, Γc0, Γc_hold, Γe, Γerr), each stacked (sets, levels, ...), driving inputs as
     columns. One exponential per h, at the finest level; each coarser level is its square."""
     M, q, m = _generator(part)
     per_set = []
@@ -302,8 +344,9 @@ def automatic_step(motor: Motor, part: LinearPart) -> float:
 
 # Error control (issue 11). The kernel steps each grid step ("base step") in 2^-l fractions,
 # l = 0..levels-1, chosen by the local error estimate; the base steps end on the breakpoints.
-# The recommended tolerance: SPA35XS's 20 periods within 2e-4 of LSODA at rtol 1e-10 (the
-# automatic fixed step, simulate's default: 1e-3) with fewer steps (benchmarks/bench_kernel.py).
+# The recommended tolerance: SPA35XS's periods 1-4 within 1e-4 of LSODA at rtol 1e-10, a third of
+# the automatic fixed step's 2.9e-4 (simulate's default), in 1650 contact solves (rejected steps
+# included) instead of its 2324 (benchmarks/bench_kernel.py, validation/kernel.py).
 DEFAULT_TOLERANCE = 3e-5
 BASE_STEPS_PER_PATTERN = 40  # base steps per drive pattern (the longest step taken)
 FINEST_PER_CONTACT_STEP = 64  # the finest substep: automatic_step / this, or finer

@@ -22,7 +22,7 @@ from ..limits import CASES, guard
 from ..motor import Motor
 from ..signals import signal_from_dict
 from .batch import steady_speeds
-from .steady import steady_walk
+from .steady import steady_continuation, steady_walk
 from .sweep import run_cases
 
 MOVING_FRACTION = 0.05  # a point "moves" above this fraction of the frequency's largest speed
@@ -38,15 +38,16 @@ def drive_at(motor: Motor, frequency: float, voltage: float, direction: int,
     return motor.with_drive(signal_from_dict(settings))
 
 
-STEADY_METHODS = ("brute-force", "shooting")
+STEADY_METHODS = ("continuation", "brute-force", "shooting")
 
 
 def _evaluate(motor: Motor, dead_time, cases: list[dict], method: str = "brute-force") -> list[dict]:
     motors = [drive_at(motor, c["frequency"], c["voltage"], c["direction"], dead_time)
               for c in cases]
-    # Shooting walks the chunk's cases in order (voltage fastest): each starts from its
-    # neighbour's orbit (experiments.steady).
-    solve = steady_walk if method == "shooting" else steady_speeds
+    # Continuation and shooting walk the chunk's cases in order (voltage fastest): each starts
+    # from its neighbour's orbit (experiments.steady).
+    solve = {"continuation": steady_continuation, "shooting": steady_walk,
+             "brute-force": steady_speeds}[method]
     return [{"mean_speed": r.mean_speed, "step_size": r.step_size, "steady": r.steady,
              "status": r.status} for r in solve(motors)]
 
@@ -59,17 +60,20 @@ def motor_fingerprint(motor: Motor) -> str:
 def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time=None,
               store=None, workers=None, progress: bool = True,
               restart_other: bool = False, sink=None,
-              method: str = "brute-force") -> xr.Dataset:
+              method: str = "continuation") -> xr.Dataset:
     """Mean steady speed over (direction, frequency, voltage) and what follows from it.
 
     ``store``: resumable record of finished points; one of another map is an error, or
     restarted with ``restart_other``. ``sink``: receives the points as they finish
     (:func:`stickslip.experiments.zarrgrid.speed_map_grid`, a zarr store written meanwhile).
-    ``method``: how each point reaches its steady state,
-    ``"brute-force"`` (settle from rest for five decay times of the slowest stuck mode, all
-    points of a chunk in one batch-kernel call) or ``"shooting"`` (Newton on the one-pattern
-    map, each point from its neighbour's orbit: the periodic orbit itself, where brute force
-    near the voltage threshold is still settling; :mod:`stickslip.experiments.steady`)."""
+    ``method``: how each point reaches its steady state, ``"continuation"`` (default: each
+    point runs on from its neighbour's periodic state along the voltages, scaled to its
+    voltage, one pattern at a time until the step per pattern has converged to 1e-4;
+    :func:`stickslip.experiments.steady.steady_continuation`), ``"brute-force"`` (settle from
+    rest for five decay times of the slowest stuck mode, all points of a chunk in one
+    batch-kernel call: near the voltage threshold it is still settling) or ``"shooting"``
+    (Newton on the one-pattern map, each point from its neighbour's orbit;
+    :mod:`stickslip.experiments.steady`)."""
     if method not in STEADY_METHODS:
         raise unknown_name("method", str(method), STEADY_METHODS)
     frequencies = np.asarray(frequencies, dtype=float)
@@ -86,12 +90,18 @@ def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time
     if method != "brute-force":  # a store of the other method is another map
         spec["method"] = method
     # One chunk per (direction, frequency) row of voltages: the row shares its signal's set-up
-    # and a shooting walk along it; enough chunks remain to balance the workers.
+    # and a shooting walk along it; enough chunks remain to balance the workers. Continuation
+    # builds each point on the one before: chunks of whole rows (the same numbers however the
+    # sweep is cut into tasks, resumed or spread over a cluster).
     chunk = int(min(max(8, voltages.size), 128))
+    multiple = 1
+    if method == "continuation":
+        multiple = int(voltages.size)
+        chunk = multiple * max(1, -(-8 // multiple))
     results = run_cases(functools.partial(_evaluate, motor, dead_time, method=method), cases,
                         store=store, spec=spec, workers=workers, progress=progress,
                         description="speed map", restart_other=restart_other, chunk_size=chunk,
-                        sink=sink)
+                        sink=sink, chunk_multiple=multiple)
     shape = (len(directions), frequencies.size, voltages.size)
     speed = np.array([r["mean_speed"] for r in results], dtype=float).reshape(shape)
     step = np.array([r["step_size"] for r in results], dtype=float).reshape(shape)
@@ -126,6 +136,9 @@ def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time
                "dead_time": motor.drive.dead_time if dead_time is None else dead_time,
                "stuck_modes": stuck_mode_frequencies(motor).tolist()},
     )
+    from ..mechanisms import with_coordinate_speed
+
+    with_coordinate_speed(dataset, motor)  # rad/s, output m/s: the mechanism's coordinate
     if set(directions) == {1, -1}:
         forward = dataset["mean_speed"].sel(direction=1).values
         backward = dataset["mean_speed"].sel(direction=-1).values
@@ -212,16 +225,19 @@ def plot_speed_map(dataset: xr.Dataset, path) -> None:
     """Heatmap of the mean speed per direction with the threshold voltage (Fig.2.10)."""
     from ..plotting import _pyplot, finish
 
+    from ..mechanisms import coordinate_from_attributes
+
     plt = _pyplot()
+    coordinate = coordinate_from_attributes(dataset.attrs)  # mm/s, mrad/s, output µm/s
     directions = dataset["direction"].values
     figure, axes = plt.subplots(1, len(directions), figsize=(6 * len(directions), 4.5),
                                 squeeze=False)
     f = dataset["frequency"].values
     v = dataset["voltage"].values
     for axis, direction in zip(axes[0], directions):
-        speed = dataset["mean_speed"].sel(direction=direction).values.T * 1e3
+        speed = dataset["mean_speed"].sel(direction=direction).values.T * coordinate.speed_factor
         mesh = axis.pcolormesh(f, v, speed, shading="auto", cmap="viridis")
-        figure.colorbar(mesh, ax=axis, label="mean speed [mm/s]")
+        figure.colorbar(mesh, ax=axis, label=coordinate.speed_label("mean"))
         axis.plot(f, dataset["threshold_voltage"].sel(direction=direction).values, "w--",
                   label="voltage threshold")
         for mode in dataset.attrs["stuck_modes"]:
@@ -231,14 +247,17 @@ def plot_speed_map(dataset: xr.Dataset, path) -> None:
         axis.set_ylabel("voltage [V]")
         axis.set_title(f"{dataset.attrs['motor']}, direction {direction:+d}")
         axis.legend(loc="lower right", fontsize=8)
-    finish(figure, path)
+    return finish(figure, path)
 
 
 def plot_speed_curves(dataset: xr.Dataset, path, voltages=None) -> None:
     """Speed against frequency at a few voltages, both directions (Fig.2.8)."""
     from ..plotting import _pyplot, finish
 
+    from ..mechanisms import coordinate_from_attributes
+
     plt = _pyplot()
+    coordinate = coordinate_from_attributes(dataset.attrs)
     all_voltages = dataset["voltage"].values
     chosen = all_voltages[np.linspace(0, all_voltages.size - 1, min(4, all_voltages.size)).astype(int)] \
         if voltages is None else np.asarray(voltages)
@@ -247,10 +266,11 @@ def plot_speed_curves(dataset: xr.Dataset, path, voltages=None) -> None:
         for voltage in chosen:
             speed = dataset["mean_speed"].sel(direction=direction, voltage=voltage,
                                               method="nearest")
-            axis.plot(dataset["frequency"].values, np.abs(speed.values) * 1e3, style,
+            axis.plot(dataset["frequency"].values,
+                      np.abs(speed.values) * coordinate.speed_factor, style,
                       label=f"{voltage:.0f} V, direction {direction:+d}")
     axis.set_xlabel("frequency [Hz]")
-    axis.set_ylabel("|mean speed| [mm/s]")
+    axis.set_ylabel(f"|{coordinate.speed_label('mean')}|")
     axis.grid(alpha=0.3)
     axis.legend(fontsize=8)
-    finish(figure, path)
+    return finish(figure, path)

@@ -154,9 +154,13 @@ def periodic_orbit(motor: Motor, start: RunState | None = None, *, step: float |
     ``start``: a state near the orbit (a neighbouring operating point's ``orbit.start``), None:
     WARM_UP_PERIODS patterns from rest; ``jacobian``: that neighbour's ``orbit.jacobian`` to
     start Newton with (None: finite differences); ``scales``: the scale of each unknown (the
-    neighbour's ``orbit.scales``, None: from the warm-up)."""
+    neighbour's ``orbit.scales``, None: from the warm-up). A mechanism's end stops are left
+    out: the periodic regime is the one within the stroke (mechanisms.transmission)."""
+    from ..mechanisms.transmission import within_stroke
+
     if not isinstance(motor, Motor):
         raise ConfigError(f"motor: expected a Motor, got {type(motor).__name__}")
+    motor = within_stroke(motor)
     with one_blas_thread():
         return _shoot(motor, start, step, jacobian, scales, tolerance)
 
@@ -282,3 +286,168 @@ def steady_walk(motors: list[Motor], tolerance: float = STATE_TOLERANCE) -> list
         results[i] = result
     return results
 
+
+
+# Continuation along a speed map's voltages (the map's default): each point runs on from its
+# neighbours' periodic states carried to its own voltage (extrapolated linearly from the two
+# before it, or scaled from one), one pattern at a time, until the step per pattern has
+# converged. The deviation from the orbit dies out like the slowest stuck mode
+# (ρ = exp(-T/τ) per pattern), or slower where the patterns say so (near the threshold the
+# friction state z of a contact that barely slips relaxes slower than any stuck mode: two
+# changes of the step are watched, or one with the contraction the neighbour's two showed):
+# with the last change Δ of the step, what is left is e = Δ·ρ/(1 - ρ) (geometric series).
+# Profile of one SPA35XS map point (a row of 40-100 voltages, loaded 2-core machine): brute
+# force 7-8 patterns from rest at 1-3 kHz; continuation with scaled starts 5.4 patterns at
+# 3 kHz, with extrapolated ones 3-4 (2.6 at 300 Hz, 4.3 at 2.8 kHz where the neighbour's
+# contraction lets one change of the step do); the set-up left, one compile_motor of a
+# pattern per voltage, is now about as long as the patterns (its slew windows per voltage; the
+# amplifier check's peak-slope search, 2 ms per voltage before, is shared by the row).
+CONTINUATION_TOLERANCE = 1e-4  # e (and |Δ|/10) per step, relative to the step (or its floor)
+STEP_FLOOR = 1e-3  # a step counts at least this fraction of the actuator's stroke at the voltage
+MAX_CONTINUATION = 60  # patterns a point may take before it is reported not steady
+MEASURE_UNSTEADY = 3  # patterns averaged where the step never settles (a period-2 orbit, chaos)
+
+
+def _stuck_decay(motor: Motor) -> float:
+    """ρ: the factor per pattern by which the slowest stuck mode decays (0 without one)."""
+    from .batch import _stuck_poles
+
+    poles = _stuck_poles(motor)
+    decaying = -poles.real[poles.real < 0]
+    return math.exp(-decaying.min() * motor.drive.period) if decaying.size else 0.0
+
+
+def scaled_start(state: RunState, rest: np.ndarray, ratio: float, law_ids) -> RunState:
+    """``state`` with its deviation from ``rest`` (the linear state at rest), its friction forces
+    and states z multiplied by ``ratio`` (a neighbour's orbit carried to a voltage ``ratio``
+    times its own: exact for the linear part while stuck); a normal contact's force is kept."""
+    x = rest + (np.asarray(state.state, dtype=float) - rest) * ratio
+    forces = np.array(state.contacts[0], dtype=float)
+    friction = np.array([law not in (NORMAL_CONTACT, END_STOP) for law in law_ids])
+    forces[:, friction] *= ratio
+    return RunState(0.0, x, (forces, np.array(state.contacts[1])), state.voltage * ratio,
+                    state.state_names)
+
+
+def extrapolated_start(older: RunState, newer: RunState, weight: float) -> RunState:
+    """The orbit's start at the next voltage from those at the two before it, linear in the
+    voltage: ``newer + weight·(newer - older)``, ``weight`` = ΔV_next/ΔV_last (exact where the
+    orbit is affine in the voltage, as the step is above the threshold, Fig.2.10)."""
+    def line(a, b):
+        return np.asarray(b, dtype=float) + weight * (np.asarray(b, dtype=float)
+                                                      - np.asarray(a, dtype=float))
+
+    return RunState(0.0, line(older.state, newer.state),
+                    (line(older.contacts[0], newer.contacts[0]), np.array(newer.contacts[1])),
+                    float(line(older.voltage, newer.voltage)), newer.state_names)
+
+
+def _continue_point(motor: Motor, start: RunState | None, decay: float,
+                    tolerance: float, prior: float | None = None) -> tuple:
+    """Patterns from ``start`` (None: rest) until the step per pattern has converged:
+    (SteadySpeed, the state at the end, the contraction per pattern seen). ``prior``: the
+    contraction the neighbour showed (then one change of the step may do)."""
+    from .batch import SteadySpeed
+
+    compiled = compile_motor(motor, 1, None, start)
+    template = compiled if start is not None else None
+    moving = compiled.part.state_names.index("moving_displacement")
+    actuator = motor.actuator
+    floor = STEP_FLOOR * actuator.free_stroke * motor.drive.amplitude / actuator.max_voltage
+    names = tuple(compiled.part.state_names)
+    steps: list[float] = []
+    state = start
+    seen = None
+    while True:
+        # Its start and end only (a pattern from rest has more steps: the first slew's corner).
+        x, _, _, (forces, stuck, x_end) = run_compiled(compiled, compiled.grid.step_set.size,
+                                                       final_state=True)
+        voltage = float(compiled.voltage[-1])
+        state = RunState(0.0, x_end, (forces, stuck), voltage, names)
+        steps.append(float(x[-1, moving] - x[0, moving]))
+        if len(steps) >= 3 or (len(steps) == 2 and prior is not None):
+            # Two changes: the contraction they show as well as ρ's (one: the neighbour's).
+            change = abs(steps[-1] - steps[-2])
+            rho = decay if prior is None else max(decay, prior)
+            if len(steps) >= 3 and steps[-2] != steps[-3]:
+                seen = change / abs(steps[-2] - steps[-3])
+                rho = max(decay, seen)
+            scale = tolerance * max(abs(steps[-1]), floor)
+            left = change * rho / (1.0 - rho) if rho < 1.0 else math.inf
+            # The change itself small too: near the threshold the deviation dies out slower
+            # than the stuck modes (creep), whatever ρ says.
+            if left <= scale and change <= 10.0 * scale:
+                steady = SteadySpeed(steps[-1] / motor.drive.period, steps[-1], True,
+                                     len(steps), "ok")
+                return steady, state, (seen if len(steps) >= 3 else prior)
+        if len(steps) >= MAX_CONTINUATION:
+            mean = float(np.mean(steps[-MEASURE_UNSTEADY:]))
+            unsteady = SteadySpeed(mean / motor.drive.period, mean, False, len(steps), "ok")
+            return unsteady, state, None
+        # The next pattern starts on the drive's periodic voltage: one compiled pattern serves
+        # every pattern from there (streaming.continued).
+        if template is None or template.start.voltage != voltage:
+            template = compile_motor(motor, 1, None, state)
+        compiled = continued(template, state)
+
+
+def steady_continuation(motors: list[Motor], tolerance: float = CONTINUATION_TOLERANCE) -> list:
+    """Steady speed of each motor (:class:`stickslip.experiments.batch.SteadySpeed`), each
+    run on from the previous motors' periodic states carried to its voltage (see
+    :data:`CONTINUATION_TOLERANCE`; ``SteadySpeed.periods``: the patterns it took): give the
+    motors in the order of a walk along the voltages of one frequency and direction (a speed
+    map's column); a motor of another frequency, direction or motor starts from rest. A motor
+    the kernel fails on is run by brute force."""
+    from .batch import SteadySpeed, steady_speeds
+    from ..compile import linear_part
+    from ..errors import AmplifierLimitError, StickslipError
+
+    if not isinstance(tolerance, (int, float)) or not 0 < tolerance < 0.1:
+        raise ConfigError(f"tolerance must be in (0, 0.1), got {tolerance!r}")
+    results: list = [None] * len(motors)
+    walked: list = []  # (motor, its orbit's start) of the points of this row so far
+    contraction = None  # what the last point's step showed per pattern
+    with one_blas_thread():
+        for index, motor in enumerate(motors):
+            if walked and not _same_column(walked[-1][0], motor):
+                walked = []
+            start = None
+            if len(walked) >= 2 and walked[-2][0].drive.amplitude != walked[-1][0].drive.amplitude:
+                # two neighbours: the orbit's start extrapolated linearly in the voltage
+                (a, older), (b, newer) = walked[-2:]
+                weight = ((motor.drive.amplitude - b.drive.amplitude)
+                          / (b.drive.amplitude - a.drive.amplitude))
+                start = extrapolated_start(older, newer, weight)
+            elif walked:  # one: its start scaled to this voltage
+                part = linear_part(motor)
+                ratio = motor.drive.amplitude / walked[-1][0].drive.amplitude
+                start = scaled_start(walked[-1][1], part.initial_state, ratio, part.law_ids)
+            try:
+                result, end, seen = _continue_point(motor, start, _stuck_decay(motor), tolerance,
+                                                    contraction if walked else None)
+            except AmplifierLimitError:
+                results[index] = SteadySpeed(math.nan, math.nan, False, 0, "amplifier")
+                walked = []
+                continue
+            except StickslipError:
+                walked = []
+                continue
+            results[index] = result
+            walked = walked[-1:] + [(motor, end)] if result.steady else []
+            contraction = seen
+    rest = [i for i, r in enumerate(results) if r is None]
+    for i, result in zip(rest, steady_speeds([motors[i] for i in rest]) if rest else []):
+        results[i] = result
+    return results
+
+
+def _same_column(a: Motor, b: Motor) -> bool:
+    """Whether ``b`` is ``a`` at another drive amplitude only (a neighbour on a map column)."""
+    if a.drive.amplitude <= 0 or b.drive.amplitude <= 0:
+        return False
+    first, second = a.drive.to_dict(), b.drive.to_dict()
+    first.pop("amplitude"), second.pop("amplitude")
+    try:
+        return first == second and a.replace(drive=b.drive) == b
+    except (TypeError, ValueError):  # a structure holding arrays compares no truth value
+        return False

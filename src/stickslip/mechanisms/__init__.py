@@ -21,6 +21,7 @@ own: :mod:`stickslip.mechanisms.platform`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -28,6 +29,8 @@ from ..errors import ConfigError, unknown_name
 from ..limits import in_physical_range
 from ..motor import STANDARD_GRAVITY, Load, Slider
 from ..units import non_negative, positive, real
+from .transmission import (DEFAULT_RESTITUTION, DEFAULT_STOP_STIFFNESS, checked_backlash,
+                           checked_stops)
 
 GUIDANCE_KINDS = ("none", "rolling", "air", "dry")
 MECHANISM_KINDS = ("slider", "rotary", "gear")
@@ -46,14 +49,81 @@ class Coordinate:
     scale: float  # q per u
     display_unit: str  # "mm", "mrad"
     display_factor: float  # display per SI
+    # The generalised force of the coordinate per contact force (virtual work Q·δq = F·δu:
+    # Q = F/scale; a gear's output receives η·N·F) and its unit.
+    force_factor: float = 1.0
+    force_unit: str = "N"
 
-    def speed_label(self) -> str:
-        """Axis label of this coordinate's speed (mm/s or mrad/s)."""
-        what = "angular speed" if self.unit == "rad" else "speed"
-        return f"{what} [{self.display_unit}/s]"
+    @property
+    def speed_name(self) -> str:
+        """The dataset variable of this coordinate's speed: "mean_speed" (linear),
+        "angular_speed" (rotary), "output_speed" (after a gear)."""
+        if self.unit == "rad":
+            return "angular_speed"
+        return "mean_speed" if self.scale == 1.0 else "output_speed"
+
+    @property
+    def speed_unit(self) -> str:
+        """The speed's display unit: mm/s, mrad/s, µm/s."""
+        return f"{self.display_unit}/s"
+
+    @property
+    def speed_factor(self) -> float:
+        """Displayed speed per contact (tangential) speed [display unit per m/s]."""
+        return self.scale * self.display_factor
+
+    def speed_label(self, what: str = "") -> str:
+        """Axis label of this coordinate's speed (mm/s, mrad/s, µm/s)."""
+        name = {"angular_speed": "angular speed", "output_speed": "output speed"}.get(
+            self.speed_name, "speed")
+        return f"{what + ' ' if what else ''}{name} [{self.speed_unit}]"
+
+    def force_label(self) -> str:
+        """Axis label of this coordinate's force (N; N·m for a rotary body)."""
+        name = {"rad": "torque"}.get(self.unit, "output force" if self.scale != 1.0 else "force")
+        return f"{name} [{self.force_unit}]"
 
 
 LINEAR = Coordinate("displacement", "m", 1.0, "mm", 1e3)
+
+
+def coordinate_attributes(motor) -> dict:
+    """The mechanism's coordinate q = scale·u as Dataset attributes (plots label it); none
+    for a motor without a mechanism (its coordinate is the contact's)."""
+    if getattr(motor, "mechanism", None) is None:
+        return {}
+    c = motor.mechanism.coordinate
+    return {"coordinate": c.name, "coordinate_unit": c.unit, "coordinate_scale": c.scale,
+            "coordinate_display_unit": c.display_unit, "coordinate_display_factor":
+            c.display_factor, "coordinate_force_factor": c.force_factor,
+            "coordinate_force_unit": c.force_unit}
+
+
+def with_coordinate_speed(dataset, motor, source: str = "mean_speed"):
+    """``dataset`` (a speed map) with the mechanism's coordinate: its attributes, the
+    ``source`` speed's display unit (mm/s), and that speed in the coordinate (``angular_speed``
+    [rad/s] of a rotary body, ``output_speed`` [m/s] after a gear; display mrad/s, µm/s)."""
+    coordinate = coordinate_of(motor)
+    dataset.attrs.update(coordinate_attributes(motor))
+    dataset[source].attrs["display_units"] = LINEAR.speed_unit
+    if coordinate.speed_name != source:
+        speed = dataset[source] * coordinate.scale
+        speed.attrs = {"units": f"{coordinate.unit}/s", "display_units": coordinate.speed_unit,
+                       "long_name": f"{coordinate.speed_label('steady').rsplit(' [', 1)[0]} "
+                                    "(mechanism coordinate)"}
+        dataset[coordinate.speed_name] = speed
+    return dataset
+
+
+def coordinate_from_attributes(attrs) -> Coordinate:
+    """The coordinate :func:`coordinate_attributes` wrote (linear without them)."""
+    if "coordinate_scale" not in attrs:
+        return LINEAR
+    return Coordinate(str(attrs["coordinate"]), str(attrs["coordinate_unit"]),
+                      float(attrs["coordinate_scale"]), str(attrs["coordinate_display_unit"]),
+                      float(attrs["coordinate_display_factor"]),
+                      float(attrs.get("coordinate_force_factor", 1.0)),
+                      str(attrs.get("coordinate_force_unit", "N")))
 
 
 @dataclass(frozen=True)
@@ -96,17 +166,24 @@ class SliderMechanism:
     mass: float  # [kg]
     guidance: Guidance = field(default_factory=Guidance)
     load: Load = field(default_factory=Load)
+    end_stops: tuple = ()  # EndStop values in m (mechanisms.transmission)
     kind = "slider"
 
     def __post_init__(self):
         if not isinstance(self.guidance, Guidance):
             raise ConfigError(f"mechanism.guidance: expected a Guidance, got "
                               f"{type(self.guidance).__name__}")
+        object.__setattr__(self, "end_stops", checked_stops(self.end_stops))
 
     @property
     def coordinate(self) -> Coordinate:
         """The slider's own displacement [m]."""
         return LINEAR
+
+    @property
+    def stop_mass(self) -> float:
+        """What meets an end stop [kg]: the slider."""
+        return self.mass
 
     def driven_slider(self) -> Slider:
         """The slider the compiler sees (Slider validates mass and load)."""
@@ -131,6 +208,7 @@ class RotaryBody:
     bearing_damping: float = 0.0
     load_torque: float = 0.0
     bearing: str = "rolling"
+    end_stops: tuple = ()  # EndStop values in rad, stiffness N·m/rad (mechanisms.transmission)
     kind = "rotary"
 
     def __post_init__(self):
@@ -149,16 +227,22 @@ class RotaryBody:
                 raise ConfigError(f"mechanism.{key}: must be finite, got {getattr(self, key)!r}")
         if not isinstance(self.bearing, str) or self.bearing not in GUIDANCE_KINDS:
             raise unknown_name("bearing kind", str(self.bearing), GUIDANCE_KINDS)
+        object.__setattr__(self, "end_stops", checked_stops(self.end_stops))
 
     @property
     def coordinate(self) -> Coordinate:
-        """The angle θ = u/r [rad] (shown in mrad)."""
-        return Coordinate("angle", "rad", 1.0 / self.radius, "mrad", 1e3)
+        """The angle θ = u/r [rad] (shown in mrad); its force the torque F·r [N·m]."""
+        return Coordinate("angle", "rad", 1.0 / self.radius, "mrad", 1e3, self.radius, "N·m")
 
     @property
     def total_inertia(self) -> float:
         """Rotor and payload, J + J_p [kg·m²]."""
         return self.inertia + self.payload_inertia
+
+    @property
+    def stop_mass(self) -> float:
+        """What meets an end stop, in the angle's coordinate [kg·m²]: J + J_p."""
+        return self.total_inertia
 
     def driven_slider(self) -> Slider:
         """The equivalent slider at the contact: (J + J_p)/r², T_c/r, c_θ/r², T/r."""
@@ -184,6 +268,13 @@ class Gear:
     the contact pushes F_out/(N·η) and the output receives η·N·F; back-driven, the losses help
     holding, so the blocked force at rest is N·μs·F_N/(2 - 1/η)
     (:meth:`blocked_force_at_rest`; a gear of η <= 1/2 is self-locking).
+
+    ``output_guidance``: the payload's own guidance (its friction and damping reach the
+    contact divided by N and N²). ``backlash`` [m at the output] > 0: a dead band between the
+    carriage and the payload (:mod:`stickslip.mechanisms.transmission`): the slider is then the
+    carriage alone (``input_mass`` > 0) and the payload a body of its own, driven through two
+    faces of ``backlash_stiffness`` [N/m at the output] damped to ``backlash_restitution``;
+    0 is the rigid gear. ``end_stops``: of the output, in m (N/m).
     """
 
     ratio: float
@@ -193,6 +284,11 @@ class Gear:
     output_force: float = 0.0
     vertical: bool = False
     guidance: Guidance = field(default_factory=Guidance)
+    output_guidance: Guidance = field(default_factory=Guidance)
+    backlash: float = 0.0  # [m] at the output
+    backlash_stiffness: float = DEFAULT_STOP_STIFFNESS  # [N/m] at the output, each face
+    backlash_restitution: float = DEFAULT_RESTITUTION
+    end_stops: tuple = ()  # EndStop values of the output, in m
     kind = "gear"
 
     def __post_init__(self):
@@ -209,16 +305,27 @@ class Gear:
         if not isinstance(self.vertical, bool):
             raise ConfigError(f"mechanism.vertical: expected true or false, got "
                               f"{self.vertical!r:.40}")
-        if not isinstance(self.guidance, Guidance):
-            raise ConfigError(f"mechanism.guidance: expected a Guidance, got "
-                              f"{type(self.guidance).__name__}")
+        for key in ("guidance", "output_guidance"):
+            if not isinstance(getattr(self, key), Guidance):
+                raise ConfigError(f"mechanism.{key}: expected a Guidance, got "
+                                  f"{type(getattr(self, key)).__name__}")
         if self.input_mass + self.payload_mass / self.ratio**2 <= 0:
             raise ConfigError("mechanism: a gear needs an input_mass or a payload_mass")
+        checked_backlash(self.backlash)
+        positive(self.backlash_stiffness, "mechanism.backlash_stiffness")
+        if not 0.0 < real(self.backlash_restitution, "mechanism.backlash_restitution") <= 1.0:
+            raise ConfigError(f"mechanism.backlash_restitution: must be in (0, 1], got "
+                              f"{self.backlash_restitution:g}")
+        if self.backlash > 0 and not (self.input_mass > 0 and self.payload_mass > 0):
+            raise ConfigError("mechanism.backlash: a gear with backlash needs an input_mass "
+                              "(the carriage) and a payload_mass (the body across the gap)")
+        object.__setattr__(self, "end_stops", checked_stops(self.end_stops))
 
     @property
     def coordinate(self) -> Coordinate:
-        """The output displacement u/N [m] (shown in µm)."""
-        return Coordinate("output displacement", "m", 1.0 / self.ratio, "µm", 1e6)
+        """The output displacement u/N [m] (shown in µm); its force η·N·F [N]."""
+        return Coordinate("output displacement", "m", 1.0 / self.ratio, "µm", 1e6,
+                          self.efficiency * self.ratio, "N")
 
     def output_load(self) -> float:
         """Constant force on the output along its forward motion [N] (load + weight)."""
@@ -228,6 +335,14 @@ class Gear:
     def loss_friction(self) -> float:
         """Dry friction level at the contact standing for the gear's losses [N]."""
         return abs(self.output_load()) / self.ratio * (1.0 / self.efficiency - 1.0)
+
+    @property
+    def stop_mass(self) -> float:
+        """What meets an output end stop, in the output's coordinate [kg]: the payload alone
+        across a backlash, else m_in·N² + m_out."""
+        if self.backlash > 0:
+            return self.payload_mass
+        return self.input_mass * self.ratio**2 + self.payload_mass
 
     def output_force_of(self, contact_force: float) -> float:
         """Output force of a contact force driving the gear, η·N·F [N]."""
@@ -241,13 +356,19 @@ class Gear:
         return math.inf if margin <= 0 else self.ratio * static_friction / margin
 
     def driven_slider(self) -> Slider:
-        """The equivalent slider at the contact: m_in + m_out/N², F_out/N, the losses as dry
-        friction."""
-        force = self.output_load() / self.ratio
+        """The equivalent slider at the contact: m_in + m_out/N², F_out/N, the losses and the
+        output guidance as dry friction (/N) and damping (/N²). With backlash: the carriage
+        alone (the payload is a body of its own, :mod:`stickslip.mechanisms.transmission`)."""
+        N = self.ratio
+        if self.backlash > 0:
+            return Slider(mass=self.input_mass, guidance_damping=self.guidance.damping,
+                          guidance_friction=self.guidance.friction_force)
+        force = self.output_load() / N
         load = Load("constant", force=force) if force else Load()
-        return Slider(mass=self.input_mass + self.payload_mass / self.ratio**2,
-                      guidance_damping=self.guidance.damping,
-                      guidance_friction=self.guidance.friction_force + self.loss_friction(),
+        return Slider(mass=self.input_mass + self.payload_mass / N**2,
+                      guidance_damping=self.guidance.damping + self.output_guidance.damping / N**2,
+                      guidance_friction=(self.guidance.friction_force + self.loss_friction()
+                                         + self.output_guidance.friction_force / N),
                       load=load)
 
 
@@ -262,7 +383,44 @@ def offset_actuation_stiffness(axial: float, bending: float, offset: float) -> f
     positive(axial, "axial stiffness")
     positive(bending, "bending stiffness")
     offset = abs(real(offset, "offset"))
-    return axial if offset == 0 else series_stiffness(axial, bending / offset**2)
+    if offset == 0:
+        return axial
+    return bending / offset**2 if math.isinf(axial) else series_stiffness(axial,
+                                                                        bending / offset**2)
+
+
+# Fig.3.5's two FEM numbers: the hinge's actuation stiffness without (Eq.3.5) and with the
+# moment of the friction force off the thrust axis; Eq.3.3's K_αM of the tribometer hinge.
+HINGE_AXIAL_STIFFNESS = 1.3e7  # [N/m] Eq.3.5, Fig.3.5
+HINGE_OFFSET_STIFFNESS = 3.7e6  # [N/m] Fig.3.5 (FEM, 1 N tangential force at the contact)
+
+
+def tribometer_offset(bending: float, axial: float = HINGE_AXIAL_STIFFNESS,
+                      corrected: float = HINGE_OFFSET_STIFFNESS) -> float:
+    """The offset [m] at which the bending compliance d²/K_αM in series with ``axial`` gives
+    Fig.3.5's ``corrected`` stiffness: d = sqrt(K_αM·(1/K_corrected - 1/K_axial)) (the fit of
+    the one-parameter series model to the two FEM numbers; 0.44 mm with Eq.3.3's K_αM)."""
+    positive(bending, "bending stiffness")
+    return math.sqrt(bending * (1.0 / corrected - 1.0 / axial))
+
+
+def actuation_structure(motor):
+    """The structure the run uses: the motor's own, with a thrust-axis offset of given
+    ``bending_stiffness`` its ground spring (the hinge) in series with the moment's bending
+    compliance, K_eff = 1/(1/K + d²/K_αM) (:func:`offset_actuation_stiffness`, Fig.3.5)."""
+    offset = motor.contact.thrust_offset
+    structure = motor.structure
+    if offset is None or offset.bending_stiffness is None:
+        return structure
+    from ..structure.lumped import LumpedStructure
+
+    if not isinstance(structure, LumpedStructure) or structure.casing_mass <= 0:
+        raise ConfigError("contact.thrust_offset.bending_stiffness: the offset's bending "
+                          "compliance is in series with the hinge, a lumped structure's ground "
+                          "spring with a casing mass; this structure has none")
+    stiffness = offset_actuation_stiffness(structure.ground_stiffness, offset.bending_stiffness,
+                                           offset.offset)
+    return dataclasses.replace(structure, ground_stiffness=stiffness)
 
 
 def rotary_part(motor):
@@ -332,23 +490,35 @@ def load_curve_keys(motor, no_load_speed: float, blocked_force: float) -> dict:
             "output_blocked_force": mechanism.output_force_of(blocked_force)}
 
 
-def datasheet_rows(motor, metrics: dict) -> list[tuple]:
+def datasheet_rows(motor, metrics: dict, curves: dict | None = None) -> list[tuple]:
     """Datasheet rows in the mechanism's coordinate (quantity, value, unit, how): angular speed
     [mrad/s] and step [µrad] of a rotary body; output speed [µm/s], step [nm] and blocked force
-    at rest [N] after a gear; none for a slider."""
+    at rest [N] after a gear; with the load ``curves`` (direction -> LoadCurve) their no-load
+    speed and blocked torque [N·m] or output force [N] too; none for a slider."""
     keys = mechanism_speeds(motor, metrics["mean_speed"], metrics["step_size"])
     how = "nominal drive, in the mechanism's coordinate"
+    rows = []
     if "angular_speed" in keys:
-        return [("angular speed", keys["angular_speed"] * 1e3, "mrad/s", how),
+        rows = [("angular speed", keys["angular_speed"] * 1e3, "mrad/s", how),
                 ("angular step", keys["angular_step"] * 1e6, "µrad", how)]
-    if "output_speed" in keys:
+    elif "output_speed" in keys:
         static = motor.contact.friction.parameters.get("static_coefficient", 0.0)
-        return [("output speed", keys["output_speed"] * 1e6, "µm/s", how),
+        rows = [("output speed", keys["output_speed"] * 1e6, "µm/s", how),
                 ("output step", keys["output_step"] * 1e9, "nm", how),
                 ("output blocked force at rest", motor.mechanism.blocked_force_at_rest(
                     static * motor.contact.normal_force), "N", "static friction through the gear")]
-    return []
+    if rows and curves:
+        c = motor.mechanism.coordinate
+        for direction, curve in sorted(curves.items(), reverse=True):
+            sign = "+" if direction > 0 else "−"
+            where = f"load curve, direction {direction:+d}, in the mechanism's coordinate"
+            rows += [(f"{c.speed_label('no-load').rsplit(' [', 1)[0]} {sign}",
+                      curve.no_load_speed * c.speed_factor, c.speed_unit, where),
+                     (f"blocked {c.force_label().rsplit(' [', 1)[0]} {sign}",
+                      curve.blocked_force * c.force_factor, c.force_unit, where)]
+    return rows
 
 
-__all__ = ["datasheet_rows", "load_curve_keys", "offset_actuation_stiffness", "rotary_part", "Coordinate", "Gear", "Guidance", "LINEAR", "MECHANISM_KINDS", "RotaryBody",
+__all__ = ["with_coordinate_speed", "coordinate_attributes", "coordinate_from_attributes", "HINGE_AXIAL_STIFFNESS", "HINGE_OFFSET_STIFFNESS", "actuation_structure",
+           "tribometer_offset", "datasheet_rows", "load_curve_keys", "offset_actuation_stiffness", "rotary_part", "Coordinate", "Gear", "Guidance", "LINEAR", "MECHANISM_KINDS", "RotaryBody",
            "SliderMechanism", "coordinate_of", "mechanism_speeds"]
