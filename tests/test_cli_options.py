@@ -26,6 +26,7 @@ PLATFORM = str(resources.files("stickslip") / "data" / "platforms" / "MSPA-3dof.
 REQUIRED = {
     ("simulate",): ["--periods", "2"],
     ("presets",): [],
+    ("compile",): [],
     ("map",): ["--frequencies", "2kHz:2kHz:1", "--voltages", "150V:150V:1", "--directions", "1",
                "--workers", "1", "--out", "{tmp}/map.nc"],
     ("loadcurve",): [],
@@ -68,7 +69,8 @@ MOTOR = [c for c in REQUIRED if c[0] in ("simulate", "map", "loadcurve", "frf", 
                                          "control")]
 DRIVE = [("simulate",), ("loadcurve",), ("noise",), ("signals", "compare"), ("power",)]
 SIGNAL = DRIVE + [("map",)]
-PLOT = [c for c in REQUIRED if c not in (("presets",), ("datasheet",), ("signals", "optimise"),
+PLOT = [c for c in REQUIRED if c not in (("presets",), ("compile",), ("datasheet",),
+                                         ("signals", "optimise"),
                                          ("contact", "hertz"), ("validate",), ("identify",), ("design",),
                                          ("modes", "import"), ("modes", "fem"),
                                          ("modes", "export"), ("run",), ("scan",),
