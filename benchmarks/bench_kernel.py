@@ -155,8 +155,8 @@ def main() -> None:
     for group in rows.values():
         for label, seconds, err, samples in group:
             print(f"{label:34s} {seconds * 1e3:10.3f} {err:10.2e} {samples:8d}")
-    print(f"\nsteps per phase (slip: |relative velocity| >= the Stribeck velocity at the step's "
-          f"end; per-step time = run time / (steps + rejected))")
+    print("\nsteps per phase (slip: |relative velocity| >= the Stribeck velocity at the step's "
+          "end; per-step time = run time / (steps + rejected))")
     print(f"{'solver':34s} {'stick':>7s} {'slip':>7s} {'rejected':>8s} {'ns/step':>8s}")
     timed = {label: seconds for group in rows.values() for label, seconds, *_ in group}
     for label, stick, slip, rejected in phases:

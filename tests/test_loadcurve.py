@@ -75,7 +75,7 @@ def test_the_power_maximum_is_that_of_a_line(curves):
 
 
 def test_both_directions_are_mirror_images_on_the_axis(curves):
-    forward, backward = curves[1], curves[-1]
+    backward = curves[-1]
     assert backward.direction == -1
     assert np.all(backward.thrust <= 0) and np.all(backward.velocity <= 0)
     assert backward.velocity[0] < 0 and backward.thrust[-1] < 0

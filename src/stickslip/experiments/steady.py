@@ -186,7 +186,7 @@ def _shoot(motor, start, step, jacobian, scales, tolerance) -> PeriodicOrbit:
     scale = np.maximum(scale, 1e-12 * max(float(scale.max(initial=0.0)), 1e-300))
     scale[scale == 0] = 1.0
     y = cycle.unknowns(base)
-    image, end, advance = cycle(y, base)
+    image, _, advance = cycle(y, base)
     residual = (image - y) / scale
     fresh = jacobian is None
     J = _finite_differences(cycle, y, base, image, scale) if fresh else np.array(jacobian)
@@ -202,7 +202,7 @@ def _shoot(motor, start, step, jacobian, scales, tolerance) -> PeriodicOrbit:
         except np.linalg.LinAlgError:
             break
         y_next = y + du * scale
-        image_next, end_next, advance_next = cycle(y_next, base)
+        image_next, _, advance_next = cycle(y_next, base)
         residual_next = (image_next - y_next) / scale
         if np.max(np.abs(residual_next)) > np.max(np.abs(residual)) and not fresh:
             # The neighbour's Jacobian does not hold here: a fresh one from this point.
@@ -212,8 +212,7 @@ def _shoot(motor, start, step, jacobian, scales, tolerance) -> PeriodicOrbit:
         # Broyden's update of J from the secant (y, P(y)) -> (y_next, P(y_next)).
         dy, dP = y_next - y, image_next - image
         J = J + np.outer(dP - J @ dy, dy) / max(float(dy @ dy), 1e-300)
-        y, image, end, advance, residual = y_next, image_next, end_next, advance_next, \
-            residual_next
+        y, image, advance, residual = y_next, image_next, advance_next, residual_next
     Js = J * scale[None, :] / scale[:, None]
     radius = float(np.max(np.abs(np.linalg.eigvals(Js)))) if np.all(np.isfinite(Js)) else math.inf
     orbit_start = cycle.state(y, base)
