@@ -17,6 +17,7 @@ from stickslip.experiments.batch import settling_periods
 from stickslip.experiments.speedmap import drive_at, speed_map
 from stickslip.experiments.steady import (brute_force_step, scaled_start,
                                           steady_continuation)
+from stickslip.validation import asymmetry
 
 BRUTE_FORCE_PERIODS = 150  # > 25 decay times of SPA35XS's slowest stuck mode at 3 kHz
 
@@ -48,8 +49,9 @@ def test_continuation_takes_fewer_patterns_than_settling_from_rest():
 
 
 def test_symmetric_motor_map_is_antisymmetric_between_directions():
-    motor = load_preset("SPA35XS")
-    assert motor.contact.reverse_normal_change == 0  # §2.2.3.3: no asymmetry in the preset
+    # SPA35XS without its actuator asymmetry (Fig.2.12's, contraction_force_ratio): symmetric
+    motor = asymmetry.fig_2_12_motor(symmetric=True)
+    assert motor.contact.reverse_normal_change == 0
     dataset = speed_map(motor, [800.0], [50.0, 100.0, 150.0], workers=1, progress=False)
     forward = dataset["mean_speed"].sel(direction=1).values
     backward = dataset["mean_speed"].sel(direction=-1).values

@@ -442,6 +442,30 @@ def time_grid(signal, periods: int, h_target: float, corners=()) -> TimeGrid:
     return TimeGrid(time, np.tile(one_period_sets, periods).astype(np.int64), h_values, per)
 
 
+# Samples per period on which the applied voltage's crossings of an asymmetric actuator's pivot
+# are found (then interpolated in the sample interval: the voltage is smooth there).
+PIVOT_SAMPLES_PER_PERIOD = 4096
+
+
+def input_corners(motor: Motor, start_level: float = 0.0) -> np.ndarray:
+    """Offsets within a period where a kernel input has a kink [s], to be step boundaries: where
+    the amplifier stops slewing, and where the applied voltage crosses the pivot of an actuator
+    with a contraction force ratio (its force changes slope there, piezo.Actuator.piezo_force)."""
+    drive, actuator = motor.drive, motor.actuator
+    corners = slew_corners(drive, motor.amplifier, actuator.capacitance, start_level=start_level)
+    if actuator.contraction_force_ratio == 1.0:
+        return corners
+    # Two periods: the first from the start level, then the periodic one.
+    grid = time_grid(drive, 2, drive.period / PIVOT_SAMPLES_PER_PERIOD, corners)
+    _, voltage = drive_voltage(motor, grid, start_level)
+    excursion = voltage - 0.5 * drive.amplitude
+    below = excursion < 0.0
+    i = np.flatnonzero(below[:-1] != below[1:])
+    t0, t1 = grid.time[i], grid.time[i + 1]
+    crossings = t0 + (t1 - t0) * excursion[i] / (excursion[i] - excursion[i + 1])
+    return np.unique(np.concatenate([corners, np.mod(crossings, drive.period)]))
+
+
 def drive_voltage(motor: Motor, grid: TimeGrid,
                   start_voltage: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """(commanded, applied) voltage on the grid's times; the amplifier's output starts at
@@ -618,9 +642,7 @@ def _compile_motor(motor: Motor, periods: int, step: float | None, start: RunSta
     else:
         h_target = automatic if step is None else step
         levels = FIXED_STEP_LEVELS
-    corners = slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance,
-                           start_level=start_voltage)
-    grid = time_grid(motor.drive, periods, h_target, corners)
+    grid = time_grid(motor.drive, periods, h_target, input_corners(motor, start_voltage))
     ladder = step is not None or tolerance is not None
     # The error-controlled kernel holds the inputs quadratic over a step: it needs them at the
     # midpoints of the steps too (exact for the parabolic x² and the slew ramps).

@@ -12,13 +12,12 @@ import numpy as np
 from numba import njit
 from scipy.integrate import solve_ivp
 
-from .compile import LinearPart, drive_voltage, linear_part, time_grid
+from .compile import LinearPart, drive_voltage, input_corners, linear_part, time_grid
 from .errors import ConfigError
 from .friction import laws
 from .friction.laws import COULOMB, bristle_rhs
 from .kernel.cache import drop_stale_cache
 from .motor import Motor
-from .piezo import slew_corners
 
 drop_stale_cache(__file__, laws.__file__)
 
@@ -54,9 +53,8 @@ def reference_problem(motor: Motor, periods: int):
         raise ConfigError("the adaptive reference does not model a time-varying slider load")
     if motor.contact.active_separation is not None:
         raise ConfigError("the adaptive reference does not model contact separation")
-    corners = slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance)
     table = time_grid(motor.drive, periods, motor.drive.period / TABLE_SAMPLES_PER_PERIOD,
-                      corners)  # the ramps' ends are table points: the slewed edge is exact
+                      input_corners(motor))  # the kinks are table points: the slewed edge is exact
     _, voltage = drive_voltage(motor, table)
     force = motor.actuator.piezo_force(voltage, motor.drive.amplitude)
     args = (part.A, part.B_piezo, part.B_contact, part.b_constant, part.C_relative,

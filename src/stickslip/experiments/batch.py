@@ -38,15 +38,14 @@ import numpy as np
 from numba import njit, prange
 
 from ..compile import (_segments, automatic_step, check_amplifier, discretise_stack,
-                       drive_voltage, linear_part, linear_part_key, stuck_system, time_grid,
-                       topology_key)
+                       drive_voltage, input_corners, linear_part, linear_part_key, stuck_system,
+                       time_grid, topology_key)
 from ..errors import AmplifierLimitError, ConfigError
 from ..kernel import integrator
 from ..kernel.cache import drop_stale_cache
 from ..kernel.integrator import OK, _run
 from ..limits import CASES, STEPS, guard
 from ..motor import Motor
-from ..piezo import slew_corners
 from ..threads import one_blas_thread
 from ..units import expect
 
@@ -54,6 +53,10 @@ drop_stale_cache(__file__, integrator.__file__)
 
 MEASURE_PERIODS = 3
 SETTLING_DECAY_TIMES = 5.0
+# The slip's own transient is no stuck mode: from rest SPA35XS (casing Q 2, its stuck modes
+# decayed within 3 patterns) still steps 0.3 % short after 3 + 3 patterns, within 0.1 % after
+# 6 + 3 (against 60-pattern runs). So a run settles for at least this many patterns.
+MIN_SETTLING_PERIODS = 6
 MAX_PERIODS = 200
 STEADY_SPREAD = 0.05  # relative spread of the measured steps that still counts as steady
 # A spread of the last ``measure_periods`` steps that stops a case early (opt-in: the
@@ -79,14 +82,15 @@ class SteadySpeed:
 
 
 def settling_periods(motor: Motor) -> int:
-    """Periods to settle from rest: five decay times of the slowest stuck mode, at least 1."""
+    """Periods to settle from rest: five decay times of the slowest stuck mode, at least
+    :data:`MIN_SETTLING_PERIODS`."""
     return _settling(_stuck_poles(motor), motor.drive.period)
 
 
 def _settling(poles: np.ndarray, period: float) -> int:
     decaying = -poles.real[poles.real < 0]
     slowest = 1.0 / decaying.min() if decaying.size else 0.0
-    return max(1, math.ceil(SETTLING_DECAY_TIMES * slowest / period))
+    return max(MIN_SETTLING_PERIODS, math.ceil(SETTLING_DECAY_TIMES * slowest / period))
 
 
 _POLES: dict = {}
@@ -178,13 +182,14 @@ class _Shared:
             raise self.amplifier[key]
 
     def step_counts(self, motor: Motor, h: float):
-        """(drive key, slew corners, steps of each segment of a period at step ``h``), as
+        """(drive key, input corners, steps of each segment of a period at step ``h``), as
         compile.time_grid counts them."""
-        drive, amplifier, capacitance = motor.drive, motor.amplifier, motor.actuator.capacitance
-        key = _hashable((drive, amplifier, capacitance))
+        drive = motor.drive
+        key = _hashable((drive, motor.amplifier, motor.actuator.capacitance,
+                         motor.actuator.contraction_force_ratio))
         known = self.segments.get(key) if key is not None else None
         if known is None:
-            corners = slew_corners(drive, amplifier, capacitance)
+            corners = input_corners(motor)
             known = corners, _segments(drive, drive.period, corners)[0]
             if key is not None:
                 self.segments[key] = known

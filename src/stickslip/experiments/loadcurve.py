@@ -26,10 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import metrics
-from ..compile import automatic_step, linear_part, time_grid
+from ..compile import automatic_step, input_corners, linear_part, time_grid
 from ..errors import ConfigError, SimulationError, unknown_name
 from ..motor import STANDARD_GRAVITY, Load, Motor
-from ..piezo import slew_corners
 from ..simulate import DEFAULT_PERIODS, simulate
 
 # Default spring: k times the travel within one period is this share of μs·F_N.
@@ -122,8 +121,7 @@ def output_stride(motor: Motor, samples_per_period: int = SAMPLES_PER_PERIOD) ->
     """``output_every`` keeping at least ``samples_per_period`` samples per period, with every
     period boundary a stored sample (so the step sizes need no interpolation)."""
     part = linear_part(motor)
-    corners = slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance)
-    grid = time_grid(motor.drive, 1, automatic_step(motor, part), corners)
+    grid = time_grid(motor.drive, 1, automatic_step(motor, part), input_corners(motor))
     steps = grid.steps_per_period
     return max(d for d in range(1, steps + 1)
                if steps % d == 0 and steps // d >= min(samples_per_period, steps))

@@ -292,6 +292,10 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     z = contact_state[3].copy()
     stuck = stuck_state.copy()
     level = min(max(int(contact_state[LEVEL, 0]), 0), finest)
+    if controlled and h1 <= 0.0:
+        # A run from rest has no force history to estimate its error from (_hold_defect): it
+        # starts at the finest step and coarsens as the estimate allows.
+        level = finest
     xp = np.empty(n)
     x_new = np.empty(n)
     velocity = np.zeros(nc)

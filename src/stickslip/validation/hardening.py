@@ -9,14 +9,13 @@ _SOURCE = "closed form: periods × Σ ceil(segment/h) over one period (compile.t
 
 def _planned_minus_allocated(preset: str, periods: int, step: float | None) -> float:
     """Steps the guard plans (before allocating) minus the steps of the compiled grid."""
-    from ..compile import automatic_step, compile_motor, linear_part, planned_steps
+    from ..compile import (automatic_step, compile_motor, input_corners, linear_part,
+                           planned_steps)
     from ..config import load_preset
-    from ..piezo import slew_corners
 
     motor = load_preset(preset)
     h = automatic_step(motor, linear_part(motor)) if step is None else step
-    corners = slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance)
-    planned = planned_steps(motor.drive, periods, h, corners)
+    planned = planned_steps(motor.drive, periods, h, input_corners(motor))
     return planned - compile_motor(motor, periods, step).grid.step_set.size
 
 
