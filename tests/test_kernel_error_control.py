@@ -175,3 +175,25 @@ def test_the_embedded_estimate_costs_fewer_solves_than_the_fixed_step_at_a_small
 def test_solves_at_the_fixed_step_accuracy_check_passes():
     outcome = evaluate(REGISTRY["kernel-solves-at-the-fixed-step-accuracy"])
     assert outcome.status == "pass", outcome
+
+
+def test_an_asymmetric_actuators_pivot_crossings_are_step_boundaries():
+    # piezo_force changes slope where the applied voltage crosses amplitude/2: those instants are
+    # nodes of the grid (the inputs are held polynomial over a step), on every period.
+    motor = load_preset("SPA35XS")
+    assert motor.actuator.contraction_force_ratio != 1.0
+    compiled = compile_motor(motor, 3)
+    pivot = 0.5 * motor.drive.amplitude
+    period = motor.drive.period
+    for p in range(3):
+        in_period = (compiled.grid.time >= p * period) & (compiled.grid.time < (p + 1) * period)
+        nodes = np.abs(compiled.voltage[in_period] - pivot)
+        assert np.sum(nodes < 1e-6 * motor.drive.amplitude) >= 2  # the rise and the drop
+
+
+def test_an_error_controlled_run_from_rest_is_accurate_on_the_asymmetric_preset(
+        spa35xs_reference):
+    # The preset's actuator pushes 0.1·N·ΔV at 0 V: a jolt at the start, which a run without
+    # force history took in one coarse step (a 2e-3 floor at every tolerance).
+    motor, reference = spa35xs_reference
+    assert error_against_reference(motor, 4, reference, tolerance=1e-5) < 1e-4

@@ -425,11 +425,15 @@ def planned_steps(signal, periods: int, h_target: float, corners=()) -> float:
 def time_grid(signal, periods: int, h_target: float, corners=()) -> TimeGrid:
     """Steps of at most ``h_target`` whose boundaries fall on the signal's breakpoints and on
     the extra ``corners`` (offsets within a period, e.g. where the amplifier stops slewing)."""
-    period = signal.period
     lengths, counts = _segments(signal, h_target, corners)
     # Sized before anything is allocated: a tiny step would overflow the integer counts.
     guard(STEPS, float(periods) * float(counts.sum()),  # = planned_steps
           f"periods={periods} at a step of {h_target:.3g} s")
+    return _grid(signal.period, periods, lengths, counts)
+
+
+def _grid(period: float, periods: int, lengths: np.ndarray, counts: np.ndarray) -> TimeGrid:
+    """The steps of :func:`time_grid` from its segments' lengths and step counts."""
     counts = counts.astype(np.int64)
     steps = lengths / counts
     h_values, set_of_segment = np.unique(np.round(steps, 15), return_inverse=True)
@@ -455,8 +459,10 @@ def input_corners(motor: Motor, start_level: float = 0.0) -> np.ndarray:
     corners = slew_corners(drive, motor.amplifier, actuator.capacitance, start_level=start_level)
     if actuator.contraction_force_ratio == 1.0:
         return corners
-    # Two periods: the first from the start level, then the periodic one.
-    grid = time_grid(drive, 2, drive.period / PIVOT_SAMPLES_PER_PERIOD, corners)
+    # Two periods: the first from the start level, then the periodic one (a fixed sampling,
+    # not a run: outside the step limit).
+    grid = _grid(drive.period, 2, *_segments(drive, drive.period / PIVOT_SAMPLES_PER_PERIOD,
+                                              corners))
     _, voltage = drive_voltage(motor, grid, start_level)
     excursion = voltage - 0.5 * drive.amplitude
     below = excursion < 0.0
