@@ -64,7 +64,7 @@ def run(args) -> int:
             raise ConfigError(f"--{name} must be >= 1, got {getattr(args, name)}")
     source = args.catalogue or spec.catalogue
     actuators = cat.select(cat.load_catalogue(source), spec.actuators, spec.ceramic)
-    diagnosis = consistency(spec, actuators)
+    diagnosis = consistency(spec.at_contact(), actuators)  # milestones: at the contact
     if args.explain:
         print(diagnosis.explain())
     if not diagnosis.consistent:

@@ -23,7 +23,7 @@ from .. import pages
 from ..errors import OutputExistsError, StickslipError
 from ..signals import _toml_value
 from . import milestones as ms
-from .search import Candidate, DesignResult, design_motor, motor_table, screen
+from .search import Candidate, DesignResult, contact_spec, design_motor, motor_table, screen
 
 # Fig.7.1: mechanical design (milestones), then performance estimation (models).
 FLOW = (("I", "mechanical design: milestones", "§7.2 Fig.7.1 (pre-sizing)"),
@@ -61,7 +61,37 @@ def motor_toml(table: dict) -> str:
     return "\n".join(lines).lstrip() + "\n"
 
 
+def csv_fields(spec) -> tuple[str, ...]:
+    """The Pareto CSV's columns: CSV_FIELDS (contact side, SI) and, with a mechanism, the
+    gear ratio when searched and the speeds and blocked force in the mechanism's coordinate
+    (SI: rad/s and N·m of a rotary body, m/s and N after a gear)."""
+    if spec.mechanism is None:
+        return CSV_FIELDS
+    c = spec.coordinate(spec.nominal_ratio)
+    force = {"rad": "blocked_torque"}.get(c.unit, "output_blocked_force")
+    return CSV_FIELDS + (("gear_ratio",) if spec.gear_ratio else ()) + (
+        f"forward_{c.speed_name}", f"backward_{c.speed_name}", force)
+
+
+def _coordinate(spec, candidate: Candidate):
+    """The mechanism's coordinate of ``candidate`` (its gear ratio when searched)."""
+    return spec.coordinate(candidate.case.get("gear_ratio"))
+
+
 def _row(result: DesignResult, index: int | None, candidate: Candidate) -> dict:
+    case, r = candidate.case, candidate.result
+    row = _contact_row(result, index, candidate)
+    if result.spec.mechanism is not None:
+        c = _coordinate(result.spec, candidate)
+        extra = dict(zip(csv_fields(result.spec)[len(CSV_FIELDS):],
+                         ((case["gear_ratio"],) if "gear_ratio" in case else ()) + (
+                             r["forward_speed"] * c.scale, r["backward_speed"] * c.scale,
+                             r.get("blocked_force", math.nan) * c.force_factor)))
+        row.update(extra)
+    return row
+
+
+def _contact_row(result: DesignResult, index: int | None, candidate: Candidate) -> dict:
     case, r = candidate.case, candidate.result
     return {"design": "" if index is None else f"design-{index:02d}",
             "actuator": case["actuator"], "oscillating_mass": case["oscillating_mass"],
@@ -137,7 +167,7 @@ def write_outputs(result: DesignResult, folder, *, count: int = 3, overwrite: bo
     for candidate in front:
         rows.append(_row(result, index_of.get(id(candidate)), candidate))
     with targets["pareto.csv"].open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=CSV_FIELDS)
+        writer = csv.DictWriter(handle, fieldnames=csv_fields(result.spec))
         writer.writeheader()
         writer.writerows(rows)
     written.append(targets["pareto.csv"])
@@ -195,34 +225,38 @@ def performance_rows(result: DesignResult, candidate: Candidate, curves, hybrid=
     """(quantity, predicted, target, unit, passed, Fig.7.1 step) of a design; ``hybrid``: its
     (forward, backward) speeds on the hybrid model; ``wear``: :func:`lifetime_wear`."""
     spec, r = result.spec, candidate.result
-    rows = [("no-load speed, forward", abs(r["forward_speed"]) * 1e3,
-             f"{spec.speed.value * 1e3:.4g} ± {spec.speed.tolerance:.0%}", "mm/s",
-             spec.speed.within(abs(r["forward_speed"])), "II"),
-            ("no-load speed, backward", abs(r["backward_speed"]) * 1e3,
-             f"{spec.backward_speed.value * 1e3:.4g} ± {spec.backward_speed.tolerance:.0%}",
-             "mm/s", spec.backward_speed.within(abs(r["backward_speed"])), "II"),
+    c = _coordinate(spec, candidate)  # speeds and forces in the mechanism's coordinate
+    speed = c.speed_label().rsplit(" [", 1)[0]
+    force_name = c.force_label().rsplit(" [", 1)[0]
+
+    def speed_row(label, value, target, step):
+        return (f"no-load {speed}, {label}", abs(value) * c.speed_factor,
+                f"{target.value * c.display_factor:.4g} ± {target.tolerance:.0%}",
+                c.speed_unit, target.within(abs(value) * c.scale), step)
+
+    rows = [speed_row("forward", r["forward_speed"], spec.speed, "II"),
+            speed_row("backward", r["backward_speed"], spec.backward_speed, "II"),
             ("peak drive current (smooth parts)", r["peak_current"],
              f"≤ {spec.current_limit:.3g}", "A", r["peak_current"] <= spec.current_limit, "II")]
     if spec.force is not None:
-        required = ms.required_force(spec)
-        rows.append((f"{spec.force_mode} force target: simulated blocked force, worse "
-                     f"direction (search)", r.get("blocked_force", math.nan),
-                     f"≥ {required:.3g} (target − tolerance + payload weight)", "N",
+        required = ms.required_force(contact_spec(spec, candidate.case)) * c.force_factor
+        rows.append((f"{spec.force_mode} force target: simulated blocked {force_name}, worse "
+                     f"direction (search)", r.get("blocked_force", math.nan) * c.force_factor,
+                     f"≥ {required:.3g} (target − tolerance + payload weight)", c.force_unit,
                      candidate.force_ok, "III"))
     if isinstance(curves, dict):
         for direction, label in ((1, "forward"), (-1, "backward")):
-            force = curves[direction].blocked_force
+            force = curves[direction].blocked_force * c.force_factor
             target = "—" if spec.force is None else f"≥ {spec.force.low:.3g}"
             passed = None if spec.force is None else force >= spec.force.low
-            rows.append((f"blocked force, {label}", force, target, "N", passed, "III"))
+            rows.append((f"blocked {force_name}, {label}", force, target, c.force_unit,
+                         passed, "III"))
     elif isinstance(curves, str):
-        rows.append(("blocked force", math.nan, curves, "N", None, "III"))
+        rows.append((f"blocked {force_name}", math.nan, curves, c.force_unit, None, "III"))
     if hybrid is not None:
-        for speed, label, target in ((hybrid[0], "forward", spec.speed),
+        for value, label, target in ((hybrid[0], "forward", spec.speed),
                                      (hybrid[1], "backward", spec.backward_speed)):
-            rows.append((f"no-load speed, {label}, hybrid model", abs(speed) * 1e3,
-                         f"{target.value * 1e3:.4g} ± {target.tolerance:.0%}", "mm/s",
-                         target.within(abs(speed)), "IV"))
+            rows.append(speed_row(f"{label}, hybrid model", value, target, "IV"))
     if wear is not None:
         worn, ratio = wear
         rows.append((f"pin wear depth over {worn.cycles:.3g} cycles (simulated sliding "
@@ -239,9 +273,15 @@ def performance_rows(result: DesignResult, candidate: Candidate, curves, hybrid=
 
 def _spec_text(spec) -> str:
     """The spec's targets in one sentence, with those the search does not use said so."""
-    parts = [f"speed {spec.speed.value * 1e3:.4g} mm/s ± {spec.speed.tolerance:.0%}"]
+    c = spec.coordinate(spec.nominal_ratio)
+    parts = [f"speed {spec.speed.value * c.display_factor:.4g} {c.speed_unit} ± "
+             f"{spec.speed.tolerance:.0%}"]
+    if spec.mechanism is not None:
+        parts.append(f"a {spec.mechanism.get('kind', 'slider')} mechanism (targets in its "
+                     f"{c.name})" + (f", gear ratio searched in {spec.gear_ratio[0]:g}.."
+                                     f"{spec.gear_ratio[1]:g}" if spec.gear_ratio else ""))
     if spec.force is not None:
-        parts.append(f"{spec.force_mode} force {spec.force.value:.3g} N ± "
+        parts.append(f"{spec.force_mode} force {spec.force.value:.3g} {c.force_unit} ± "
                      f"{spec.force.tolerance:.0%} (milestone μ·F_N, then the simulated blocked "
                      f"force of every candidate that meets the speed)")
     if spec.frequency is not None:
@@ -277,12 +317,21 @@ def _verdict(passed) -> str:
     return "—" if passed is None else ("passed" if passed else "violated")
 
 
+def _driven_text(spec, case) -> str:
+    """What the contact drives: the moving mass, or the spec's mechanism (and gear ratio)."""
+    if spec.mechanism is None:
+        return f"MM {case['moving_mass'] * 1e3:.4g} g"
+    ratio = f" of ratio {case['gear_ratio']:.4g}" if "gear_ratio" in case else ""
+    return f"driving the specification's {spec.mechanism.get('kind', 'slider')} mechanism{ratio}"
+
+
 def _html(result: DesignResult, candidate: Candidate, name: str, curves, datasheet,
           hybrid=None, wear=None) -> str:
     spec = result.spec
     actuator = result.settings.actuators[candidate.case["actuator"]]
-    spec_level = ms.actuator_milestones(spec, actuator)
-    candidate_level = screen(spec, actuator, candidate.case)
+    at_contact = contact_spec(spec, candidate.case)  # the milestones size the contact
+    spec_level = ms.actuator_milestones(at_contact, actuator)
+    candidate_level = screen(at_contact, actuator, candidate.case)
     milestone_rows = "\n".join(
         f"<tr><td>I</td><td>{level}</td><td>{html.escape(m.key)}</td><td>{html.escape(m.title)}"
         f"</td><td>{_verdict(m.passed)}</td><td class='num'>{m.margin:+.2f}</td>"
@@ -302,7 +351,7 @@ def _html(result: DesignResult, candidate: Candidate, name: str, curves, datashe
              f"</p>" if datasheet else "")
     return pages.page(f"{spec.name} {name}", f"""<h1>{html.escape(spec.name)}: {name}</h1>
 <p>{html.escape(actuator.name)} ({html.escape(actuator.ceramic_text)} ceramic), OM
-{case['oscillating_mass'] * 1e3:.4g} g, MM {case['moving_mass'] * 1e3:.4g} g, F_N
+{case['oscillating_mass'] * 1e3:.4g} g, {html.escape(_driven_text(spec, case))}, F_N
 {case['normal_force']:.4g} N, {html.escape(case['signal'])} at {case['frequency']:.4g} Hz with
 {case['dead_fraction']:.3g} patterns of dead time. Motor file: <code>{name}.toml</code>
 (<code>stickslip simulate --config {name}.toml</code>).</p>

@@ -97,7 +97,8 @@ def _friction() -> dict:
 
 def motor_table(spec: Spec, actuator: CatalogueActuator, case: dict) -> dict:
     """The motor file (a TOML table, SI numbers with their sources) of a candidate."""
-    moving = case["oscillating_mass"] + case["moving_mass"]
+    moving = case["oscillating_mass"] + (case["moving_mass"] if spec.mechanism is None else
+                                         _reduced_mass(spec, case))
     mounting = spec.mounting_stiffness
     casing = actuator.casing_mass
     cat = f"catalogue {actuator.name}: "
@@ -142,7 +143,23 @@ def motor_table(spec: Spec, actuator: CatalogueActuator, case: dict) -> dict:
     }
     if spec.payload_angle:
         table["slider"]["load"] = {"kind": "gravity", "angle": spec.payload_angle}
+    if spec.mechanism is not None:  # the spec's mechanism drives the contact, not a slider
+        del table["slider"]
+        table["mechanism"] = dict(spec.mechanism)
+        if "gear_ratio" in case:
+            table["mechanism"]["ratio"] = {"value": case["gear_ratio"],
+                                           "source": "design search"}
     return table
+
+
+def _reduced_mass(spec: Spec, case: dict) -> float:
+    """The mechanism's mass at the contact [kg] (its equivalent slider's)."""
+    return spec.mechanism_model(case.get("gear_ratio")).driven_slider().mass
+
+
+def contact_spec(spec: Spec, case: dict) -> Spec:
+    """The spec's targets at the contact of ``case`` (its gear ratio when searched)."""
+    return spec.at_contact(case.get("gear_ratio"))
 
 
 def design_motor(spec: Spec, actuator: CatalogueActuator, case: dict) -> Motor:
@@ -180,7 +197,7 @@ def speed_tolerance(spec: Spec) -> float:
 
 def evaluate_case(settings: Settings, case: dict) -> dict:
     """Milestone violations, then speeds both ways [m/s], peak current [A] and dBA."""
-    spec = settings.spec
+    spec = contact_spec(settings.spec, case)
     actuator = settings.actuators[case["actuator"]]
     checks = screen(spec, actuator, case)
     result = {f"violation_{m.key}": min(max(0.0, -m.margin), 1e3) for m in checks}
@@ -244,7 +261,7 @@ class Candidate:
         """The worse relative error of |v| against the target, over both directions."""
         if not self.simulated:
             return math.inf
-        return speed_error(self.spec, self.result["forward_speed"],
+        return speed_error(contact_spec(self.spec, self.case), self.result["forward_speed"],
                            self.result["backward_speed"])
 
     @property
@@ -351,8 +368,12 @@ def variables(spec: Spec, catalogue) -> list[tuple[str, float, float]]:
     om = spec.oscillating_mass or DEFAULT_OM
     mm = spec.moving_mass or (max(DEFAULT_MM[0], spec.payload_mass),
                               max(DEFAULT_MM[1], 2 * spec.payload_mass))
-    result = [("actuator", 0.0, len(catalogue) - 1e-9), ("oscillating_mass", *om),
-              ("moving_mass", *mm)]
+    result = [("actuator", 0.0, len(catalogue) - 1e-9), ("oscillating_mass", *om)]
+    if spec.mechanism is None:  # a mechanism's mass is the spec's, not a variable
+        result.append(("moving_mass", *mm))
+    elif spec.gear_ratio is not None and spec.gear_ratio[1] > spec.gear_ratio[0]:
+        result.append(("gear_ratio", *spec.gear_ratio))
+    spec = spec.at_contact()  # the lowest contact speed and highest contact force
     if spec.normal_force is None:
         base = ms.preload(spec)
         if base <= 0:
@@ -380,13 +401,15 @@ def decode(x, names, spec: Spec, catalogue) -> dict:
     values = dict(zip(names, (float(v) for v in x)))
     case = {"actuator": catalogue[min(int(values["actuator"]), len(catalogue) - 1)].name,
             "oscillating_mass": round(values["oscillating_mass"], 7),
-            "moving_mass": round(values["moving_mass"], 7),
+            "moving_mass": round(values.get("moving_mass", 0.0), 7),
             "normal_force": round(values.get("normal_force", spec.normal_force.value
                                              if spec.normal_force else 0.0), 5),
             "signal": spec.signals[min(int(values["signal"]), len(spec.signals) - 1)],
             "frequency": round(values.get("frequency", spec.frequency.value
                                           if spec.frequency else 0.0), 3),
             "dead_fraction": round(values.get("dead_fraction", spec.dead_time[0]), 4)}
+    if spec.gear_ratio is not None:
+        case["gear_ratio"] = round(values.get("gear_ratio", spec.gear_ratio[0]), 5)
     return case
 
 
@@ -486,9 +509,11 @@ def _calibration_offset(spec: Spec, actuators, housing) -> float:
     om = spec.oscillating_mass or DEFAULT_OM
     mm = spec.moving_mass or DEFAULT_MM
     case = {"actuator": actuator.name, "oscillating_mass": sum(om) / 2,
-            "moving_mass": sum(mm) / 2, "normal_force": max(ms.preload(spec), 1e-3),
+            "moving_mass": sum(mm) / 2, "normal_force": max(ms.preload(spec.at_contact()), 1e-3),
             "signal": calibration.signal, "frequency": calibration.frequency,
             "dead_fraction": 0.0}
+    if spec.gear_ratio is not None:
+        case["gear_ratio"] = spec.gear_ratio[0]
     motor = design_motor(spec, actuator, case)
     reference = noise.relative_estimate(motor.with_drive(calibration.drive(motor)),
                                         housing=housing)

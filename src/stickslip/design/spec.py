@@ -14,12 +14,18 @@ DEFAULT_TOLERANCE). Sections and keys::
                 guidance (length the guidance and pad allow the pin to travel)
     [mounting]  stiffness (of the frame behind the actuator, default rigid)
     [search]    oscillating_mass, moving_mass, frequency, dead_time (patterns): [low, high]
-                ranges; signals = ["x2", "qst3"]
+                ranges; signals = ["x2", "qst3"]; gear_ratio = [low, high] (a gear mechanism's
+                ratio as a search variable)
     [environment] notes = "..."
+    [mechanism] the driven mechanism, in the keys of a motor file's [mechanism]
+                (:mod:`stickslip.mechanisms.files`); the targets speed, backward_speed and
+                force are then in the mechanism's coordinate: angular speed [rad/s] and torque
+                [N·m] of a rotary body, output speed [m/s] and force [N] after a gear
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,7 +40,7 @@ FORCE_MODES = ("blocked", "kicking")
 SEARCH_SIGNALS = ("x2", "qst3", "qst2", "sawtooth", "cycloid")
 
 _SECTIONS = {"name", "description", "targets", "supply", "priority", "budget", "mounting",
-             "search", "environment"}
+             "search", "environment", "mechanism"}
 _KEYS = {
     "targets": {"speed", "backward_speed", "force", "frequency", "normal_force", "stroke",
                 "payload", "lifetime"},
@@ -42,7 +48,8 @@ _KEYS = {
     "priority": {"noise", "dba", "distance", "calibration", "housing"},
     "budget": {"volume", "mass", "ceramic", "actuators", "catalogue", "guidance"},
     "mounting": {"stiffness"},
-    "search": {"oscillating_mass", "moving_mass", "frequency", "dead_time", "signals"},
+    "search": {"oscillating_mass", "moving_mass", "frequency", "dead_time", "signals",
+               "gear_ratio"},
     "environment": {"notes"},
 }
 
@@ -104,12 +111,57 @@ class Spec:
     signals: tuple[str, ...]
     notes: str = ""
     guidance: float | None = None  # [m] length of the guidance / pad track
+    mechanism: dict | None = None  # the [mechanism] table, as in a motor file
+    gear_ratio: tuple[float, float] | None = None  # [search] range of the gear's ratio
+    at_contact_side: bool = False  # targets converted to the contact (:meth:`at_contact`)
     origin: str = field(default="spec", compare=False)
 
     @property
     def signal_family(self) -> str:
         """The family the milestones assume: QST-3f when noise is the priority (§7.2)."""
         return "qst3" if self.noise_priority else "x2"
+
+    @property
+    def nominal_ratio(self) -> float | None:
+        """The gear ratio the spec-level milestones use: the low end of ``[search]
+        gear_ratio`` (the lowest contact speed), else the mechanism's own (None: no gear)."""
+        return None if self.gear_ratio is None else self.gear_ratio[0]
+
+    def mechanism_model(self, ratio: float | None = None):
+        """The driven mechanism (:mod:`stickslip.mechanisms`) of the ``[mechanism]`` table,
+        with the gear ``ratio`` when given; None without a mechanism."""
+        if self.mechanism is None:
+            return None
+        from ..mechanisms.files import mechanism_from_table
+
+        table = dict(self.mechanism)
+        if ratio is not None:
+            table["ratio"] = ratio
+        return mechanism_from_table(table, {}, Path(self.origin).parent)
+
+    def coordinate(self, ratio: float | None = None):
+        """The coordinate the targets and the report are in (the contact's without a
+        mechanism): :attr:`stickslip.mechanisms.Coordinate`."""
+        from ..mechanisms import LINEAR
+
+        mechanism = self.mechanism_model(ratio)
+        return LINEAR if mechanism is None else mechanism.coordinate
+
+    def at_contact(self, ratio: float | None = None) -> "Spec":
+        """This spec with its speed and force targets at the contact (what the milestones
+        and the simulated contact speed use): speed / scale, force / force_factor (virtual
+        work, Coordinate). The one place the mechanism's coordinate is converted."""
+        if self.mechanism is None or self.at_contact_side:
+            return self
+        c = self.coordinate(self.nominal_ratio if ratio is None else ratio)
+
+        def scaled(target, factor):
+            return None if target is None else Target(target.value / factor, target.tolerance)
+
+        return dataclasses.replace(
+            self, speed=scaled(self.speed, c.scale),
+            backward_speed=scaled(self.backward_speed, c.scale),
+            force=scaled(self.force, c.force_factor), at_contact_side=True)
 
 
 def _table(data: dict, section: str) -> dict:
@@ -165,13 +217,16 @@ def spec_from_dict(data: dict, origin: str = "spec") -> Spec:
     targets = _table(data, "targets")
     if "speed" not in targets:
         raise ConfigError(f"{origin}: [targets] speed is required")
-    speed = _target(targets["speed"], "m/s", "targets.speed")
+    mechanism, gear_ratio = _mechanism(data, origin)
+    rotary = mechanism is not None and mechanism.get("kind") == "rotary"
+    speed_unit, force_unit = ("rad/s", "N*m") if rotary else ("m/s", "N")
+    speed = _target(targets["speed"], speed_unit, "targets.speed")
     backward = (speed if "backward_speed" not in targets
-                else _target(targets["backward_speed"], "m/s", "targets.backward_speed"))
+                else _target(targets["backward_speed"], speed_unit, "targets.backward_speed"))
     force = mode = None
     mode = "blocked"
     if "force" in targets:
-        force = _target(targets["force"], "N", "targets.force")
+        force = _target(targets["force"], force_unit, "targets.force")
         if isinstance(targets["force"], dict) and "mode" in targets["force"]:
             mode = str(targets["force"]["mode"])
             if mode not in FORCE_MODES:
@@ -193,6 +248,9 @@ def spec_from_dict(data: dict, origin: str = "spec") -> Spec:
     payload_mass = quantity(payload, "kg", "targets.payload")
     if payload_mass < 0:
         raise ConfigError(f"targets.payload: must be >= 0, got {payload_mass:g} kg")
+    if mechanism is not None and payload_mass:
+        raise ConfigError("targets.payload: with a [mechanism] the payload is the "
+                          "mechanism's (payload_inertia, payload_mass, load)")
     lifetime = _optional(targets, "lifetime", "dimensionless", "targets.lifetime")
 
     supply = _table(data, "supply")
@@ -269,7 +327,38 @@ def spec_from_dict(data: dict, origin: str = "spec") -> Spec:
         frequency_range=_range(search.get("frequency"), "Hz", "search.frequency"),
         dead_time=dead_time, signals=tuple(signals),
         notes=str(environment.get("notes", "")),
-        guidance=_optional(budget, "guidance", "m", "budget.guidance"), origin=origin)
+        guidance=_optional(budget, "guidance", "m", "budget.guidance"),
+        mechanism=mechanism, gear_ratio=gear_ratio, origin=origin)
+
+
+def _mechanism(data: dict, origin: str) -> tuple[dict | None, tuple[float, float] | None]:
+    """The ``[mechanism]`` table (checked by the motor file's reader) and the ``[search]
+    gear_ratio`` range."""
+    from ..mechanisms.files import mechanism_from_table
+
+    table = data.get("mechanism")
+    search = data.get("search", {})
+    raw = search.get("gear_ratio") if isinstance(search, dict) else None
+    if table is None:
+        if raw is not None:
+            raise ConfigError("search.gear_ratio: needs a [mechanism] of kind \"gear\"")
+        return None, None
+    if not isinstance(table, dict):
+        raise ConfigError("[mechanism] must be a table")
+    ratio = None
+    if raw is not None:
+        if table.get("kind", "slider") != "gear":
+            raise ConfigError(f"search.gear_ratio: needs a [mechanism] of kind \"gear\", got "
+                              f"{str(table.get('kind', 'slider'))!r:.40}")
+        ratio = _range(raw, "dimensionless", "search.gear_ratio", fixed=True)
+        if not ratio[0] > 0 or not math.isfinite(ratio[1]):
+            raise ConfigError(f"search.gear_ratio: a gear ratio must be finite and > 0, got "
+                              f"{raw!r:.60}")
+        if "ratio" in table:
+            raise ConfigError("[mechanism] ratio: give the ratio or search.gear_ratio, not both")
+    checked = dict(table) if ratio is None else {**table, "ratio": ratio[0]}
+    mechanism_from_table(checked, {}, Path(origin).parent if origin != "spec" else Path("."))
+    return dict(table), ratio
 
 
 def load_spec(path) -> Spec:
