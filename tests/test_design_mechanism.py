@@ -179,3 +179,15 @@ def test_cli_refuses_a_bad_mechanism_spec_in_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "targets.speed" in err
     assert math.isfinite(load_spec(ROTARY).speed.value)
+
+
+def test_cli_design_on_the_rotary_stage_prints_angular_speeds(tmp_path, capsys):
+    code = main(["design", str(ROTARY), "--out", str(tmp_path / "out"), "--budget", "16",
+                 "--population", "8", "--designs", "1", "--no-load-curves", "--workers", "1",
+                 "--quiet"])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    line = next(line for line in out.splitlines() if "design-01" in line)
+    assert "rotary mechanism" in line and "angular speed" in line and "mrad/s" in line
+    forward = float(line.split("angular speed ")[1].split("/")[0])
+    assert 45 * 0.8 <= abs(forward) <= 45 * 1.2  # Fig.7.5: 1.8 mm/s at 40 mm, ±20 %

@@ -120,9 +120,14 @@ def _search(args, spec, actuators) -> int:
           f"{len(result.front)}")
     for index, candidate in enumerate(best, start=1):
         case, r = candidate.case, candidate.result
+        c = spec.coordinate(case.get("gear_ratio"))  # the mechanism's (mm/s without one)
+        driven = (f"MM {case['moving_mass'] * 1e3:.3g} g" if spec.mechanism is None else
+                  f"gear ratio {case['gear_ratio']:.4g}" if "gear_ratio" in case else
+                  f"{spec.mechanism.get('kind', 'slider')} mechanism")
         print(f"  design-{index:02d}: {case['actuator']}, OM {case['oscillating_mass'] * 1e3:.3g} g"
-              f", MM {case['moving_mass'] * 1e3:.3g} g, F_N {case['normal_force']:.3g} N, "
-              f"{case['signal']} {case['frequency']:.4g} Hz; speed "
-              f"{r['forward_speed'] * 1e3:+.3g}/{r['backward_speed'] * 1e3:+.3g} mm/s")
+              f", {driven}, F_N {case['normal_force']:.3g} N, "
+              f"{case['signal']} {case['frequency']:.4g} Hz; "
+              f"{c.speed_label().rsplit(' [', 1)[0]} {r['forward_speed'] * c.speed_factor:+.3g}/"
+              f"{r['backward_speed'] * c.speed_factor:+.3g} {c.speed_unit}")
     report_written(args, *written)
     return 0
