@@ -13,7 +13,7 @@ from stickslip.cli import main
 from stickslip.config import load_motor
 from stickslip.design import catalogue as cat
 from stickslip.design.report import csv_fields, performance_rows, write_outputs, _row
-from stickslip.design.search import search, variables
+from stickslip.design.search import design_motor, search, variables
 from stickslip.design.spec import load_spec, spec_from_dict
 from stickslip.errors import ConfigError, StickslipError, UnitError
 
@@ -107,6 +107,23 @@ def test_gear_ratio_is_a_search_variable_and_output_speed_is_contact_speed_over_
         worse = max(abs(abs(row[f"{d}_output_speed"]) / spec.speed.value - 1)
                     for d in ("forward", "backward"))
         assert candidate.speed_error == pytest.approx(worse, rel=1e-9)
+        motor = design_motor(spec, result.settings.actuators["APA60S"], candidate.case)
+        assert motor.mechanism.ratio == n  # the searched ratio is the candidate's gear
+        assert motor.slider.mass == pytest.approx(0.010 + 0.100 / n**2, rel=1e-12)  # m/N²
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(5.0, 200.0), st.floats(1e-3, 1e3), st.floats(0.1, 10.0))
+def test_rotary_targets_reach_the_contact_as_omega_r_and_torque_over_r(radius_mm, speed, torque):
+    spec = spec_from_dict({
+        "targets": {"speed": f"{speed!r} mrad/s", "force": f"{torque!r} mN*m",
+                    "normal_force": "5 N"}, "supply": SUPPLY,
+        "mechanism": {"kind": "rotary", "inertia": "1e-5 kg*m^2", "radius": f"{radius_mm!r} mm"}})
+    contact = spec.at_contact()
+    r = radius_mm * 1e-3
+    assert contact.speed.value == pytest.approx(speed * 1e-3 * r, rel=1e-12)  # v = ω·r
+    assert contact.force.value == pytest.approx(torque * 1e-3 / r, rel=1e-12)  # F = T/r
+    assert contact.at_contact() is contact  # converted once
 
 
 def test_gear_force_target_is_the_output_force():
