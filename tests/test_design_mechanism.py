@@ -15,7 +15,7 @@ from stickslip.design import catalogue as cat
 from stickslip.design.report import csv_fields, performance_rows, write_outputs, _row
 from stickslip.design.search import design_motor, search, variables
 from stickslip.design.spec import load_spec, spec_from_dict
-from stickslip.errors import ConfigError, StickslipError, UnitError
+from stickslip.errors import ConfigError, UnitError
 
 ROTARY = resources.files("stickslip") / "data" / "specs" / "rotary-stage.toml"
 TINY = dict(budget=16, population=8, workers=1, progress=False)
