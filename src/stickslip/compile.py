@@ -449,18 +449,37 @@ def _grid(period: float, periods: int, lengths: np.ndarray, counts: np.ndarray) 
 # Samples per period on which the applied voltage's crossings of an asymmetric actuator's pivot
 # are found (then interpolated in the sample interval: the voltage is smooth there).
 PIVOT_SAMPLES_PER_PERIOD = 4096
+_PIVOT_CROSSINGS: dict = {}  # the last drives' crossings: every compile of a map point asks
+_PIVOT_CACHE = 64
 
 
 def input_corners(motor: Motor, start_level: float = 0.0) -> np.ndarray:
     """Offsets within a period where a kernel input has a kink [s], to be step boundaries: where
     the amplifier stops slewing, and where the applied voltage crosses the pivot of an actuator
     with a contraction force ratio (its force changes slope there, piezo.Actuator.piezo_force)."""
-    drive, actuator = motor.drive, motor.actuator
-    corners = slew_corners(drive, motor.amplifier, actuator.capacitance, start_level=start_level)
-    if actuator.contraction_force_ratio == 1.0:
+    corners = slew_corners(motor.drive, motor.amplifier, motor.actuator.capacitance,
+                           start_level=start_level)
+    if motor.actuator.contraction_force_ratio == 1.0:
         return corners
-    # Two periods: the first from the start level, then the periodic one (a fixed sampling,
-    # not a run: outside the step limit).
+    key = (motor.drive, motor.amplifier, float(motor.actuator.capacitance), float(start_level))
+    try:
+        crossings = _PIVOT_CROSSINGS.get(key)
+    except TypeError:  # an unhashable drive: computed each time
+        key = crossings = None
+    if crossings is None:
+        crossings = _pivot_crossings(motor, start_level, corners)
+        if key is not None:
+            if len(_PIVOT_CROSSINGS) >= _PIVOT_CACHE:
+                _PIVOT_CROSSINGS.clear()
+            _PIVOT_CROSSINGS[key] = crossings
+    return np.unique(np.concatenate([corners, crossings]))
+
+
+def _pivot_crossings(motor: Motor, start_level: float, corners: np.ndarray) -> np.ndarray:
+    """Offsets within a period where the applied voltage crosses amplitude/2, over the first
+    period from ``start_level`` and the periodic one."""
+    drive = motor.drive
+    # A fixed sampling of two periods, not a run: outside the step limit.
     grid = _grid(drive.period, 2, *_segments(drive, drive.period / PIVOT_SAMPLES_PER_PERIOD,
                                               corners))
     _, voltage = drive_voltage(motor, grid, start_level)
@@ -469,7 +488,7 @@ def input_corners(motor: Motor, start_level: float = 0.0) -> np.ndarray:
     i = np.flatnonzero(below[:-1] != below[1:])
     t0, t1 = grid.time[i], grid.time[i + 1]
     crossings = t0 + (t1 - t0) * excursion[i] / (excursion[i] - excursion[i + 1])
-    return np.unique(np.concatenate([corners, np.mod(crossings, drive.period)]))
+    return np.mod(crossings, drive.period)
 
 
 def drive_voltage(motor: Motor, grid: TimeGrid,
@@ -538,7 +557,7 @@ class CompiledMotor:
     matrices: tuple  # stacked (Φ, Γp0, Γp1, Γc0, Γc_hold, Γe) over h_values
     external_force: np.ndarray | None = None  # [N] on the grid, a time-varying slider load
     start: RunState | None = None  # the state the run continues from, None: from rest
-    # The error-controlled kernel's (None: the fixed-step kernel of integrate_batch): matrices
+    # The error-controlled kernel's (None: the fixed-step kernel, kernel.integrator.integrate): matrices
     # per set and level (discretise_levels), the driving inputs at the grid's times and the
     # midpoints of its steps (rows 0, 1/2, 1, 3/2, ...), the tolerance (inf: a given step,
     # halved only where the contact solve does not converge) and the error estimate's weights.
@@ -609,7 +628,7 @@ def compile_motor(motor: Motor, periods: int, step: float | None = None,
     :data:`DEFAULT_TOLERANCE`): the error-controlled kernel, on base steps of
     :func:`longest_step` halved where the error estimate asks. ``step``: that fixed step, halved
     only where the contact solve does not converge. Neither: the fixed automatic step of the
-    batch kernel (:func:`stickslip.kernel.integrator.integrate_batch`).
+    fixed-step kernel (:func:`stickslip.kernel.integrator.integrate`).
 
     The small dense algebra (matrix exponentials, eigenvalues) runs on one BLAS thread
     (:mod:`stickslip.threads`)."""

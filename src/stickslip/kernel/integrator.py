@@ -19,7 +19,7 @@ scheme's error against an adaptive reference (stickslip.reference) and under ste
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ..friction import laws
 from ..friction.laws import (COULOMB, END_STOP, NORMAL_CONTACT, THRUST_COUPLING,
@@ -541,41 +541,3 @@ def integrate(step_set, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo,
                         piezo, x0, law_ids, params, normal_force, normal_source, stride, x_out,
                         force_out, z_out, forces, stuck, x_end, done)
     return x_out, force_out, z_out, status, step, (forces, stuck, x_end)
-
-
-@njit(parallel=True, cache=True)
-def _run_batch(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
-               law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out,
-               status, failed, done):
-    nc = law_ids.shape[1]
-    for c in prange(x0.shape[0]):
-        status[c], failed[c] = _run(step_set[c], n_steps[c], h_values[c], Phi[c], Gp0[c],
-                                    Gp1[c], Gc0[c], G_hold[c], Ge[c], Cv[c], Cx[c], piezo[c],
-                                    x0[c], law_ids[c], params[c], normal_force[c],
-                                    normal_source[c], stride[c], x_out[c], force_out[c],
-                                    z_out[c], np.zeros((4, nc)), np.ones(nc, dtype=np.bool_),
-                                    np.empty(x0.shape[1]), done[c])
-
-
-def integrate_batch(cases, rows):
-    """Integrate many compiled motors (padded to common shapes) in parallel threads.
-
-    ``cases`` is a dict of stacked arrays (see ``stickslip.experiments.batch._stack``); each case
-    stores ``rows`` states, every ``stride[c]``-th step. Returns (x, force, z, status, failed).
-    """
-    cases = dict(cases)
-    cases["piezo"], cases["Gp0"], cases["Gp1"] = _input_columns(cases["piezo"], cases["Gp0"],
-                                                                cases["Gp1"], 2)
-    count, n = cases["x0"].shape
-    nc = cases["law_ids"].shape[1]
-    x_out = np.full((count, rows, n), np.nan)
-    force_out = np.zeros((count, rows, nc))
-    z_out = np.zeros((count, rows, nc))
-    status = np.zeros(count, dtype=np.int64)
-    failed = np.zeros(count, dtype=np.int64)
-    _run_batch(cases["step_set"], cases["n_steps"], cases["h_values"], cases["Phi"],
-               cases["Gp0"], cases["Gp1"], cases["Gc0"], cases["G_hold"], cases["Ge"], cases["Cv"],
-               cases["Cx"], cases["piezo"], cases["x0"], cases["law_ids"], cases["params"],
-               cases["normal_force"], cases["normal_source"], cases["stride"], x_out, force_out,
-               z_out, status, failed, np.zeros((count, 1), dtype=np.int64))
-    return x_out, force_out, z_out, status, failed
