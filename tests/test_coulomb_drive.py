@@ -110,3 +110,29 @@ def test_drop_time_outside_the_period_is_refused():
         dataclasses.replace(SLOW, drop_time=SLOW.period)
     with pytest.raises(ConfigError, match="dynamic_coefficient"):
         dataclasses.replace(SLOW, dynamic_coefficient=0.5)
+
+
+def test_dead_time_instant_drop_limits():
+    # x² + dead time (Eq.6.7): the mass leaves the top at 2S/a, the surface rests at 0 V.
+    d = cd.KinematicDrive(36.25e-6, 1e-3, 0.0, 0.72e-3, 5.0, 0.4, 0.3, dead_time=0.5e-3)
+    a = d.rise_time
+    assert cd.blocked_force(d) == pytest.approx(d.static_bound - 2 * d.mass * d.stroke / a**2,
+                                                rel=1e-9)
+    v1, slide = 2 * d.stroke / a, d.dynamic_coefficient * d.normal_force / d.mass
+    assert v1 / slide < d.dead_time  # it sticks within the rest
+    assert cd.no_load_speed(d) == pytest.approx((d.stroke + v1**2 / (2 * slide)) / d.period,
+                                                rel=1e-12)
+
+
+def test_a_ramp_longer_than_the_dead_time_is_refused():
+    with pytest.raises(ConfigError, match="drop_time"):
+        cd.KinematicDrive(30e-6, 1e-3, 0.3e-3, 1e-3, 5.0, 0.4, 0.3, dead_time=0.2e-3)
+
+
+def test_the_reduction_reads_a_dead_time():
+    from stickslip.config import load_preset
+
+    preset = load_preset("SPA35XS")  # Fig.5.6: x² + one pattern of dead time at 2 kHz
+    drive = cd.kinematic_drive(preset)
+    assert drive.dead_time == pytest.approx(preset.drive.dead_time)
+    assert drive.rise_time == pytest.approx(1 / preset.drive.frequency)

@@ -2,11 +2,12 @@
 
 The reference the load curves of :mod:`.loadcurve` are held against: the contact surface
 follows the actuator's free stroke exactly (a rigid actuator on a rigid casing), x_s = S·V/ΔV,
-with V(t) the x² pattern (Eq.6.5) as a current-limited amplifier applies it: a linear drop at
-I_lim/C from ΔV until it meets the rising parabola ΔV·(t/T)², then the parabola. The moving
+with V(t) the x² pattern (Eq.6.5, with a dead time Eq.6.7) as a current-limited amplifier
+applies it: a linear drop at I_lim/C from ΔV until it meets the command (the rising parabola
+ΔV·(t/T)², or 0 V in a dead time), then the command. The moving
 mass m, pressed by F_N, meets Coulomb friction (μs to stick, μd sliding, Eq.1.12) and a
 constant load F against its travel. On each piece of the period the surface acceleration is
-constant (0 on the ramp, 2S/T² on the parabola), so in each friction state the relative
+constant (0 on the ramp and at rest, 2S/a² on the parabola of duration a), so in each friction state the relative
 velocity v_r = v_m − v_s is linear in time and every switch (re-stick, break-away) is the root
 of a linear equation: the periodic step is exact, and the blocked force is the load whose
 periodic step is zero (bisection on [0, μs·F_N]).
@@ -35,8 +36,8 @@ PERIODIC_TOLERANCE = 1e-12  # change of the step per period, share of S, that co
 @dataclass(frozen=True)
 class KinematicDrive:
     """A rigid x² drive and its moving mass (SI): ``stroke`` S [m], ``period`` T [s],
-    ``drop_time`` [s] (0: an instant drop), ``mass`` [kg], ``normal_force`` [N] and the Coulomb
-    coefficients."""
+    ``drop_time`` [s] (0: an instant drop), ``mass`` [kg], ``normal_force`` [N], the Coulomb
+    coefficients and a ``dead_time`` at 0 V after each parabola [s] (Eq.6.7)."""
 
     stroke: float
     period: float
@@ -45,14 +46,19 @@ class KinematicDrive:
     normal_force: float
     static_coefficient: float
     dynamic_coefficient: float
+    dead_time: float = 0.0
 
     def __post_init__(self):
         for name in ("stroke", "period", "mass", "normal_force", "static_coefficient",
                      "dynamic_coefficient"):
             if not getattr(self, name) > 0:
                 raise ConfigError(f"{name}: must be > 0, got {getattr(self, name)!r}")
-        if not 0 <= self.drop_time < self.period:
-            raise ConfigError(f"drop_time: must be in [0, period), got {self.drop_time!r}")
+        if not 0 <= self.dead_time < self.period:
+            raise ConfigError(f"dead_time: must be in [0, period), got {self.dead_time!r}")
+        # The ramp meets the parabola within the period, or 0 V within the dead time.
+        longest, name = (self.dead_time, "dead_time") if self.dead_time else (self.period, "period")
+        if not 0 <= self.drop_time <= longest or self.drop_time == self.period:
+            raise ConfigError(f"drop_time: must be in [0, {name}], got {self.drop_time!r}")
         if self.dynamic_coefficient > self.static_coefficient:
             raise ConfigError("dynamic_coefficient: must not exceed static_coefficient")
 
@@ -61,35 +67,47 @@ class KinematicDrive:
         """μs·F_N [N]."""
         return self.static_coefficient * self.normal_force
 
+    @property
+    def rise_time(self) -> float:
+        """Duration of the parabola, the pattern 1/f [s]."""
+        return self.period - self.dead_time
+
     def pieces(self) -> list[tuple[float, float, float]]:
         """(duration [s], surface velocity at its start [m/s], surface acceleration [m/s²]) of
         each piece of the period, which starts at the top of the drop: the ramp down (none for
-        an instant drop) and the parabola x_s = S·(t/T)² from its end on."""
-        T, S, t_d = self.period, self.stroke, self.drop_time
-        rise = (T - t_d, 2 * S * t_d / T**2, 2 * S / T**2)
+        an instant drop), the dead time's rest at 0 V, the parabola x_s = S·(t/a)² over the
+        pattern a."""
+        S, t_d, a = self.stroke, self.drop_time, self.rise_time
+        if self.dead_time:  # the ramp reaches 0 V within the dead time
+            pieces = [(t_d, -S / t_d, 0.0)] if t_d else []
+            if self.dead_time > t_d:
+                pieces.append((self.dead_time - t_d, 0.0, 0.0))
+            return pieces + [(a, 0.0, 2 * S / a**2)]
+        rise = (a - t_d, 2 * S * t_d / a**2, 2 * S / a**2)
         if t_d == 0:
             return [rise]
-        # The ramp runs from S down to the parabola's S·(t_d/T)² in t_d.
-        return [(t_d, S * ((t_d / T) ** 2 - 1) / t_d, 0.0), rise]
+        # The ramp runs from S down to the parabola's S·(t_d/a)² in t_d.
+        return [(t_d, S * ((t_d / a) ** 2 - 1) / t_d, 0.0), rise]
 
 
 def kinematic_drive(motor: Motor) -> KinematicDrive:
-    """The rigid-drive reduction of ``motor``: its x² drive (no dead time, as given), the stroke
-    of the actuator at the drive amplitude (Eq.1.6), the amplifier's falling ramp (slew window
-    at the drop), the moving mass, preload and the Coulomb coefficients of its friction law."""
+    """The rigid-drive reduction of ``motor``: its x² drive (with or without dead time, as
+    given), the stroke of the actuator at the drive amplitude (Eq.1.6), the amplifier's falling
+    ramp (slew window at the drop), the moving mass, preload and the Coulomb coefficients of
+    its friction law."""
     from .loadcurve import stroke
 
     drive = motor.drive
-    if not isinstance(drive, ParabolicSignal) or drive.dead_time or drive.direction != 1:
-        raise ConfigError(f"drive: the closed form is for the x² signal without dead time, as "
-                          f"given (direction +1); got {drive.name!r}")
+    if not isinstance(drive, ParabolicSignal) or drive.direction != 1:
+        raise ConfigError(f"drive: the closed form is for the x² signal as given (direction "
+                          f"+1); got {drive.name!r}")
     ramps = [w for w in slew_windows(drive, motor.amplifier, motor.actuator.capacitance)
              if w.sign < 0]
     drop_time = ramps[0].end - ramps[0].start if ramps else 0.0
     friction = motor.contact.friction
     return KinematicDrive(stroke(motor), drive.period, float(drop_time), motor.slider.mass,
                           motor.contact.normal_force, friction.static_coefficient,
-                          friction.dynamic_coefficient)
+                          friction.dynamic_coefficient, drive.dead_time)
 
 
 def _slip_sign(required: float, drive: KinematicDrive) -> int:
@@ -130,8 +148,8 @@ def period_step(drive: KinematicDrive, load: float, velocity: float) -> tuple[fl
 
 def periodic_step(drive: KinematicDrive, load: float) -> float:
     """Step per period [m] of the periodic state under ``load`` [N], from the mass moving with
-    the surface at the end of the rise (2S/T)."""
-    velocity, previous = 2 * drive.stroke / drive.period, math.nan
+    the surface at the end of the rise (2S/a)."""
+    velocity, previous = 2 * drive.stroke / drive.rise_time, math.nan
     for _ in range(PERIODIC_PERIODS):
         step, velocity = period_step(drive, load, velocity)
         if abs(step - previous) <= PERIODIC_TOLERANCE * drive.stroke:

@@ -104,6 +104,25 @@ def _():
     return _kinematic_curve().no_load_speed
 
 
+@cache
+def _fast_amplifier():
+    """The kinematic reduction with a 1.1 A amplifier: a 41 µs drop; it stalls at 2.26 N, just
+    below μd·F_N = 2.42 N (above it, any slip back behind the surface runs away under the load:
+    the model's reduction, whose stiff actuator still rings after the ramp, then stalls near
+    μd·F_N where the closed form's exact kinematics reach μs·F_N − 2mS/T²)."""
+    return with_values(kinematic_motor(spa_noise_x2()), {"amplifier.current_limit": 1.1})
+
+
+@check("blocked-force-rigid-limit-x2-fast-drop",
+       quantity="SPA-noise kinematic reduction with a 1.1 A amplifier (41 µs drop): load-curve "
+                "blocked force, x² 800 Hz 150 V",
+       source="closed form of experiments/coulomb_drive.py",
+       reference=coulomb_drive.blocked_force(coulomb_drive.kinematic_drive(_fast_amplifier())),
+       unit="N", rel_tol=RIGID_TOLERANCE)
+def _():
+    return load_curve(_fast_amplifier(), 1).blocked_force
+
+
 @check("blocked-force-spa-noise-spring-independence",
        quantity="SPA-noise blocked force, spread over its default spring x0.3, x1, x3 "
                 "(x² 800 Hz 150 V)",
