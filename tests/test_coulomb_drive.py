@@ -136,3 +136,13 @@ def test_the_reduction_reads_a_dead_time():
     drive = cd.kinematic_drive(preset)
     assert drive.dead_time == pytest.approx(preset.drive.dead_time)
     assert drive.rise_time == pytest.approx(1 / preset.drive.frequency)
+
+
+def test_a_higher_preload_behind_raises_the_stall_of_a_drive_that_slides_back():
+    # SLOW stalls on its slip back after the drop: the catch-up friction μd·F_N,rev decides.
+    forces = [cd.blocked_force(dataclasses.replace(SLOW, reverse_normal_force=r * SLOW.normal_force))
+              for r in (0.9, 1.0, 1.15, 1.3)]
+    assert all(a < b for a, b in zip(forces, forces[1:]))
+    assert forces[1] == pytest.approx(cd.blocked_force(SLOW), rel=1e-12)
+    with pytest.raises(ConfigError, match="reverse_normal_force"):
+        dataclasses.replace(SLOW, reverse_normal_force=0.0)

@@ -37,7 +37,9 @@ PERIODIC_TOLERANCE = 1e-12  # change of the step per period, share of S, that co
 class KinematicDrive:
     """A rigid x² drive and its moving mass (SI): ``stroke`` S [m], ``period`` T [s],
     ``drop_time`` [s] (0: an instant drop), ``mass`` [kg], ``normal_force`` [N], the Coulomb
-    coefficients and a ``dead_time`` at 0 V after each parabola [s] (Eq.6.7)."""
+    coefficients, a ``dead_time`` at 0 V after each parabola [s] (Eq.6.7) and the
+    ``reverse_normal_force`` [N] while the mass slides behind the surface (None: F_N; the
+    direction-dependent preload of §2.2.3.3, ``Contact.reverse_normal_force``)."""
 
     stroke: float
     period: float
@@ -47,8 +49,12 @@ class KinematicDrive:
     static_coefficient: float
     dynamic_coefficient: float
     dead_time: float = 0.0
+    reverse_normal_force: float | None = None
 
     def __post_init__(self):
+        if self.reverse_normal_force is not None and not self.reverse_normal_force > 0:
+            raise ConfigError(f"reverse_normal_force: must be > 0, got "
+                              f"{self.reverse_normal_force!r}")
         for name in ("stroke", "period", "mass", "normal_force", "static_coefficient",
                      "dynamic_coefficient"):
             if not getattr(self, name) > 0:
@@ -66,6 +72,13 @@ class KinematicDrive:
     def static_bound(self) -> float:
         """μs·F_N [N]."""
         return self.static_coefficient * self.normal_force
+
+    def normal(self, sense: int) -> float:
+        """Preload [N] while the mass slides ahead of the surface (``sense`` +1) or behind (-1),
+        or would slide so when it breaks away."""
+        if sense < 0 and self.reverse_normal_force is not None:
+            return self.reverse_normal_force
+        return self.normal_force
 
     @property
     def rise_time(self) -> float:
@@ -107,15 +120,17 @@ def kinematic_drive(motor: Motor) -> KinematicDrive:
     friction = motor.contact.friction
     return KinematicDrive(stroke(motor), drive.period, float(drop_time), motor.slider.mass,
                           motor.contact.normal_force, friction.static_coefficient,
-                          friction.dynamic_coefficient, drive.dead_time)
+                          friction.dynamic_coefficient, drive.dead_time,
+                          motor.contact.reverse_normal_force)
 
 
 def _slip_sign(required: float, drive: KinematicDrive) -> int:
-    """0 if the friction force ``required`` to move with the surface is within μs·F_N, else the
-    sign of the relative velocity that breaks away (+1: the mass runs ahead)."""
-    if abs(required) <= drive.static_bound:
+    """0 if the friction force ``required`` to move with the surface (forward > 0) is within
+    μs times the preload of the sense it would slide in, else that sense (+1: ahead)."""
+    sense = 1 if required < 0 else -1
+    if abs(required) <= drive.static_coefficient * drive.normal(sense):
         return 0
-    return 1 if required < 0 else -1
+    return sense
 
 
 def period_step(drive: KinematicDrive, load: float, velocity: float) -> tuple[float, float]:
@@ -125,7 +140,7 @@ def period_step(drive: KinematicDrive, load: float, velocity: float) -> tuple[fl
     The surface velocity jumps where the pieces meet, the mass's does not: each piece starts
     with v_r = v_m − v_s; in it the relative acceleration is constant per friction state.
     """
-    m, sliding = drive.mass, drive.dynamic_coefficient * drive.normal_force
+    m, mu_d = drive.mass, drive.dynamic_coefficient
     step = drive.stroke if drive.drop_time == 0 else 0.0  # an instant drop: x_s jumps by −S
     for duration, v_surface, a_surface in drive.pieces():
         relative, left = velocity - v_surface, duration
@@ -136,7 +151,7 @@ def period_step(drive: KinematicDrive, load: float, velocity: float) -> tuple[fl
                     break
             else:
                 sign = 1 if relative > 0 else -1
-            a_relative = (-sign * sliding - load) / m - a_surface  # Eq.1.12, sliding
+            a_relative = (-sign * mu_d * drive.normal(sign) - load) / m - a_surface  # Eq.1.12
             time_to_stick = -relative / a_relative if relative * a_relative < 0 else math.inf
             tau = min(left, time_to_stick)
             step += relative * tau + 0.5 * a_relative * tau**2
@@ -164,8 +179,9 @@ def no_load_speed(drive: KinematicDrive) -> float:
 
 
 def blocked_force(drive: KinematicDrive) -> float:
-    """Load [N] whose periodic step is zero, by bisection on [0, μs·F_N]."""
-    low, high = 0.0, drive.static_bound
+    """Load [N] whose periodic step is zero, by bisection on [0, μs·F_N] (the larger preload
+    of both senses)."""
+    low, high = 0.0, drive.static_coefficient * max(drive.normal(1), drive.normal(-1))
     if periodic_step(drive, low) <= 0:
         return 0.0
     for _ in range(STALL_ITERATIONS):

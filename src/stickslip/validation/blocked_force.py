@@ -123,6 +123,28 @@ def _():
     return load_curve(_fast_amplifier(), 1).blocked_force
 
 
+REVERSE_FACTOR = 1.15  # a preload 15 % higher while the mass slides behind the surface
+
+
+@cache
+def _reverse_preload():
+    motor = spa_noise_x2()
+    contact = dataclasses.replace(motor.contact,
+                                  reverse_normal_force=REVERSE_FACTOR * motor.contact.normal_force)
+    return kinematic_motor(motor.replace(contact=contact))
+
+
+@check("blocked-force-rigid-limit-x2-reverse-preload",
+       quantity="SPA-noise kinematic reduction with a direction-dependent preload (x1.15 "
+                "sliding behind): load-curve blocked force, x² 800 Hz 150 V",
+       source="closed form of experiments/coulomb_drive.py (the slip back after the drop "
+              "decides the stall: +15 % preload there, +15 % force)",
+       reference=coulomb_drive.blocked_force(coulomb_drive.kinematic_drive(_reverse_preload())),
+       unit="N", rel_tol=RIGID_TOLERANCE)
+def _():
+    return load_curve(_reverse_preload(), 1).blocked_force
+
+
 @check("blocked-force-spa-noise-spring-independence",
        quantity="SPA-noise blocked force, spread over its default spring x0.3, x1, x3 "
                 "(x² 800 Hz 150 V)",

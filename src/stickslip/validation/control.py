@@ -123,8 +123,9 @@ BENCH_OFFSET = 2e-3  # [m] on a 10 mm arm, assumption, see fig_8_bench
 def fig_8_bench(offset: float = BENCH_OFFSET):
     """The harsh-environment bench of Fig.8.1 as the model sees it: the tribometer (the bench is
     its upgrade, §8.1) with a preload of BENCH_PRELOAD (assumption: the bench's preload is not
-    given; 4-7 N of thrust need μs·F_N above 7 N, and the model's blocked force is about a
-    quarter of μs·F_N, so 50 N puts its speeds at Fig.8.2's) and the friction line ``offset``
+    given; 4-7 N of thrust need μs·F_N above 7 N, and the model's blocked force on this bench is
+    0.14 of μs·F_N (2.87 N of 20 N; 0.19 without the offset), so 50 N puts its speeds at
+    Fig.8.2's) and the friction line ``offset``
     off the thrust axis on a 10 mm arm (§3.1.1.4, §8.2; 2 mm: assumption sized to Fig.8.2's
     speed ratio 10/7)."""
     import dataclasses
@@ -146,9 +147,14 @@ def _long_term(offset: float):
     return long_term_test(fig_8_bench(offset), checkpoints=2)
 
 
-_FORCE_DEPARTURE = ("the model's hanging-mode blocked force is about a quarter of μs·F_N, the "
-                    "deficit of Fig.6.13's forces (validation/presets_chapter6.py); the speeds, "
-                    "which the preload and offset were sized to, agree")
+_FORCE_DEPARTURE = (
+    "the bench's load-curve blocked force is 0.14 of μs·F_N (2.87 N; 3.78 N without the "
+    "offset) where the closed form of the same x² drive on a rigid structure "
+    "(experiments/coulomb_drive.py: 180 µs slewed drop, 36 g, 50 N) gives 13.7 N = 0.68 "
+    "μs·F_N: what the closed form leaves out (the tribometer's compliant chain, LuGre's "
+    "presliding, the guidance) loses the thrust, not the load-curve method, which meets the "
+    "closed form on a rigid reduction within 1.3 % (validation/blocked_force.py); "
+    "the speeds, which the preload and offset were sized to, agree")
 for _key, _reference, _figure, _kind in (
         ("speed_forward", 7e-3, "Fig.8.2", "speed"), ("speed_backward", -10e-3, "Fig.8.2", "speed"),
         ("force_forward", 4.0, "Fig.8.3", "force"), ("force_backward", -7.0, "Fig.8.3", "force")):
