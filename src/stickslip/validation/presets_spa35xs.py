@@ -173,6 +173,10 @@ for _direction, _label in ((1, "forward"), (-1, "backward")):
           rel_tol=0.10, quick=False,
           departure="the load curve bulges above the line (1.14 forward, 1.13 backward) with "
                     "the damped casing (Q = 2) that makes Fig.2.10's speed linear in voltage; "
-                    "the power maximum still lies at F_b/2")(
+                    "the power maximum still lies at F_b/2. A stick-slip load curve need not "
+                    "be a line: the exact Coulomb solution of the same drive on a rigid "
+                    "structure (experiments/coulomb_drive.py) holds its speed to 0.9 F_b, a "
+                    "power maximum of 3.3 v0·F_b/4 at 0.93 F_b (F_b 1.44 N = 0.72 μs·F_N, the "
+                    "model's 0.71 N)")(
               lambda d=_direction: _curves()[d].max_power
               / (_curves()[d].no_load_speed * _curves()[d].blocked_force / 4))
