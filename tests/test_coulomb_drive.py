@@ -140,7 +140,8 @@ def test_the_reduction_reads_a_dead_time():
 
 def test_a_higher_preload_behind_raises_the_stall_of_a_drive_that_slides_back():
     # SLOW stalls on its slip back after the drop: the catch-up friction μd·F_N,rev decides.
-    forces = [cd.blocked_force(dataclasses.replace(SLOW, reverse_normal_force=r * SLOW.normal_force))
+    forces = [cd.blocked_force(dataclasses.replace(SLOW,
+                                                   reverse_normal_force=r * SLOW.normal_force))
               for r in (0.9, 1.0, 1.15, 1.3)]
     assert all(a < b for a, b in zip(forces, forces[1:]))
     assert forces[1] == pytest.approx(cd.blocked_force(SLOW), rel=1e-12)

@@ -4,18 +4,18 @@ The reference the load curves of :mod:`.loadcurve` are held against: the contact
 follows the actuator's free stroke exactly (a rigid actuator on a rigid casing), x_s = S·V/ΔV,
 with V(t) the x² pattern (Eq.6.5, with a dead time Eq.6.7) as a current-limited amplifier
 applies it: a linear drop at I_lim/C from ΔV until it meets the command (the rising parabola
-ΔV·(t/T)², or 0 V in a dead time), then the command. The moving
-mass m, pressed by F_N, meets Coulomb friction (μs to stick, μd sliding, Eq.1.12) and a
-constant load F against its travel. On each piece of the period the surface acceleration is
-constant (0 on the ramp and at rest, 2S/a² on the parabola of duration a), so in each friction state the relative
-velocity v_r = v_m − v_s is linear in time and every switch (re-stick, break-away) is the root
-of a linear equation: the periodic step is exact, and the blocked force is the load whose
-periodic step is zero (bisection on [0, μs·F_N]).
+ΔV·(t/a)², or 0 V in a dead time), then the command. The moving mass m, pressed by F_N, meets
+Coulomb friction (μs to stick, μd sliding, Eq.1.12) and a constant load F against its travel.
+On each piece of the period the surface acceleration is constant (0 on the ramp and at rest,
+2S/a² on the parabola of duration a), so in each friction state the relative velocity
+v_r = v_m − v_s is linear in time and every switch (re-stick, break-away) is the root of a
+linear equation: the periodic step is exact, and the blocked force is the load whose periodic
+step is zero (bisection on [0, μs·F_N]).
 
 At stall the period-mean friction equals the load (momentum over a periodic orbit), so a drive
 whose moving mass slides ahead of the surface during the drop (friction −μd·F_N) and behind it
-after (+μd·F_N) stalls below μd·F_N: ``fraction`` of μs·F_N tells how far the drop's duration
-and the slip back after it keep the blocked force from the static bound.
+after (+μd·F_N) stalls below μd·F_N; the ratio of :func:`blocked_force` to μs·F_N tells how far
+the drop's duration and the slip back after it keep the blocked force from the static bound.
 """
 
 from __future__ import annotations
@@ -62,7 +62,8 @@ class KinematicDrive:
         if not 0 <= self.dead_time < self.period:
             raise ConfigError(f"dead_time: must be in [0, period), got {self.dead_time!r}")
         # The ramp meets the parabola within the period, or 0 V within the dead time.
-        longest, name = (self.dead_time, "dead_time") if self.dead_time else (self.period, "period")
+        longest, name = ((self.dead_time, "dead_time") if self.dead_time
+                         else (self.period, "period"))
         if not 0 <= self.drop_time <= longest or self.drop_time == self.period:
             raise ConfigError(f"drop_time: must be in [0, {name}], got {self.drop_time!r}")
         if self.dynamic_coefficient > self.static_coefficient:
