@@ -147,3 +147,11 @@ def test_a_higher_preload_behind_raises_the_stall_of_a_drive_that_slides_back():
     assert forces[1] == pytest.approx(cd.blocked_force(SLOW), rel=1e-12)
     with pytest.raises(ConfigError, match="reverse_normal_force"):
         dataclasses.replace(SLOW, reverse_normal_force=0.0)
+
+
+def test_a_vanishing_drop_is_the_instant_one():
+    instant = dataclasses.replace(SLOW, drop_time=0.0)
+    for drop in (5e-324, 1e-300, 1e-15):
+        tiny = dataclasses.replace(SLOW, drop_time=drop)
+        assert cd.periodic_step(tiny, 1.0) == pytest.approx(cd.periodic_step(instant, 1.0),
+                                                            rel=1e-6)

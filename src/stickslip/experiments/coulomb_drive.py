@@ -31,6 +31,9 @@ from ..signals import ParabolicSignal
 STALL_ITERATIONS = 60  # bisection halvings of [0, μs·F_N]
 PERIODIC_PERIODS = 200  # most periods to reach the periodic state (a re-stick ends it in one)
 PERIODIC_TOLERANCE = 1e-12  # change of the step per period, share of S, that counts as periodic
+# A drop shorter than this share of the period is an instant one: the ramp's slope S/t_d would
+# overflow, and what the mass slides in it is of order S·t_d/T.
+INSTANT_DROP_SHARE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -82,6 +85,11 @@ class KinematicDrive:
         return self.normal_force
 
     @property
+    def instant_drop(self) -> bool:
+        """True when the drop counts as instant (INSTANT_DROP_SHARE)."""
+        return self.drop_time <= INSTANT_DROP_SHARE * self.period
+
+    @property
     def rise_time(self) -> float:
         """Duration of the parabola, the pattern 1/f [s]."""
         return self.period - self.dead_time
@@ -91,7 +99,8 @@ class KinematicDrive:
         each piece of the period, which starts at the top of the drop: the ramp down (none for
         an instant drop), the dead time's rest at 0 V, the parabola x_s = S·(t/a)² over the
         pattern a."""
-        S, t_d, a = self.stroke, self.drop_time, self.rise_time
+        S, a = self.stroke, self.rise_time
+        t_d = 0.0 if self.instant_drop else self.drop_time
         if self.dead_time:  # the ramp reaches 0 V within the dead time
             pieces = [(t_d, -S / t_d, 0.0)] if t_d else []
             if self.dead_time > t_d:
@@ -142,7 +151,7 @@ def period_step(drive: KinematicDrive, load: float, velocity: float) -> tuple[fl
     with v_r = v_m − v_s; in it the relative acceleration is constant per friction state.
     """
     m, mu_d = drive.mass, drive.dynamic_coefficient
-    step = drive.stroke if drive.drop_time == 0 else 0.0  # an instant drop: x_s jumps by −S
+    step = drive.stroke if drive.instant_drop else 0.0  # an instant drop: x_s jumps by −S
     for duration, v_surface, a_surface in drive.pieces():
         relative, left = velocity - v_surface, duration
         while left > 0:
