@@ -90,7 +90,7 @@ def test_other_signals_are_refused():
 @settings(max_examples=40, deadline=None)
 @given(field=st.sampled_from(["stroke", "period", "mass", "normal_force", "static_coefficient",
                               "dynamic_coefficient"]),
-       value=st.one_of(st.floats(max_value=0.0), st.just(math.nan)))
+       value=st.one_of(st.floats(max_value=0.0), st.sampled_from([math.nan, math.inf])))
 def test_non_positive_parameters_are_refused(field, value):
     with pytest.raises(ConfigError, match=field):
         dataclasses.replace(SLOW, **{field: value})

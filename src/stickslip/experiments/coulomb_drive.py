@@ -55,13 +55,15 @@ class KinematicDrive:
     reverse_normal_force: float | None = None
 
     def __post_init__(self):
-        if self.reverse_normal_force is not None and not self.reverse_normal_force > 0:
-            raise ConfigError(f"reverse_normal_force: must be > 0, got "
+        reverse = self.reverse_normal_force
+        if reverse is not None and not (reverse > 0 and math.isfinite(reverse)):
+            raise ConfigError(f"reverse_normal_force: must be finite and > 0, got "
                               f"{self.reverse_normal_force!r}")
         for name in ("stroke", "period", "mass", "normal_force", "static_coefficient",
                      "dynamic_coefficient"):
-            if not getattr(self, name) > 0:
-                raise ConfigError(f"{name}: must be > 0, got {getattr(self, name)!r}")
+            value = getattr(self, name)
+            if not (value > 0 and math.isfinite(value)):
+                raise ConfigError(f"{name}: must be finite and > 0, got {value!r}")
         if not 0 <= self.dead_time < self.period:
             raise ConfigError(f"dead_time: must be in [0, period), got {self.dead_time!r}")
         # The ramp meets the parabola within the period, or 0 V within the dead time.
