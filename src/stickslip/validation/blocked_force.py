@@ -1,6 +1,6 @@
 """The hanging-mode blocked force against a closed form (experiments/coulomb_drive.py).
 
-The SPA-noise motor reduced to a kinematic drive (rigid casing, an actuator 1000 times stiffer
+The SPA-noise motor (and SPA-tribometer's x² with dead time) reduced to a kinematic drive (rigid casing, an actuator 1000 times stiffer
 and critically damped, Coulomb friction with Table 5.1's coefficients, no guidance drag): its
 load curve (experiments/loadcurve.py, the Fig.6.12 spring test) must meet the exact Coulomb
 solution of the same x² drive with the same slew-limited drop. The closed form itself is held
@@ -44,9 +44,11 @@ def kinematic_motor(motor, stiffer: float = STIFFER):
         structure=dataclasses.replace(motor.structure, ground_stiffness=math.inf,
                                       casing_mass=0.0))
     stiffness = stiffer * motor.actuator.stiffness
-    damping = 2 * math.sqrt(stiffness * motor.structure.oscillating_mass)
-    return with_values(motor, {"actuator.stiffness": stiffness, "actuator.damping": damping,
-                               "slider.guidance_damping": 0.0})
+    values = {"actuator.stiffness": stiffness,
+              "actuator.damping": 2 * math.sqrt(stiffness * motor.structure.oscillating_mass)}
+    if motor.slider.guidance_damping:  # (a mechanism's slider is set through its mechanism)
+        values["slider.guidance_damping"] = 0.0
+    return with_values(motor, values)
 
 
 @cache
@@ -143,6 +145,21 @@ def _reverse_preload():
        unit="N", rel_tol=RIGID_TOLERANCE)
 def _():
     return load_curve(_reverse_preload(), 1).blocked_force
+
+
+@cache
+def _tribometer():
+    return load_preset("SPA-tribometer")
+
+
+@check("blocked-force-rigid-limit-tribometer",
+       quantity="SPA-tribometer reduced to a kinematic drive: load-curve blocked force, its x² "
+                "with dead time (Eq.6.7), 180 µs slewed drop, 36 g moving mass",
+       source="closed form of experiments/coulomb_drive.py (drop, rest at 0 V, parabola)",
+       reference=coulomb_drive.blocked_force(coulomb_drive.kinematic_drive(_tribometer())),
+       unit="N", rel_tol=RIGID_TOLERANCE)
+def _():
+    return load_curve(kinematic_motor(_tribometer()), 1).blocked_force
 
 
 @check("blocked-force-spa-noise-spring-independence",

@@ -149,12 +149,12 @@ def _long_term(offset: float):
 
 _FORCE_DEPARTURE = (
     "the bench's load-curve blocked force is 0.14 of μs·F_N (2.87 N; 3.78 N without the "
-    "offset) where the closed form of the same x² drive on a rigid structure "
+    "offset) where the closed form of its x² + dead time drive on a rigid structure "
     "(experiments/coulomb_drive.py: 180 µs slewed drop, 36 g, 50 N) gives 13.7 N = 0.68 "
-    "μs·F_N: what the closed form leaves out (the tribometer's compliant chain, LuGre's "
-    "presliding, the guidance) loses the thrust, not the load-curve method, which meets the "
-    "closed form on a rigid reduction within 1.3 % (validation/blocked_force.py); "
-    "the speeds, which the preload and offset were sized to, agree")
+    "μs·F_N, and the bench reduced to that rigid drive gives 13.3 N: the compliant chain "
+    "loses the thrust, not the load-curve method (validation/blocked_force.py). Without the "
+    "offset, 3.78 N: a rigid casing 5.54 N, a 10x stiffer actuator 4.95 N, Coulomb friction "
+    "3.91 N; the speeds, which the preload and offset were sized to, agree")
 for _key, _reference, _figure, _kind in (
         ("speed_forward", 7e-3, "Fig.8.2", "speed"), ("speed_backward", -10e-3, "Fig.8.2", "speed"),
         ("force_forward", 4.0, "Fig.8.3", "force"), ("force_backward", -7.0, "Fig.8.3", "force")):
