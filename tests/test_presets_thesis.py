@@ -115,7 +115,9 @@ def test_the_comparison_measures_qst2s_force_as_the_load_curve(spa_noise, noise_
 @pytest.mark.xfail(strict=True, reason=(
     "departure: hanging-mode blocked forces x² 1.19, QST-2f 0.30, QST-3f 0.45 N against "
     "2 / 0.5 / 1 N (Fig.6.13): x² and QST-2f within ±50 %, QST-3f at -55 %; the fit keeps "
-    "QST-3f's force near 0.45 N wherever x²'s speed stays within 30 %"))
+    "QST-3f's force near 0.45 N wherever x²'s speed stays within 30 %; the exact Coulomb stall "
+    "of the preset's own x² drive on a rigid structure is 1.385 N = 0.43 μs·F_N (118 µs "
+    "slewed drop; docs/noise.md, 'The blocked forces')"))
 def test_spa_noise_blocked_forces_are_fig_6_13s(noise_forces):
     for name, curve in noise_forces.items():
         assert curve.blocked_force == pytest.approx(FIG_6_13[name].force, rel=FORCE_TOLERANCE)
