@@ -1,11 +1,12 @@
 """The hanging-mode blocked force against a closed form (experiments/coulomb_drive.py).
 
-The SPA-noise motor (and SPA-tribometer's x² with dead time) reduced to a kinematic drive (rigid casing, an actuator 1000 times stiffer
-and critically damped, Coulomb friction with Table 5.1's coefficients, no guidance drag): its
-load curve (experiments/loadcurve.py, the Fig.6.12 spring test) must meet the exact Coulomb
-solution of the same x² drive with the same slew-limited drop. The closed form itself is held
-against its own limits: an instant drop stalls at μs·F_N − 2mS/T² (the rise's inertia), and its
-no-load step is S + v1²/(2(μd·F_N/m + 2S/T²)) with v1 = 2S/T.
+The SPA-noise motor and SPA-tribometer (its x² with a dead time) reduced to a kinematic drive
+(rigid casing, an actuator 1000 times stiffer and critically damped, Coulomb friction with Table
+5.1's coefficients, no guidance drag): their load curves (experiments/loadcurve.py, the Fig.6.12
+spring test) must meet the exact Coulomb solution of the same x² drive with the same slew-limited
+drop. The closed form itself is held against its own limits: an instant drop stalls at
+μs·F_N − 2mS/T² (the rise's inertia), and its no-load step is S + v1²/(2(μd·F_N/m + 2S/T²))
+with v1 = 2S/T.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ def spa_noise_x2():
 
 
 def kinematic_motor(motor, stiffer: float = STIFFER):
-    """``motor`` with a rigid casing, its actuator ``stiffer`` times stiffer and critically
+    """``motor`` (a lumped chain) with a rigid casing, its actuator ``stiffer`` times stiffer and critically
     damped on the oscillating mass, Coulomb friction of the same coefficients, no guidance drag:
     the surface follows the free stroke, as :mod:`..experiments.coulomb_drive` assumes."""
     friction = motor.contact.friction
