@@ -38,7 +38,10 @@ import subprocess
 import sys
 import time
 
-os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+# The batch kernel's prange threads run on the machine's two cores (the batch target is for
+# this 2-core machine; the section also prints one thread); every other section runs on one:
+# sweep workers pin themselves (threads.single_threaded_process), runs call the serial kernel.
+os.environ.setdefault("NUMBA_NUM_THREADS", "2")
 
 import numpy as np  # noqa: E402
 
@@ -405,6 +408,9 @@ def main() -> None:
                         help="cli: also the first run with numba's cache empty (minutes)")
     args = parser.parse_args()
     chosen = args.only.split(",")
+    import numba
+
+    numba.set_num_threads(1)  # bench_batch sets its own (see NUMBA_NUM_THREADS above)
     motor = load_preset("SPA35XS")
     if "blas" in chosen:
         bench_blas(motor)
