@@ -63,3 +63,32 @@ def test_the_identified_housing_leaves_qst_as_loud_as_x2_at_800_hz(lines):
     _, qst2 = lines["qst2", 800.0]
     line = np.argmin(abs(f - 800.0))
     assert qst2["solid"][line] > x2["solid"][line]
+
+
+def test_the_casing_as_radiating_body_quiets_qst_but_not_to_fig_6_13():
+    from stickslip.validation.presets_chapter6 import source_levels
+
+    levels = source_levels(load_preset("SPA-noise"))
+    mount, casing = levels["mount"], levels["casing"]
+    # m_c·a_c is not isolated by the mount: x²'s lines above the 1.1 kHz mount mode count
+    assert casing["qst2"] < mount["qst2"] - 10.0 and casing["qst3"] < mount["qst3"] - 2.0
+    # still louder than Fig.6.13 (61 / 64 dBA ± 4), QST-3f most of all
+    assert casing["qst2"] > 65.0 and casing["qst3"] > 68.0 + 5.0
+
+
+def test_qst_3f_third_line_meets_the_stuck_actuation_mode():
+    import math
+
+    from stickslip.compile import linear_part, stuck_system
+
+    motor = load_preset("SPA-noise")
+    s, a = motor.structure, motor.actuator
+    # closed form: oscillating + moving mass (stuck) against the free casing on the actuator
+    stuck = s.oscillating_mass + motor.slider.mass
+    reduced = stuck * s.casing_mass / (stuck + s.casing_mass)
+    closed = math.sqrt(a.stiffness / reduced) / (2 * math.pi)  # 2.53 kHz
+    poles = np.linalg.eigvals(stuck_system(motor, linear_part(motor)))
+    modes = np.abs(poles.imag[poles.imag > 0]) / (2 * math.pi)
+    actuation = modes[np.argmin(abs(modes - closed))]
+    assert abs(actuation / closed - 1) < 0.1  # the soft mount shifts it a little
+    assert abs(3 * 800.0 / actuation - 1) < 0.1  # QST-3f's 2.4 kHz line

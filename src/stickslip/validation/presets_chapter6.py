@@ -106,6 +106,39 @@ def force_lines(motor, report=print) -> dict:
     return lines
 
 
+def source_levels(motor, record: int = 40) -> dict[str, dict[str, float]]:
+    """Fig.6.13's x², QST-2f and QST-3f levels [dBA] at 800 Hz, x² calibrated to 80 dBA, through
+    the compact rigid dipole (pressure ∝ dF/dt) from two sources: ``"mount"``, the force into the
+    mounting (the noise model's solid path), and ``"casing"``, m_c·a_c, the force that
+    accelerates the casing DOF -- the radiating body when the casing mass carries the housing's
+    effective mass, as SPA-noise's does (scripts/noise_source.py, docs/noise.md)."""
+    import math
+
+    from ..experiments.batch import settling_periods
+    from ..noise import RigidHousing
+    from ..simulate import simulate
+
+    raw: dict[str, dict[str, float]] = {"mount": {}, "casing": {}}
+    for name in FIG_6_13:
+        driven = motor.with_drive(make_signal(name, frequency=FREQUENCY, amplitude=AMPLITUDE))
+        settle = settling_periods(driven)
+        dataset = simulate(driven, periods=settle + record).dataset
+        period = float(dataset.attrs["period"])
+        per_period = math.ceil(period / float(dataset.attrs["step"]))
+        uniform = settle * period + np.arange(record * per_period) * (period / per_period)
+        for source, variable in (("mount", "housing_force"), ("casing", "casing_displacement")):
+            frequencies, lines = acoustics.spectrum(
+                np.interp(uniform, dataset["time"].values, dataset[variable].values),
+                per_period / period)
+            if source == "casing":  # m_c·a_c = −ω²·m_c·X_c line by line
+                lines = lines * motor.structure.casing_mass * (2 * np.pi * frequencies) ** 2
+            audible = (frequencies >= 20.0) & (frequencies < 20e3)
+            raw[source][name] = acoustics.weighted_level(
+                frequencies[audible], lines[audible] * RigidHousing().gain(frequencies[audible]))
+    return {source: {name: 80.0 - values["x2"] + values[name] for name in FIG_6_13}
+            for source, values in raw.items()}
+
+
 def _level(lines, housing, path="solid") -> float:
     frequencies, forces = lines
     return acoustics.weighted_level(frequencies, forces[path] * housing.gain(frequencies), "A")
