@@ -45,7 +45,9 @@ LEVEL_DEPARTURE = (
     "housing fitted on Fig.6.13 "
     "itself (quadrupole modes at 7.2 kHz Q 50 and 10.9 kHz) reaches 60.6 / 66.2 dBA but gives "
     "Fig.6.10's x²+delay − QST 30.8 dB (12) and Fig.6.5's solid − friction −17.8 dB (10); a "
-    "solid mount (1e7 N/m) makes QST 7-9 dB quieter than x² but runs QST-3f backwards")
+    "solid mount (1e7 N/m) makes QST 7-9 dB quieter than x² but runs QST-3f backwards; the "
+    "casing (which carries the housing's mass) as the radiating body gives 70.2 / 77.9 dBA, "
+    "QST-3f's 2.4 kHz line on the 2.62 kHz stuck actuation mode")
 FIG_6_5_DEPARTURE = (
     "no housing reaches it: every line of the friction force into the housing is within 9.0 dB "
     "of the solid path's (the largest line ratio bounds any linear filter)")
