@@ -61,7 +61,9 @@ LEVEL_DEPARTURE = (
     "housing fitted on Fig.6.13 "
     "itself (quadrupole modes at 7.2 kHz Q 50 and 10.9 kHz) reaches 60.6 / 66.2 dBA but gives "
     "Fig.6.10's x²+delay − QST 30.8 dB (12) and Fig.6.5's solid − friction −17.8 dB (10); a "
-    "solid mount (1e7 N/m) makes QST 7-9 dB quieter than x² but runs QST-3f backwards")
+    "solid mount (1e7 N/m) makes QST 7-9 dB quieter than x² but runs QST-3f backwards; the "
+    "casing (which carries the housing's mass) as the radiating body gives 70.2 / 77.9 dBA, "
+    "QST-3f's 2.4 kHz line on the 2.62 kHz stuck actuation mode")
 FIG_6_5_DEPARTURE = (
     "no housing reaches it: every line of the friction force into the housing is within 9.0 dB "
     "of the solid path's (the largest line ratio bounds any linear filter)")
@@ -120,6 +122,39 @@ def force_lines(motor, report=print) -> dict:
                                   {path: pressure / unfiltered
                                    for path, pressure in estimate.path_pressure.items()})
     return lines
+
+
+def source_levels(motor, record: int = 40) -> dict[str, dict[str, float]]:
+    """Fig.6.13's x², QST-2f and QST-3f levels [dBA] at 800 Hz, x² calibrated to 80 dBA, through
+    the compact rigid dipole (pressure ∝ dF/dt) from two sources: ``"mount"``, the force into the
+    mounting (the noise model's solid path), and ``"casing"``, m_c·a_c, the force that
+    accelerates the casing DOF -- the radiating body when the casing mass carries the housing's
+    effective mass, as SPA-noise's does (scripts/noise_source.py, docs/noise.md)."""
+    import math
+
+    from ..experiments.batch import settling_periods
+    from ..noise import RigidHousing
+    from ..simulate import simulate
+
+    raw: dict[str, dict[str, float]] = {"mount": {}, "casing": {}}
+    for name in FIG_6_13:
+        driven = motor.with_drive(make_signal(name, frequency=FREQUENCY, amplitude=AMPLITUDE))
+        settle = settling_periods(driven)
+        dataset = simulate(driven, periods=settle + record).dataset
+        period = float(dataset.attrs["period"])
+        per_period = math.ceil(period / float(dataset.attrs["step"]))
+        uniform = settle * period + np.arange(record * per_period) * (period / per_period)
+        for source, variable in (("mount", "housing_force"), ("casing", "casing_displacement")):
+            frequencies, lines = acoustics.spectrum(
+                np.interp(uniform, dataset["time"].values, dataset[variable].values),
+                per_period / period)
+            if source == "casing":  # m_c·a_c = −ω²·m_c·X_c line by line
+                lines = lines * motor.structure.casing_mass * (2 * np.pi * frequencies) ** 2
+            audible = (frequencies >= 20.0) & (frequencies < 20e3)
+            raw[source][name] = acoustics.weighted_level(
+                frequencies[audible], lines[audible] * RigidHousing().gain(frequencies[audible]))
+    return {source: {name: 80.0 - values["x2"] + values[name] for name in FIG_6_13}
+            for source, values in raw.items()}
 
 
 def _level(lines, housing, path="solid") -> float:
