@@ -160,26 +160,49 @@ class SlewWindow:
     sign: float  # +1 ramping up, -1 down
 
 
-_CROSSING_POINTS = 33  # samples per narrowing of _crossing: the bracket shrinks 32-fold
-_CROSSING_ROUNDS = 40
+_CROSSING_ITERATIONS = 100  # bound on the steps of _crossing (it takes 2-4 on a smooth gap)
+_EPS = float(np.finfo(float).eps)
 
 
 def _crossing(gap, low: float, high: float) -> float:
-    """The root of ``gap`` (a function of an array of times, > 0 at ``low``, <= 0 at ``high``,
-    decreasing through its one root there) to 4 ulp: sampled across the bracket, which narrows
-    to the samples around the first one <= 0 (numpy alone: a run's set-up imports no root
-    finder). The time returned is the bracket's start, the last where the gap is still > 0:
-    the ramp never ends past the command."""
-    for _ in range(_CROSSING_ROUNDS):
-        if not high - low > 4 * np.finfo(float).eps * abs(high):
+    """The root of ``gap`` (a function of a time or an array of times, > 0 at ``low``, <= 0 at
+    ``high``, decreasing through its one root there) to 4 ulp. Each step takes the secant of
+    the bracket (regula falsi) and a probe just beyond it, twice the distance the secant's
+    slope puts the root from it (at least 2 ulp): on a smooth gap the two bracket the root
+    tightly, and the bracket narrows superlinearly (a linear gap takes one step); a step that
+    does not halve the bracket bisects it. One scalar evaluation each (numpy alone: a run's
+    set-up imports no root finder). The time returned is the bracket's start, the last where
+    the gap is still > 0: the ramp never ends past the command."""
+    low, high = float(low), float(high)
+    g_low, g_high = float(gap(low)), float(gap(high))
+    if not g_low > 0.0:  # rounding put the sign change at the bracket's start
+        return low
+    bisect = False
+    for _ in range(_CROSSING_ITERATIONS):
+        width = high - low
+        if not width > 4 * _EPS * abs(high):
             break
-        samples = np.linspace(low, high, _CROSSING_POINTS)
-        behind = np.nonzero(gap(samples) <= 0.0)[0]
-        k = int(behind[0]) if behind.size else samples.size - 1
-        if k == 0:  # rounding put the sign change at the bracket's start
-            return float(low)
-        low, high = samples[k - 1], samples[k]
-    return float(low)
+        slope = (g_low - g_high) / width  # > 0: the gap decreases through the bracket
+        x = low + 0.5 * width if bisect or not slope > 0.0 else low + g_low / slope
+        if not low < x < high:
+            x = low + 0.5 * width
+            if not low < x < high:  # adjacent floats
+                break
+        g = float(gap(x))
+        if g <= 0.0:
+            high, g_high = x, g
+            probe = x - max(-2.0 * g / slope if slope > 0.0 else 0.0, 2 * _EPS * abs(x))
+        else:
+            low, g_low = x, g
+            probe = x + max(2.0 * g / slope if slope > 0.0 else 0.0, 2 * _EPS * abs(x))
+        if low < probe < high:
+            g = float(gap(probe))
+            if g <= 0.0:
+                high, g_high = probe, g
+            else:
+                low, g_low = probe, g
+        bisect = high - low > 0.5 * width
+    return low
 
 
 def _ramp_end(drive, nodes, start, level, sign, rate, inset):
