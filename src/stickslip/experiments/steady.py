@@ -406,10 +406,14 @@ def steady_continuation(motors: list[Motor], tolerance: float = CONTINUATION_TOL
     results: list = [None] * len(motors)
     walked: list = []  # (motor, its orbit's start) of the points of this row so far
     contraction = None  # what the last point's step showed per pattern
+    last, decay = None, 0.0  # the motor before and its stuck decay (the same along a column)
     with one_blas_thread():
         for index, motor in enumerate(motors):
-            if walked and not _same_column(walked[-1][0], motor):
+            same = last is not None and _same_column(last, motor)
+            if not same:
                 walked = []
+                decay = _stuck_decay(motor)
+            last = motor
             start = None
             if len(walked) >= 2 and walked[-2][0].drive.amplitude != walked[-1][0].drive.amplitude:
                 # two neighbours: the orbit's start extrapolated linearly in the voltage
@@ -422,7 +426,7 @@ def steady_continuation(motors: list[Motor], tolerance: float = CONTINUATION_TOL
                 ratio = motor.drive.amplitude / walked[-1][0].drive.amplitude
                 start = scaled_start(walked[-1][1], part.initial_state, ratio, part.law_ids)
             try:
-                result, end, seen = _continue_point(motor, start, _stuck_decay(motor), tolerance,
+                result, end, seen = _continue_point(motor, start, decay, tolerance,
                                                     contraction if walked else None)
             except AmplifierLimitError:
                 results[index] = SteadySpeed(math.nan, math.nan, False, 0, "amplifier")
