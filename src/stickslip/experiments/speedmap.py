@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import functools
 import hashlib
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from .. import metrics
 from ..compile import linear_part, stuck_contact_force, stuck_system
@@ -24,6 +24,9 @@ from ..signals import signal_from_dict
 from .batch import steady_speeds
 from .steady import steady_continuation, steady_walk
 from .sweep import run_cases
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 MOVING_FRACTION = 0.05  # a point "moves" above this fraction of the frequency's largest speed
 
@@ -116,6 +119,10 @@ def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time
     if not np.isfinite(speed).any():  # no point could be simulated: say why, write nothing
         reason = next(r["status"] for r in results if r["status"] not in ("ok", "amplifier"))
         raise ConfigError(f"{motor.name}: no point of the map could be simulated; {reason}")
+    import xarray as xr  # here: the sweep's worker processes, which import this module, need none
+
+    from ..mechanisms import with_coordinate_speed
+
     dims = ("direction", "frequency", "voltage")
     dataset = xr.Dataset(
         {
@@ -136,8 +143,6 @@ def speed_map(motor: Motor, frequencies, voltages, directions=(1, -1), dead_time
                "dead_time": motor.drive.dead_time if dead_time is None else dead_time,
                "stuck_modes": stuck_mode_frequencies(motor).tolist()},
     )
-    from ..mechanisms import with_coordinate_speed
-
     with_coordinate_speed(dataset, motor)  # rad/s, output m/s: the mechanism's coordinate
     if set(directions) == {1, -1}:
         forward = dataset["mean_speed"].sel(direction=1).values
