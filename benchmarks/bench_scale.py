@@ -18,10 +18,12 @@ Sections (medians; the machine's cores are shared, so ratios within one run are 
   speeds through the batch kernel, against ``simulate`` one by one (baseline), with the cost
   per case before (``compile_motor`` + kernel per case) and after (shared preparation,
   stacked discretisation, kernel) and the kernel's floor; target >= 1000 runs/s;
-* ``map``: one map point's cost (set-up, patterns, kernel; continuation against brute force),
-  then the 100 × 100 map, both directions, 2 workers, continuation (the default) and brute
-  force (``--map-methods``), against a 20 × 20 brute-force subset run with the workers' BLAS
-  threads left as they were (baseline, scaled); target <= 20 s;
+* ``map``: one map point's cost (set-up and its stages, patterns, kernel; continuation
+  against brute force), then the 100 × 100 map, both directions, 2 workers, continuation (the
+  default) and brute force (``--map-methods``), against a 20 × 20 brute-force subset run with
+  the workers' BLAS threads left as they were (baseline, scaled); with ``--baseline-src DIR``
+  instead the point's cost and the continuation map under that source tree and this one, each
+  in a fresh process, baseline first, and how far the speeds moved; target <= 20 s;
 * ``cli``: warm ``stickslip simulate --json`` wall time (medians of 5 fresh interpreters), with
   the import of the package, of the parser and of a run, against the interpreter with numpy
   alone (baseline) and, with ``--baseline-src DIR``, an earlier source tree interleaved in the
@@ -247,9 +249,45 @@ def _threaded_workers(workers):
     return Threaded(workers)
 
 
+def _setup_breakdown(points) -> dict:
+    """Median cost per point [s] of the stages of a map point's set-up (compile_motor of one
+    pattern), each on the points' own drives: the slew windows (computed afresh), the pivot
+    crossings of the asymmetric actuator, the time grid and voltage table, the discretisation."""
+    from stickslip import piezo
+    from stickslip.compile import _pivot_crossings, discretise, input_corners
+
+    part = linear_part(points[0])
+    steps = [automatic_step(p, part) for p in points]
+    corners = [input_corners(p) for p in points]
+    grids = [time_grid(p.drive, 1, h, c) for p, h, c in zip(points, steps, corners)]
+
+    def windows():
+        for p in points:
+            for initial in (False, True):
+                piezo._slew_windows(p.drive, p.amplifier, p.actuator.capacitance, initial)
+
+    def pivots():
+        for p, c in zip(points, corners):
+            if p.actuator.contraction_force_ratio != 1.0:
+                _pivot_crossings(p, 0.0, c)
+
+    def tables():
+        for p, h, c in zip(points, steps, corners):
+            drive_voltage(p, time_grid(p.drive, 1, h, c))
+
+    def exponentials():
+        for g in grids:
+            for h in g.h_values:
+                discretise(part, h)
+
+    stages = {"slew windows": windows, "pivot crossings": pivots,
+              "grid and voltage": tables, "discretisation": exponentials}
+    return {name: median_time(stage, 3) / len(points) for name, stage in stages.items()}
+
+
 def _map_point_breakdown(motor, frequency: float = 1500.0, count: int = 40) -> None:
-    """Per point of one row of voltages: set-up (compile_motor of a pattern), patterns and kernel
-    time, continuation against brute force (the batch kernel from rest)."""
+    """Per point of one row of voltages: set-up (compile_motor of a pattern, and its stages),
+    patterns and kernel time, continuation against brute force (the batch kernel from rest)."""
     from stickslip.compile import compile_motor
     from stickslip.experiments.batch import steady_speeds
     from stickslip.experiments.speedmap import drive_at
@@ -268,17 +306,104 @@ def _map_point_breakdown(motor, frequency: float = 1500.0, count: int = 40) -> N
           f"{brute * 1e3:6.2f} ms ({steady_speeds(points[:1])[0].periods} patterns from rest); "
           f"continuation {walk * 1e3:6.2f} ms = {np.mean(patterns):.1f} patterns x "
           f"{kernel * 1e3:.2f} ms kernel + set-up {setup * 1e3:.2f} ms")
+    stages = _setup_breakdown(points[::4])  # 10 drives: their windows stay in the cache
+    print("  set-up stages per point: " + ", ".join(f"{name} {cost * 1e3:.3f} ms"
+                                                    for name, cost in stages.items()))
 
 
-def bench_map(motor, size: int = 100, methods=("continuation", "brute-force")) -> None:
+MAP_TARGET = 20.0  # [s] the 100 x 100 map, both directions, on this 2-core machine
+
+
+def _map_grid(size: int):
+    return np.linspace(100.0, 3000.0, size), np.linspace(10.0, 150.0, size)
+
+
+def _cpu_seconds() -> float:
+    """CPU time of this process and of its finished children (a map's worker processes)."""
+    import resource
+
+    own, children = (resource.getrusage(who) for who in (resource.RUSAGE_SELF,
+                                                        resource.RUSAGE_CHILDREN))
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
+def _timed_map(motor, size: int, method: str, workers: int = 2):
+    """(wall seconds, CPU seconds of this process and its workers, dataset) of the size x size
+    map, both directions, on ``workers`` processes. The CPU seconds over the workers is what
+    the wall time would be on as many idle cores (the machine's other load left out)."""
+    from stickslip.experiments import speedmap
+
+    frequencies, voltages = _map_grid(size)
+    cpu, start = _cpu_seconds(), time.perf_counter()
+    dataset = speedmap.speed_map(motor, frequencies, voltages, workers=workers, progress=False,
+                                 method=method)
+    return time.perf_counter() - start, _cpu_seconds() - cpu, dataset
+
+
+def map_child(size: int, out: str) -> None:
+    """``--only map-child``: one continuation map timed in this (fresh) process, its speeds
+    saved to ``out`` (.npy); what ``--baseline-src`` runs under the other source tree."""
+    motor = load_preset("SPA35XS")
+    _map_point_breakdown(motor)
+    elapsed, cpu, dataset = _timed_map(motor, size, "continuation")
+    np.save(out, dataset["mean_speed"].values)
+    print(f"[map] {size} x {size} x 2, continuation: {elapsed:7.1f} s wall, {cpu:7.1f} s of CPU "
+          f"(this process and its 2 workers; {cpu / 2:6.1f} s on 2 idle cores)")
+    print(f"MAP_SECONDS {elapsed!r} {cpu!r}")
+
+
+def _child_map(tree: str, size: int, out: str) -> tuple[float, float]:
+    """Run :func:`map_child` under the source tree ``tree`` (PYTHONPATH), its lines echoed:
+    (wall seconds, CPU seconds) of its map."""
+    env = dict(os.environ, PYTHONPATH=tree, NUMBA_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
+               OMP_NUM_THREADS="1")
+    lines = subprocess.run([sys.executable, os.path.abspath(__file__), "--only", "map-child",
+                            "--map-size", str(size), "--map-out", out], env=env,
+                           capture_output=True, text=True, check=True).stdout.splitlines()
+    seconds = (float("nan"), float("nan"))
+    for line in lines:
+        if line.startswith("MAP_SECONDS "):
+            seconds = tuple(float(word) for word in line.split()[1:3])
+        else:
+            print(f"  {line}")
+    return seconds
+
+
+def bench_map(motor, size: int = 100, methods=("continuation", "brute-force"),
+              baseline_src: str | None = None) -> None:
     import functools
+    import tempfile
 
     from stickslip.experiments import speedmap
 
-    _map_point_breakdown(motor)
-    frequencies = np.linspace(100.0, 3000.0, size)
-    voltages = np.linspace(10.0, 150.0, size)
+    frequencies, voltages = _map_grid(size)
     points = 2 * size * size
+    if baseline_src:
+        # Before and after in the same run, each map in a fresh process (its pool's start, its
+        # workers' imports and kernel loading included), the baseline first.
+        times, speeds = {}, {}
+        with tempfile.TemporaryDirectory() as folder:
+            trees = {"baseline": os.path.abspath(baseline_src),
+                     "this tree": os.environ.get("PYTHONPATH", "")}
+            for label, tree in trees.items():
+                print(f"[map] {label} ({tree or 'installed'}):")
+                out = os.path.join(folder, f"{label.replace(' ', '_')}.npy")
+                times[label] = _child_map(tree, size, out)
+                speeds[label] = np.load(out)
+        before, after = speeds["baseline"], speeds["this tree"]
+        both = np.isfinite(before) & np.isfinite(after)
+        change = np.abs(after[both] - before[both]) / np.maximum(np.abs(before[both]), 1e-300)
+        same_nan = np.array_equal(np.isnan(before), np.isnan(after))
+        (wall_before, cpu_before), (elapsed, cpu) = times["baseline"], times["this tree"]
+        print(f"[map] {size} x {size} x 2, continuation on 2 workers: baseline "
+              f"{wall_before:7.1f} s wall ({cpu_before:6.1f} s CPU), this tree {elapsed:7.1f} s "
+              f"wall ({cpu:6.1f} s CPU): {wall_before / elapsed:4.2f}x wall, "
+              f"{cpu_before / cpu:4.2f}x CPU; speeds against the baseline: largest relative "
+              f"change {change.max():.1e}, NaN at the same points: {same_nan}")
+        print(f"  target: <= {MAP_TARGET:.0f} s: {'met' if elapsed <= MAP_TARGET else 'not met'}"
+              f" ({elapsed:.1f} s wall; {cpu / 2:.1f} s of CPU per core of 2)")
+        return
+    _map_point_breakdown(motor)
     subset = 20
     cases = [{"frequency": float(f), "voltage": float(v), "direction": d} for d in (1, -1)
              for f in np.linspace(100.0, 3000.0, subset) for v in np.linspace(10.0, 150.0, subset)]
@@ -292,23 +417,25 @@ def bench_map(motor, size: int = 100, methods=("continuation", "brute-force")) -
           f"for {points} points (from {len(cases)})")
     maps = {}
     for method in methods:
-        start = time.perf_counter()
-        dataset = speedmap.speed_map(motor, frequencies, voltages, workers=2, progress=False,
-                                     method=method)
-        elapsed = time.perf_counter() - start
-        maps[method] = dataset
+        elapsed, cpu, dataset = _timed_map(motor, size, method)
+        maps[method] = dataset, elapsed
         steady = float(dataset["steady"].mean())
         print(f"[map] {size} x {size} x 2, {method:12s}: {elapsed:7.1f} s "
-              f"({points / elapsed:6.0f} points/s, {steady:.0%} steady)")
+              f"({points / elapsed:6.0f} points/s, {steady:.0%} steady; {cpu:6.1f} s of CPU)")
     if "continuation" in maps and "brute-force" in maps:
-        fast = maps["continuation"]["mean_speed"].values
-        slow = maps["brute-force"]["mean_speed"].values
+        fast = maps["continuation"][0]["mean_speed"].values
+        slow = maps["brute-force"][0]["mean_speed"].values
         moving = np.abs(slow) > 0.05 * np.nanmax(np.abs(slow), axis=2, keepdims=True)
         change = np.abs(fast / slow - 1)[moving]
         print(f"  continuation against brute force where the motor moves: median "
               f"{np.median(change):.1e}, 99th percentile {np.percentile(change, 99):.1e} "
               f"(brute force from rest is still settling near the threshold)")
-    print("  target: <= 20 s")
+    if "continuation" in maps:
+        elapsed = maps["continuation"][1]
+        print(f"  target: <= {MAP_TARGET:.0f} s: {'met' if elapsed <= MAP_TARGET else 'not met'}"
+              f" ({elapsed:.1f} s, continuation)")
+    else:
+        print(f"  target: <= {MAP_TARGET:.0f} s (the continuation map, not timed here)")
 
 
 CLI_HEAVY = ("xarray", "pandas", "matplotlib", "dask", "fastapi", "numba", "scipy")
@@ -400,7 +527,9 @@ def main() -> None:
     parser.add_argument("--map-methods", default="continuation,brute-force",
                         help="speed_map methods timed on the full map (also: shooting)")
     parser.add_argument("--baseline-src", metavar="DIR",
-                        help="cli: also time this source tree (src/ of an earlier checkout)")
+                        help="cli, map: also time this source tree (src/ of an earlier "
+                             "checkout; map: both maps in fresh processes, the baseline first)")
+    parser.add_argument("--map-out", help=argparse.SUPPRESS)  # map-child: where its speeds go
     parser.add_argument("--cold", action="store_true",
                         help="cli: also the first run with numba's cache empty (minutes)")
     args = parser.parse_args()
@@ -415,7 +544,9 @@ def main() -> None:
     if "batch" in chosen:
         bench_batch()
     if "map" in chosen:
-        bench_map(motor, args.map_size, tuple(args.map_methods.split(",")))
+        bench_map(motor, args.map_size, tuple(args.map_methods.split(",")), args.baseline_src)
+    if "map-child" in chosen:
+        map_child(args.map_size, args.map_out)
     if "cli" in chosen:
         bench_cli(args.baseline_src, cold=args.cold)
 
