@@ -234,6 +234,20 @@ def discretise(part: LinearPart, h: float):
     return Phi, drive0, drive1, contact0, hold, constant
 
 
+def discretise_steps(part: LinearPart, h_values) -> tuple:
+    """:func:`discretise` over each step length of ``h_values``, stacked (sets, ...): one
+    generator and one batched exponential for them all (``scipy.linalg.expm`` on the stack
+    gives each slice the very array a call of its own gives), a map point's set-up."""
+    M, q, m = _generator(part)
+    h = np.asarray(h_values, dtype=float)[:, None, None]
+    Phi, drive0, drive1, _, contact0, hold, constant, _ = _hold_matrices(part, expm(M * h), h,
+                                                                        q, m)
+    if q == 1:
+        drive0, drive1 = drive0[..., 0], drive1[..., 0]
+    return tuple(np.ascontiguousarray(a) for a in (Phi, drive0, drive1, contact0, hold,
+                                                   constant))
+
+
 def topology_key(part: LinearPart) -> tuple:
     """What decides the shapes and hold orders of a linear part's discretisation: parts with
     the same key are discretised together by :func:`discretise_stack`."""
@@ -479,9 +493,16 @@ def _pivot_crossings(motor: Motor, start_level: float, corners: np.ndarray) -> n
     """Offsets within a period where the applied voltage crosses amplitude/2, over the first
     period from ``start_level`` and the periodic one."""
     drive = motor.drive
-    # A fixed sampling of two periods, not a run: outside the step limit.
-    grid = _grid(drive.period, 2, *_segments(drive, drive.period / PIVOT_SAMPLES_PER_PERIOD,
-                                              corners))
+    # The first period is the periodic one where the amplifier starts it as it starts every
+    # other (the same windows, none running over the period's end: a run continued on the
+    # periodic voltage, a map point's): then one period is sampled, the same crossings.
+    periodic = slew_windows(drive, motor.amplifier, motor.actuator.capacitance)
+    initial = slew_windows(drive, motor.amplifier, motor.actuator.capacitance, initial=True,
+                           start_level=start_level)
+    periods = 1 if initial == periodic and all(w.end <= drive.period for w in periodic) else 2
+    # A fixed sampling, not a run: outside the step limit.
+    samples = _segments(drive, drive.period / PIVOT_SAMPLES_PER_PERIOD, corners)
+    grid = _grid(drive.period, periods, *samples)
     _, voltage = drive_voltage(motor, grid, start_level)
     excursion = voltage - 0.5 * drive.amplitude
     below = excursion < 0.0
@@ -688,8 +709,7 @@ def _compile_motor(motor: Motor, periods: int, step: float | None, start: RunSta
         matrices = ()
         stacked = discretise_levels(part, grid.h_values, levels)
     else:
-        per_h = [discretise(part, h) for h in grid.h_values]
-        matrices = tuple(np.ascontiguousarray(np.stack(parts)) for parts in zip(*per_h))
+        matrices = discretise_steps(part, grid.h_values)
         stacked = None
     return CompiledMotor(motor, part, grid, command, voltage, piezo_force, matrices, external,
                          start, stacked, inputs_midpoints,
