@@ -54,7 +54,8 @@ def test_a_ramp_onto_the_next_parabola_ends_at_the_quadratics_root(frequency, vo
     a = drive.pattern_duration
     closed_form = 2 * voltage / (rate + math.sqrt(rate**2 + 4 * voltage**2 / a**2))
     end = window.end - window.start if window.end > window.start else window.end
-    assert end == pytest.approx(closed_form, rel=1e-12)
+    # to 16 ulp of the period: the end is an offset in it (the ramp's few µs lose digits there)
+    assert end == pytest.approx(closed_form, rel=0, abs=16 * np.spacing(drive.period))
 
 
 @settings(max_examples=50, deadline=None)

@@ -494,12 +494,12 @@ def _pivot_crossings(motor: Motor, start_level: float, corners: np.ndarray) -> n
     period from ``start_level`` and the periodic one."""
     drive = motor.drive
     # The first period is the periodic one where the amplifier starts it as it starts every
-    # other (the same windows, none running over the period's end: a run continued on the
-    # periodic voltage, a map point's): then one period is sampled, the same crossings.
+    # other (the same windows to rounding, none running over the period's end: a run continued
+    # on the periodic voltage, a map point's): then one period is sampled, the same crossings.
     periodic = slew_windows(drive, motor.amplifier, motor.actuator.capacitance)
     initial = slew_windows(drive, motor.amplifier, motor.actuator.capacitance, initial=True,
                            start_level=start_level)
-    periods = 1 if initial == periodic and all(w.end <= drive.period for w in periodic) else 2
+    periods = 1 if _same_windows(initial, periodic, drive) else 2
     # A fixed sampling, not a run: outside the step limit.
     samples = _segments(drive, drive.period / PIVOT_SAMPLES_PER_PERIOD, corners)
     grid = _grid(drive.period, periods, *samples)
@@ -510,6 +510,16 @@ def _pivot_crossings(motor: Motor, start_level: float, corners: np.ndarray) -> n
     t0, t1 = grid.time[i], grid.time[i + 1]
     crossings = t0 + (t1 - t0) * excursion[i] / (excursion[i] - excursion[i + 1])
     return np.mod(crossings, drive.period)
+
+
+def _same_windows(first, other, drive) -> bool:
+    """Whether two lists of slew windows are the same to rounding (1e-12 of the period and of
+    the amplitude), none running over the period's end."""
+    time, level = 1e-12 * drive.period, 1e-12 * max(drive.amplitude, 1.0)
+    return len(first) == len(other) and all(
+        a.sign == b.sign and abs(a.start - b.start) <= time and abs(a.end - b.end) <= time
+        and abs(a.level - b.level) <= level and b.end <= drive.period
+        for a, b in zip(first, other))
 
 
 def drive_voltage(motor: Motor, grid: TimeGrid,
