@@ -217,7 +217,9 @@ def _run_cases(evaluate, cases, record, backend, workers, chunk_size, progress, 
     from tqdm import tqdm
 
     known = record.done if record else {}
-    todo = list({case_key(case): case for case in cases if case_key(case) not in known}.values())
+    keys = [case_key(case) for case in cases]  # once each (a map has 20 000 cases)
+    pending = {key: case for key, case in zip(keys, cases) if key not in known}
+    todo, todo_keys = list(pending.values()), list(pending)
     backend = _ACTIVE.get() if backend is None else backend
     if backend is not None and hasattr(backend, "chunking"):
         chunk_size = backend.chunking(len(todo), chunk_size)
@@ -226,9 +228,9 @@ def _run_cases(evaluate, cases, record, backend, workers, chunk_size, progress, 
     chunks = [todo[i:i + chunk_size] for i in range(0, len(todo), chunk_size)]
     results = dict(known)
     if sink is not None:
-        finished = [case for case in cases if case_key(case) in known]
+        finished = [(key, case) for key, case in zip(keys, cases) if key in known]
         if finished:
-            sink(finished, [known[case_key(case)] for case in finished])
+            sink([case for _, case in finished], [known[key] for key, _ in finished])
     if backend is None:
         backend = Serial() if (workers == 1 or len(chunks) <= 1) else LocalProcesses(workers)
     with tqdm(total=len(cases), initial=len(cases) - len(todo), desc=description or "cases",
@@ -239,6 +241,7 @@ def _run_cases(evaluate, cases, record, backend, workers, chunk_size, progress, 
                 record.append(chunk, chunk_results)
             if sink is not None:
                 sink(chunk, chunk_results)
-            results.update({case_key(c): r for c, r in zip(chunk, chunk_results)})
+            first = index * chunk_size
+            results.update(zip(todo_keys[first:first + len(chunk)], chunk_results))
             bar.update(len(chunk))
-    return [results[case_key(case)] for case in cases]
+    return [results[key] for key in keys]
