@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from ..config import load_preset
 from ..experiments.speedmap import drive_at
 from ..piezo import Amplifier, slew_windows
@@ -17,6 +15,17 @@ FREQUENCIES = (100.0, 700.0, 1500.0, 3000.0)  # [Hz] the span of Fig.2.10's map
 VOLTAGES = (10.0, 43.34, 90.0, 150.0)  # [V] Table 5.1's SPA35XS drive span, and its preset
 
 
+def _worst_end(drives, amplifier, capacitance, closed_form) -> Measured:
+    """Largest |slew window's end − ``closed_form(drive, window, rate)``| per period over
+    ``drives``, each with one slewed edge."""
+    worst = 0.0
+    for drive in drives:
+        (window,) = slew_windows(drive, amplifier, capacitance)
+        rate = amplifier.slew_rate(capacitance, window.sign)
+        worst = max(worst, abs(window.end - closed_form(drive, window, rate)) / drive.period)
+    return Measured(worst, detail=f"{len(drives)} drives, slew rate {rate:.3g} V/s")
+
+
 @check("map-slew-window-ends-dead-time", quantity="SPA35XS x² with dead time, both directions, "
        "100-3000 Hz, 10-150 V: largest |slewed edge's end − (start + C·|ΔV|/I_lim)| per period",
        source="closed form: the amplifier ramps at I_lim/C onto the dead time's constant "
@@ -24,18 +33,14 @@ VOLTAGES = (10.0, 43.34, 90.0, 150.0)  # [V] Table 5.1's SPA35XS drive span, and
        reference=0.0, unit="", abs_tol=1e-14)
 def _():
     motor = load_preset("SPA35XS")
-    capacitance = motor.actuator.capacitance
-    worst = 0.0
-    for frequency in FREQUENCIES:
-        for voltage in VOLTAGES:
-            for direction in (1, -1):
-                point = drive_at(motor, frequency, voltage, direction)
-                (window,) = slew_windows(point.drive, point.amplifier, capacitance)
-                target = float(point.drive.voltage(window.start + 0.5 * point.drive.dead_time))
-                rate = point.amplifier.slew_rate(capacitance, window.sign)
-                closed = window.start + abs(target - window.level) / rate
-                worst = max(worst, abs(window.end - closed) / point.drive.period)
-    return Measured(worst, detail=f"{len(FREQUENCIES) * len(VOLTAGES) * 2} drives")
+    drives = [drive_at(motor, f, v, d).drive for f in FREQUENCIES for v in VOLTAGES
+              for d in (1, -1)]
+
+    def onto_the_dead_time(drive, window, rate):
+        target = float(drive.voltage(window.start + 0.5 * drive.dead_time))
+        return window.start + abs(target - window.level) / rate
+
+    return _worst_end(drives, motor.amplifier, motor.actuator.capacitance, onto_the_dead_time)
 
 
 @check("map-slew-window-ends-parabola", quantity="x² without dead time, 100-3000 Hz, 10-150 V, "
@@ -44,18 +49,12 @@ def _():
               "(Eq.6.5)",
        reference=0.0, unit="", abs_tol=1e-14)
 def _():
-    capacitance = load_preset("SPA35XS").actuator.capacitance
-    amplifier = Amplifier(current_limit=1.0)
-    rate = amplifier.slew_rate(capacitance, -1.0)
-    worst = 0.0
-    for frequency in FREQUENCIES:
-        for voltage in VOLTAGES:
-            drive = signal_from_dict({"type": "x2", "frequency": frequency,
-                                      "amplitude": voltage, "dead_time": 0.0, "direction": 1})
-            (window,) = slew_windows(drive, amplifier, capacitance)
-            a = drive.pattern_duration
-            closed = 2 * voltage / (rate + math.sqrt(rate**2 + 4 * voltage**2 / a**2))
-            end = window.end - window.start if window.end > window.start else window.end
-            worst = max(worst, abs(end - closed) / drive.period)
-    return Measured(worst, detail=f"{len(FREQUENCIES) * len(VOLTAGES)} drives, "
-                                  f"{np.float64(rate):.3g} V/s")
+    drives = [signal_from_dict({"type": "x2", "frequency": f, "amplitude": v, "dead_time": 0.0,
+                                "direction": 1}) for f in FREQUENCIES for v in VOLTAGES]
+
+    def onto_the_next_rise(drive, window, rate):  # the drop at t = 0 (the pattern's start)
+        v, a = drive.amplitude, drive.pattern_duration
+        return window.start + 2 * v / (rate + math.sqrt(rate**2 + 4 * v**2 / a**2))
+
+    return _worst_end(drives, Amplifier(current_limit=1.0),
+                      load_preset("SPA35XS").actuator.capacitance, onto_the_next_rise)
