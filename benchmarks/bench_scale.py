@@ -253,6 +253,7 @@ def _setup_breakdown(points) -> dict:
     """Median cost per point [s] of the stages of a map point's set-up (compile_motor of one
     pattern), each on the points' own drives: the slew windows (computed afresh), the pivot
     crossings of the asymmetric actuator, the time grid and voltage table, the discretisation."""
+    from stickslip import compile as compiling
     from stickslip import piezo
     from stickslip.compile import _pivot_crossings, discretise, input_corners
 
@@ -275,10 +276,15 @@ def _setup_breakdown(points) -> dict:
         for p, h, c in zip(points, steps, corners):
             drive_voltage(p, time_grid(p.drive, 1, h, c))
 
+    stacked = getattr(compiling, "discretise_steps", None)  # a tree without it: one by one
+
     def exponentials():
         for g in grids:
-            for h in g.h_values:
-                discretise(part, h)
+            if stacked is not None:
+                stacked(part, g.h_values)
+            else:
+                for h in g.h_values:
+                    discretise(part, h)
 
     stages = {"slew windows": windows, "pivot crossings": pivots,
               "grid and voltage": tables, "discretisation": exponentials}
@@ -298,14 +304,16 @@ def _map_point_breakdown(motor, frequency: float = 1500.0, count: int = 40) -> N
     steady_continuation(points[:2]), steady_speeds(points[:2])
     brute = median_time(lambda: steady_speeds(points), 3) / count
     walk = median_time(lambda: steady_continuation(points), 3) / count
-    setup = median_time(lambda: [compile_motor(p, 1) for p in points], 3) / count
+    from_rest = median_time(lambda: [compile_motor(p, 1) for p in points], 3) / count
     compiled = compile_motor(points[-1], 1)
     kernel = median_time(lambda: run_compiled(compiled, compiled.grid.step_set.size), 5)
     patterns = [r.periods for r in steady_continuation(points)]
+    setup = walk - np.mean(patterns) * kernel  # what a point costs beside its patterns
     print(f"[map] one point at {frequency:.0f} Hz (median of {count} voltages): brute force "
           f"{brute * 1e3:6.2f} ms ({steady_speeds(points[:1])[0].periods} patterns from rest); "
           f"continuation {walk * 1e3:6.2f} ms = {np.mean(patterns):.1f} patterns x "
-          f"{kernel * 1e3:.2f} ms kernel + set-up {setup * 1e3:.2f} ms")
+          f"{kernel * 1e3:.2f} ms kernel + set-up {setup * 1e3:.2f} ms (compile_motor of a "
+          f"pattern from rest: {from_rest * 1e3:.2f} ms)")
     stages = _setup_breakdown(points[::4])  # 10 drives: their windows stay in the cache
     print("  set-up stages per point: " + ", ".join(f"{name} {cost * 1e3:.3f} ms"
                                                     for name, cost in stages.items()))
