@@ -121,3 +121,24 @@ def test_a_column_whose_amplifier_limit_is_hit_at_high_voltage():
     fast = steady_continuation([drive_at(load_preset("SPA35XS"), frequency, v, 1)
                                 for v in voltages[~limited]])
     assert np.all(np.abs(speed[~limited]) < 0.01 * np.array([r.mean_speed for r in fast]))
+
+
+def test_the_stuck_poles_are_shared_by_a_maps_points_but_not_by_a_part_of_its_own():
+    """The eigenvalues of the stuck system (automatic step, settling bound, stuck decay) do not
+    depend on the drive: two points of a map get the same array, equal to a fresh eigvals; a
+    part of its own (a stiffer contact coupling) gets its own."""
+    import dataclasses
+
+    from stickslip.compile import linear_part, stuck_poles, stuck_system
+
+    motor = load_preset("SPA35XS")
+    a, b = drive_at(motor, 300.0, 20.0, 1), drive_at(motor, 2900.0, 150.0, -1)
+    shared = stuck_poles(a, linear_part(a))
+    assert stuck_poles(b) is shared
+    np.testing.assert_array_equal(np.sort_complex(shared), np.sort_complex(
+        np.linalg.eigvals(stuck_system(a, linear_part(a)))))
+    part = linear_part(a)
+    own = dataclasses.replace(part, B_contact=2.0 * part.B_contact)
+    expected = np.linalg.eigvals(stuck_system(a, own))
+    np.testing.assert_array_equal(np.sort_complex(stuck_poles(a, own)), np.sort_complex(expected))
+    assert not np.allclose(np.sort_complex(expected), np.sort_complex(shared))

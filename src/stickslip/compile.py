@@ -311,6 +311,30 @@ def stuck_system(motor: Motor, part: LinearPart) -> np.ndarray:
     return part.A + np.outer(part.B_contact[:, 0], stuck_contact_force(motor, part))
 
 
+_STUCK_POLES: dict = {}
+
+
+def stuck_poles(motor: Motor, part: LinearPart | None = None) -> np.ndarray:
+    """Eigenvalues of :func:`stuck_system`. The drive does not enter: they are kept per linear
+    part (every point of a speed map shares them), for ``part`` None or ``motor``'s own."""
+    key = linear_part_key(motor)
+    shared = _LINEAR_PARTS.get(key) if key is not None else None
+    if part is not None and (shared is None or any(
+            getattr(part, name) is not getattr(shared, name)
+            for name in ("A", "B_contact", "C_relative", "C_relative_position"))):
+        key = None  # a part of its own (another body's, a modified copy): computed
+    poles = _STUCK_POLES.get(key) if key is not None else None
+    if poles is None:
+        with one_blas_thread():
+            part = linear_part(motor) if part is None else part
+            poles = np.linalg.eigvals(stuck_system(motor, part))
+        if key is not None:
+            if len(_STUCK_POLES) >= _LINEAR_PARTS_KEPT:
+                _STUCK_POLES.clear()
+            _STUCK_POLES[key] = poles
+    return poles
+
+
 def stuck_modes(motor: Motor, part: LinearPart) -> tuple[np.ndarray, np.ndarray]:
     """Modes of the motor while the moving mass sticks: (frequency [Hz], |residue|).
 
@@ -339,8 +363,8 @@ def automatic_step(motor: Motor, part: LinearPart) -> float:
     A stuck Coulomb contact is handled exactly by the implicit solve, so it sets no time scale.
     """
     bristles = motor.contact.friction.name != "coulomb"
-    A = stuck_system(motor, part) if bristles else part.A
-    fastest = max(float(np.max(np.abs(np.linalg.eigvals(A)))), 1e-30)
+    poles = stuck_poles(motor, part) if bristles else np.linalg.eigvals(part.A)
+    fastest = max(float(np.max(np.abs(poles))), 1e-30)
     h = min(STEPS_PER_CONTACT_TIME / fastest,
             motor.drive.pattern_duration / MIN_STEPS_PER_PATTERN)
     slope = motor.contact.friction.stribeck_slope(motor.contact.normal_force) if not bristles else 0.0

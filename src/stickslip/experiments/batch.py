@@ -38,7 +38,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..compile import (_segments, automatic_step, check_amplifier, discretise_stack,
-                       drive_voltage, input_corners, linear_part, linear_part_key, stuck_system,
+                       drive_voltage, input_corners, linear_part, stuck_poles, stuck_system,
                        time_grid, topology_key)
 from ..errors import AmplifierLimitError, ConfigError
 from ..kernel import integrator
@@ -93,22 +93,10 @@ def _settling(poles: np.ndarray, period: float) -> int:
     return max(MIN_SETTLING_PERIODS, math.ceil(SETTLING_DECAY_TIMES * slowest / period))
 
 
-_POLES: dict = {}
-
-
 def _stuck_poles(motor: Motor, part=None) -> np.ndarray:
-    """Eigenvalues of the stuck system (the drive does not enter: kept per linear part)."""
-    key = linear_part_key(motor)
-    poles = _POLES.get(key) if key is not None else None
-    if poles is None:
-        with one_blas_thread():
-            part = linear_part(motor) if part is None else part
-            poles = np.linalg.eigvals(stuck_system(motor, part))
-        if key is not None:
-            if len(_POLES) >= 32:
-                _POLES.clear()
-            _POLES[key] = poles
-    return poles
+    """Eigenvalues of the stuck system (the drive does not enter: kept per linear part,
+    compile.stuck_poles)."""
+    return stuck_poles(motor, part)
 
 
 @njit(parallel=True, cache=True, nogil=True)
