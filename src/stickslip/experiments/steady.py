@@ -299,8 +299,13 @@ def steady_walk(motors: list[Motor], tolerance: float = STATE_TOLERANCE) -> list
 # force 7-8 patterns from rest at 1-3 kHz; continuation with scaled starts 5.4 patterns at
 # 3 kHz, with extrapolated ones 3-4 (2.6 at 300 Hz, 4.3 at 2.8 kHz where the neighbour's
 # contraction lets one change of the step do); the set-up left, one compile_motor of a
-# pattern per voltage, is now about as long as the patterns (its slew windows per voltage; the
-# amplifier check's peak-slope search, 2 ms per voltage before, is shared by the row).
+# pattern per voltage, is about as long as the patterns. Nearly all of it depends on the
+# voltage (the slew windows and the step they bound, the pivot crossings, the grid, voltage
+# table and discretisations); what does not is shared: the amplifier check's peak slope per
+# shape, the linear part and its stuck poles per motor (compile.stuck_poles), the stuck decay
+# per column. Over a 100 x 100 map it came down from 1.6 to 1.0 ms a point (2-core machine,
+# CPU time; the slew-window ends by regula falsi, one period of pivot samples, one batched
+# exponential), the patterns ≈ 1.2 ms (2-2.8 of them; 6000-14000 steps at 100 Hz).
 CONTINUATION_TOLERANCE = 1e-4  # e (and |Δ|/10) per step, relative to the step (or its floor)
 STEP_FLOOR = 1e-3  # a step counts at least this fraction of the actuator's stroke at the voltage
 MAX_CONTINUATION = 60  # patterns a point may take before it is reported not steady
