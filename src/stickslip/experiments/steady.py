@@ -303,9 +303,10 @@ def steady_walk(motors: list[Motor], tolerance: float = STATE_TOLERANCE) -> list
 # voltage (the slew windows and the step they bound, the pivot crossings, the grid, voltage
 # table and discretisations); what does not is shared: the amplifier check's peak slope per
 # shape, the linear part and its stuck poles per motor (compile.stuck_poles), the stuck decay
-# per column. Over a 100 x 100 map it came down from 1.6 to 1.0 ms a point (2-core machine,
-# CPU time; the slew-window ends by regula falsi, one period of pivot samples, one batched
-# exponential), the patterns ≈ 1.2 ms (2-2.8 of them; 6000-14000 steps at 100 Hz).
+# per column. Over a 100 x 100 map its compile_motor came down from 2.0 to 1.3 ms a point
+# (CPU time on the loaded 2-core machine; the slew-window ends by regula falsi, one period of
+# pivot samples, one batched exponential, the stuck poles kept), the patterns ≈ 1.2-1.5 ms
+# (2-2.8 of them; 6000-14000 steps each at 100 Hz, 500-1100 at 3 kHz).
 CONTINUATION_TOLERANCE = 1e-4  # e (and |Δ|/10) per step, relative to the step (or its floor)
 STEP_FLOOR = 1e-3  # a step counts at least this fraction of the actuator's stroke at the voltage
 MAX_CONTINUATION = 60  # patterns a point may take before it is reported not steady
