@@ -234,6 +234,20 @@ def discretise(part: LinearPart, h: float):
     return Phi, drive0, drive1, contact0, hold, constant
 
 
+def discretise_steps(part: LinearPart, h_values) -> tuple:
+    """:func:`discretise` over each step length of ``h_values``, stacked (sets, ...): one
+    generator and one batched exponential for them all (``scipy.linalg.expm`` on the stack
+    gives each slice the very array a call of its own gives), a map point's set-up."""
+    M, q, m = _generator(part)
+    h = np.asarray(h_values, dtype=float)[:, None, None]
+    Phi, drive0, drive1, _, contact0, hold, constant, _ = _hold_matrices(part, expm(M * h), h,
+                                                                        q, m)
+    if q == 1:
+        drive0, drive1 = drive0[..., 0], drive1[..., 0]
+    return tuple(np.ascontiguousarray(a) for a in (Phi, drive0, drive1, contact0, hold,
+                                                   constant))
+
+
 def topology_key(part: LinearPart) -> tuple:
     """What decides the shapes and hold orders of a linear part's discretisation: parts with
     the same key are discretised together by :func:`discretise_stack`."""
@@ -297,6 +311,30 @@ def stuck_system(motor: Motor, part: LinearPart) -> np.ndarray:
     return part.A + np.outer(part.B_contact[:, 0], stuck_contact_force(motor, part))
 
 
+_STUCK_POLES: dict = {}
+
+
+def stuck_poles(motor: Motor, part: LinearPart | None = None) -> np.ndarray:
+    """Eigenvalues of :func:`stuck_system`. The drive does not enter: they are kept per linear
+    part (every point of a speed map shares them), for ``part`` None or ``motor``'s own."""
+    key = linear_part_key(motor)
+    shared = _LINEAR_PARTS.get(key) if key is not None else None
+    if part is not None and (shared is None or any(
+            getattr(part, name) is not getattr(shared, name)
+            for name in ("A", "B_contact", "C_relative", "C_relative_position"))):
+        key = None  # a part of its own (another body's, a modified copy): computed
+    poles = _STUCK_POLES.get(key) if key is not None else None
+    if poles is None:
+        with one_blas_thread():
+            part = linear_part(motor) if part is None else part
+            poles = np.linalg.eigvals(stuck_system(motor, part))
+        if key is not None:
+            if len(_STUCK_POLES) >= _LINEAR_PARTS_KEPT:
+                _STUCK_POLES.clear()
+            _STUCK_POLES[key] = poles
+    return poles
+
+
 def stuck_modes(motor: Motor, part: LinearPart) -> tuple[np.ndarray, np.ndarray]:
     """Modes of the motor while the moving mass sticks: (frequency [Hz], |residue|).
 
@@ -325,8 +363,8 @@ def automatic_step(motor: Motor, part: LinearPart) -> float:
     A stuck Coulomb contact is handled exactly by the implicit solve, so it sets no time scale.
     """
     bristles = motor.contact.friction.name != "coulomb"
-    A = stuck_system(motor, part) if bristles else part.A
-    fastest = max(float(np.max(np.abs(np.linalg.eigvals(A)))), 1e-30)
+    poles = stuck_poles(motor, part) if bristles else np.linalg.eigvals(part.A)
+    fastest = max(float(np.max(np.abs(poles))), 1e-30)
     h = min(STEPS_PER_CONTACT_TIME / fastest,
             motor.drive.pattern_duration / MIN_STEPS_PER_PATTERN)
     slope = motor.contact.friction.stribeck_slope(motor.contact.normal_force) if not bristles else 0.0
@@ -479,9 +517,16 @@ def _pivot_crossings(motor: Motor, start_level: float, corners: np.ndarray) -> n
     """Offsets within a period where the applied voltage crosses amplitude/2, over the first
     period from ``start_level`` and the periodic one."""
     drive = motor.drive
-    # A fixed sampling of two periods, not a run: outside the step limit.
-    grid = _grid(drive.period, 2, *_segments(drive, drive.period / PIVOT_SAMPLES_PER_PERIOD,
-                                              corners))
+    # The first period is the periodic one where the amplifier starts it as it starts every
+    # other (the same windows to rounding, none running over the period's end: a run continued
+    # on the periodic voltage, a map point's): then one period is sampled, the same crossings.
+    periodic = slew_windows(drive, motor.amplifier, motor.actuator.capacitance)
+    initial = slew_windows(drive, motor.amplifier, motor.actuator.capacitance, initial=True,
+                           start_level=start_level)
+    periods = 1 if _same_windows(initial, periodic, drive) else 2
+    # A fixed sampling, not a run: outside the step limit.
+    samples = _segments(drive, drive.period / PIVOT_SAMPLES_PER_PERIOD, corners)
+    grid = _grid(drive.period, periods, *samples)
     _, voltage = drive_voltage(motor, grid, start_level)
     excursion = voltage - 0.5 * drive.amplitude
     below = excursion < 0.0
@@ -489,6 +534,16 @@ def _pivot_crossings(motor: Motor, start_level: float, corners: np.ndarray) -> n
     t0, t1 = grid.time[i], grid.time[i + 1]
     crossings = t0 + (t1 - t0) * excursion[i] / (excursion[i] - excursion[i + 1])
     return np.mod(crossings, drive.period)
+
+
+def _same_windows(first, other, drive) -> bool:
+    """Whether two lists of slew windows are the same to rounding (1e-12 of the period and of
+    the amplitude), none running over the period's end."""
+    time, level = 1e-12 * drive.period, 1e-12 * max(drive.amplitude, 1.0)
+    return len(first) == len(other) and all(
+        a.sign == b.sign and abs(a.start - b.start) <= time and abs(a.end - b.end) <= time
+        and abs(a.level - b.level) <= level and b.end <= drive.period
+        for a, b in zip(first, other))
 
 
 def drive_voltage(motor: Motor, grid: TimeGrid,
@@ -688,8 +743,7 @@ def _compile_motor(motor: Motor, periods: int, step: float | None, start: RunSta
         matrices = ()
         stacked = discretise_levels(part, grid.h_values, levels)
     else:
-        per_h = [discretise(part, h) for h in grid.h_values]
-        matrices = tuple(np.ascontiguousarray(np.stack(parts)) for parts in zip(*per_h))
+        matrices = discretise_steps(part, grid.h_values)
         stacked = None
     return CompiledMotor(motor, part, grid, command, voltage, piezo_force, matrices, external,
                          start, stacked, inputs_midpoints,

@@ -299,8 +299,14 @@ def steady_walk(motors: list[Motor], tolerance: float = STATE_TOLERANCE) -> list
 # force 7-8 patterns from rest at 1-3 kHz; continuation with scaled starts 5.4 patterns at
 # 3 kHz, with extrapolated ones 3-4 (2.6 at 300 Hz, 4.3 at 2.8 kHz where the neighbour's
 # contraction lets one change of the step do); the set-up left, one compile_motor of a
-# pattern per voltage, is now about as long as the patterns (its slew windows per voltage; the
-# amplifier check's peak-slope search, 2 ms per voltage before, is shared by the row).
+# pattern per voltage, is about as long as the patterns. Nearly all of it depends on the
+# voltage (the slew windows and the step they bound, the pivot crossings, the grid, voltage
+# table and discretisations); what does not is shared: the amplifier check's peak slope per
+# shape, the linear part and its stuck poles per motor (compile.stuck_poles), the stuck decay
+# per column. Over a 100 x 100 map its compile_motor came down from 2.0 to 1.3 ms a point
+# (CPU time on the loaded 2-core machine; the slew-window ends by regula falsi, one period of
+# pivot samples, one batched exponential, the stuck poles kept), the patterns ≈ 1.2-1.5 ms
+# (2-2.8 of them; 6000-14000 steps each at 100 Hz, 500-1100 at 3 kHz).
 CONTINUATION_TOLERANCE = 1e-4  # e (and |Δ|/10) per step, relative to the step (or its floor)
 STEP_FLOOR = 1e-3  # a step counts at least this fraction of the actuator's stroke at the voltage
 MAX_CONTINUATION = 60  # patterns a point may take before it is reported not steady
@@ -406,10 +412,14 @@ def steady_continuation(motors: list[Motor], tolerance: float = CONTINUATION_TOL
     results: list = [None] * len(motors)
     walked: list = []  # (motor, its orbit's start) of the points of this row so far
     contraction = None  # what the last point's step showed per pattern
+    last, decay = None, 0.0  # the motor before and its stuck decay (the same along a column)
     with one_blas_thread():
         for index, motor in enumerate(motors):
-            if walked and not _same_column(walked[-1][0], motor):
+            same = last is not None and _same_column(last, motor)
+            if not same:
                 walked = []
+                decay = _stuck_decay(motor)
+            last = motor
             start = None
             if len(walked) >= 2 and walked[-2][0].drive.amplitude != walked[-1][0].drive.amplitude:
                 # two neighbours: the orbit's start extrapolated linearly in the voltage
@@ -422,7 +432,7 @@ def steady_continuation(motors: list[Motor], tolerance: float = CONTINUATION_TOL
                 ratio = motor.drive.amplitude / walked[-1][0].drive.amplitude
                 start = scaled_start(walked[-1][1], part.initial_state, ratio, part.law_ids)
             try:
-                result, end, seen = _continue_point(motor, start, _stuck_decay(motor), tolerance,
+                result, end, seen = _continue_point(motor, start, decay, tolerance,
                                                     contraction if walked else None)
             except AmplifierLimitError:
                 results[index] = SteadySpeed(math.nan, math.nan, False, 0, "amplifier")
