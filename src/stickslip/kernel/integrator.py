@@ -22,8 +22,8 @@ import numpy as np
 from numba import njit
 
 from ..friction import laws
-from ..friction.laws import (COULOMB, END_STOP, NORMAL_CONTACT, THRUST_COUPLING,
-                             contact_step)
+from ..friction.laws import (COULOMB, END_STOP, N_PARAMETERS, NORMAL_CONTACT,
+                             THRUST_COUPLING, contact_step)
 from .cache import drop_stale_cache
 
 drop_stale_cache(__file__, laws.__file__)
@@ -32,12 +32,36 @@ OK, NON_FINITE, CONTACT_DIVERGED = 0, 1, 2
 _SWEEPS = 50
 
 
-@njit(cache=True)
-def _dot(a, b):
+@njit(cache=True, inline="always")
+def _row_dot(rows, j, x):
+    """rows[j] · x without taking the row as an array (see :func:`_parameters`)."""
     total = 0.0
-    for i in range(a.size):
-        total += a[i] * b[i]
+    for i in range(x.size):
+        total += rows[j, i] * x[i]
     return total
+
+
+@njit(cache=True, inline="always")
+def _store(out, row, values):
+    """out[row] = values, element by element (no row view, see :func:`_parameters`)."""
+    for i in range(values.size):
+        out[row, i] = values[i]
+
+
+assert N_PARAMETERS == 10  # the tuple of _parameters
+_NO_PARAMETERS = (0.0,) * N_PARAMETERS
+
+
+@njit(cache=True, inline="always")
+def _parameters(params, j):
+    """Contact ``j``'s parameter row as a tuple of scalars, not as an array.
+
+    Every array a compiled loop makes (a row view such as params[j]) or hands to an inlined
+    function (each array argument) has its reference count changed atomically where it is
+    made and where it is dropped: on SPA35XS those increments and decrements took 41-45 % of
+    the stepper's time (perf, both kernels). The hot loops therefore pass scalars and tuples."""
+    return (params[j, 0], params[j, 1], params[j, 2], params[j, 3], params[j, 4], params[j, 5],
+            params[j, 6], params[j, 7], params[j, 8], params[j, 9])
 
 
 # Reassociation and fused multiply-adds vectorise the small matrix products; no flag assumes
@@ -96,9 +120,10 @@ def _contact_forces(G_hold, gains, gains_x, Cv, Cx, xp, h, law_ids, params, norm
                         shift += G_hold[i, m] * (new_force[m] - force[m])
                 v_pred += Cv[j, i] * shift
                 x_pred += Cx[j, i] * shift
-            scale = normal_scale(params[j], new_force, j, normal_source[j], normal_force[j])
+            p = _parameters(params, j)
+            scale = normal_scale(p, new_force, j, normal_source[j], normal_force[j])
             f1, z1, v1, st1, converged = contact_step(
-                law_ids[j], params[j], normal_force[j], scale, h, velocity[j], v_pred, gains[j],
+                law_ids[j], p, normal_force[j], scale, h, velocity[j], v_pred, gains[j],
                 x_pred, gains_x[j], z[j], force[j], guess[j], stuck[j])
             if not converged:
                 return CONTACT_DIVERGED if np.isfinite(v_pred) else NON_FINITE
@@ -106,9 +131,28 @@ def _contact_forces(G_hold, gains, gains_x, Cv, Cx, xp, h, law_ids, params, norm
             new_force[j] = f1
             new_z[j] = z1
             new_stuck[j] = st1
-        if (nc == 1 and not coupled) or change <= 1e-12 * (1.0 + np.max(np.abs(new_force))):
+        if nc == 1 and not coupled:
+            break
+        largest = 0.0
+        for j in range(nc):
+            largest = max(largest, abs(new_force[j]))
+        if change <= 1e-12 * (1.0 + largest):
             break
     return OK
+
+
+@njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True, inline="always")
+def _single_contact(law, p, normal_force, h, v0, v_pred, gain, x_pred, gain_x, z0, force0,
+                    guess0, stuck0):
+    """:func:`_contact_forces` of a motor with one contact at a constant normal force (no
+    sweeps): (status, F1, z1, stuck1). Scalars and a parameter tuple only, so the steppers call
+    it without the reference counting of _contact_forces' array arguments (see
+    :func:`_parameters`): 2-2.4x faster steps on SPA35XS, the same numbers."""
+    f1, z1, _, st1, converged = contact_step(law, p, normal_force, 1.0, h, v0, v_pred, gain,
+                                             x_pred, gain_x, z0, force0, guess0, stuck0)
+    if converged:
+        return OK, f1, z1, st1
+    return (CONTACT_DIVERGED if np.isfinite(v_pred) else NON_FINITE), f1, z1, st1
 
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
@@ -147,11 +191,17 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
             for i in range(n):
                 gains[s, j] += Cv[j, i] * G_hold[s, i, j]
                 gains_x[s, j] += Cx[j, i] * G_hold[s, i, j]
+    single = nc == 1 and normal_source[0] < 0 and params[0, THRUST_COUPLING] == 0.0
+    p0 = _parameters(params, 0) if nc > 0 else _NO_PARAMETERS
+    held_set = -1
+    G_hold_s = np.empty((n, nc))
+    gains_s = np.empty(nc)
+    gains_x_s = np.empty(nc)
     for j in range(nc):
-        velocity[j] = _dot(Cv[j], x)
-    x_out[0] = x
-    force_out[0] = force
-    z_out[0] = z
+        velocity[j] = _row_dot(Cv, j, x)
+    _store(x_out, 0, x)
+    _store(force_out, 0, force)
+    _store(z_out, 0, z)
     record = 1
     for k in range(n_steps):
         s = step_set[k]
@@ -167,9 +217,21 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
             xp[i] = acc
         for j in range(nc):  # quadratic extrapolation over equal steps
             guess[j] = 3.0 * (force[j] - previous_force[j]) + older_force[j]
-        status = _contact_forces(G_hold[s], gains[s], gains_x[s], Cv, Cx, xp, h, law_ids,
-                                 params, normal_force, normal_source, velocity, z, force, guess,
-                                 stuck, new_force, new_z, new_stuck)
+        if s != held_set:  # the set's hold matrices, copied where the set changes (no views)
+            held_set = s
+            for j in range(nc):
+                gains_s[j] = gains[s, j]
+                gains_x_s[j] = gains_x[s, j]
+                for i in range(n):
+                    G_hold_s[i, j] = G_hold[s, i, j]
+        if single:
+            status, new_force[0], new_z[0], new_stuck[0] = _single_contact(
+                law_ids[0], p0, normal_force[0], h, velocity[0], _row_dot(Cv, 0, xp), gains_s[0],
+                _row_dot(Cx, 0, xp), gains_x_s[0], z[0], force[0], guess[0], stuck[0])
+        else:
+            status = _contact_forces(G_hold_s, gains_s, gains_x_s, Cv, Cx, xp, h, law_ids,
+                                     params, normal_force, normal_source, velocity, z, force,
+                                     guess, stuck, new_force, new_z, new_stuck)
         if status != OK:
             return status, k
         for i in range(n):
@@ -189,11 +251,11 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
             force[j] = new_force[j]
             z[j] = new_z[j]
             stuck[j] = new_stuck[j]
-            velocity[j] = _dot(Cv[j], x)
+            velocity[j] = _row_dot(Cv, j, x)
         if (k + 1) % stride == 0:
-            x_out[record] = x
-            force_out[record] = force
-            z_out[record] = z
+            _store(x_out, record, x)
+            _store(force_out, record, force)
+            _store(z_out, record, z)
             record += 1
         if (k + 1) % PROGRESS_EVERY == 0:
             done[0] = k + 1
@@ -287,6 +349,9 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     count_rejected = done.size > 1
     x = x0.copy()
     forces = contact_state[:3].copy()  # the forces at the last three step ends
+    force_now = forces[0].copy()  # forces[0] as its own array (the contact solve's)
+    single = nc == 1 and normal_source[0] < 0 and params[0, THRUST_COUPLING] == 0.0
+    p0 = _parameters(params, 0) if nc > 0 else _NO_PARAMETERS
     h1 = contact_state[STEP_PREVIOUS, 0]  # the two previous step lengths
     h2 = contact_state[STEP_OLDER, 0]
     z = contact_state[3].copy()
@@ -327,11 +392,11 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     gain_eff = np.empty(nc)
     gain_x_eff = np.empty(nc)
     for j in range(nc):
-        velocity[j] = _dot(Cv[j], x)
+        velocity[j] = _row_dot(Cv, j, x)
     t_out[0] = base_time[0]
-    x_out[0] = x
-    force_out[0] = forces[0]
-    z_out[0] = z
+    _store(x_out, 0, x)
+    _store(force_out, 0, force_now)
+    _store(z_out, 0, z)
     record = 1
     accepted = 0
     for k in range(n_steps):
@@ -381,9 +446,15 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                 xp[i] = acc
             for j in range(nc):
                 guess[j] = _extrapolated(forces[0, j], forces[1, j], forces[2, j], h, h1, h2)
-            status = _contact_forces(G_eff, gain_eff, gain_x_eff, Cv, Cx, xp, h, law_ids, params, normal_force, normal_source,
-                                     velocity, z, forces[0], guess, stuck, new_force, new_z,
-                                     new_stuck)
+            if single:
+                status, new_force[0], new_z[0], new_stuck[0] = _single_contact(
+                    law_ids[0], p0, normal_force[0], h, velocity[0], _row_dot(Cv, 0, xp),
+                    gain_eff[0], _row_dot(Cx, 0, xp), gain_x_eff[0], z[0], force_now[0],
+                    guess[0], stuck[0])
+            else:
+                status = _contact_forces(G_eff, gain_eff, gain_x_eff, Cv, Cx, xp, h, law_ids,
+                                         params, normal_force, normal_source, velocity, z,
+                                         force_now, guess, stuck, new_force, new_z, new_stuck)
             error = 0.0
             if status == OK:
                 for j in range(nc):
@@ -412,11 +483,13 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                 forces[2, j] = forces[1, j]
                 forces[1, j] = forces[0, j]
                 forces[0, j] = new_force[j]
+                force_now[j] = new_force[j]
                 z[j] = new_z[j]
                 stuck[j] = new_stuck[j]
-            x[:] = x_new
+            for i in range(n):
+                x[i] = x_new[i]
             for j in range(nc):
-                velocity[j] = _dot(Cv[j], x)
+                velocity[j] = _row_dot(Cv, j, x)
             h2 = h1
             h1 = h
             position += size
@@ -429,15 +502,15 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     return BUFFER_FULL, k, record
                 t_out[record] = (base_time[k] + H * tau + h if position < units
                                  else base_time[k + 1])
-                x_out[record] = x
-                force_out[record] = forces[0]
-                z_out[record] = z
+                _store(x_out, record, x)
+                _store(force_out, record, force_now)
+                _store(z_out, record, z)
                 record += 1
         if not record_substeps and (k + 1) % stride == 0:
             t_out[record] = base_time[k + 1]
-            x_out[record] = x
-            force_out[record] = forces[0]
-            z_out[record] = z
+            _store(x_out, record, x)
+            _store(force_out, record, force_now)
+            _store(z_out, record, z)
             record += 1
         if (k + 1) % PROGRESS_EVERY == 0:
             done[0] = k + 1
@@ -445,9 +518,9 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
         if record >= capacity:
             return BUFFER_FULL, n_steps, record
         t_out[record] = base_time[n_steps]
-        x_out[record] = x
-        force_out[record] = forces[0]
-        z_out[record] = z
+        _store(x_out, record, x)
+        _store(force_out, record, force_now)
+        _store(z_out, record, z)
         record += 1
     done[0] = n_steps
     contact_state[:3] = forces
