@@ -197,3 +197,17 @@ def test_an_error_controlled_run_from_rest_is_accurate_on_the_asymmetric_preset(
     # force history took in one coarse step (a 2e-3 floor at every tolerance).
     motor, reference = spa35xs_reference
     assert error_against_reference(motor, 4, reference, tolerance=1e-5) < 1e-4
+
+
+def test_the_one_contact_solve_is_the_general_contact_solve():
+    # The steppers solve one contact at a constant normal force without the Gauss-Seidel
+    # sweeps (kernel.integrator._single_contact); forced through the sweeps by a coupling of
+    # 1e-300 (the same equation), both kernels give the same states to rounding.
+    from stickslip.validation.kernel import single_contact_departure
+
+    assert single_contact_departure(2) <= 1e-12
+
+
+def test_the_one_contact_solve_check_passes():
+    outcome = evaluate(REGISTRY["kernel-single-contact-solve"])
+    assert outcome.status == "pass", outcome

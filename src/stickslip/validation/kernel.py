@@ -146,3 +146,36 @@ def _():
                                    f"{fixed:.2e}), {taken} steps + {rejected} rejected, fixed "
                                    f"step {fixed_solves}")
     return float("inf")
+
+
+def single_contact_departure(periods: int = 2) -> float:
+    """Largest |x_single - x_sweeps| over max |x| (every state, every record) of SPA35XS, both
+    kernels (the fixed automatic step and the default tolerance): one contact solved by
+    kernel.integrator._single_contact against the general Gauss-Seidel solve
+    (_contact_forces), forced by a thrust-axis coupling of 1e-300 (1 + κF/F_N rounds to 1:
+    the same physics, solved by the sweeps)."""
+    from ..friction.laws import THRUST_COUPLING
+    from ..simulate import run_compiled
+
+    motor = load_preset("SPA35XS")
+    worst = 0.0
+    for options in ({}, {"tolerance": DEFAULT_TOLERANCE}):
+        single = run_compiled(compile_motor(motor, periods, **options))[0]
+        compiled = compile_motor(motor, periods, **options)
+        params = compiled.part.law_params.copy()  # the cached linear part's stays as it is
+        params[0, THRUST_COUPLING] = 1e-300
+        compiled.part.law_params = params
+        sweeps = run_compiled(compiled)[0]
+        if sweeps.shape != single.shape:
+            return float("inf")
+        worst = max(worst, float(np.max(np.abs(sweeps - single)) / np.max(np.abs(single))))
+    return worst
+
+
+@check("kernel-single-contact-solve", quantity="SPA35XS 2 periods, both kernels: largest "
+       "departure of the one-contact solve (scalars, no reference counting) from the general "
+       "Gauss-Seidel contact solve, over the largest state", source="identity: the same "
+       "implicit contact equation (friction.laws.contact_step) solved by both paths",
+       reference=0.0, unit="", abs_tol=1e-12)
+def _():
+    return single_contact_departure()
