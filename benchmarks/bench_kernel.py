@@ -11,6 +11,11 @@ output times, against scipy LSODA at rtol 1e-10 sampled every 50 ns. Rows:
   * numbalsoda (compiled LSODA, numba cfunc right-hand side) at several rtol, if installed,
   * scipy LSODA with the numba right-hand side at several rtol.
 
+It also measures what a linear step through the stick phases would neglect (issue 11, route
+"exact propagation while stuck"): LuGre's drift term σ0·|v|·z/g(v) integrated over the steps
+where the contact's relative velocity stays below the Stribeck velocity, over the largest
+displacement, against the 0.1 % and 0.01 % targets.
+
 For each target accuracy (0.1 %, 0.01 %) it prints the cheapest run of each solver within it,
 the kernel's ratios against them and whether the issue's targets are met: the kernel
 <= 0.5 ms at <= 0.1 % and <= 1.5 ms at <= 0.01 %, >= 10x numbalsoda, >= 200x scipy LSODA.
@@ -30,6 +35,7 @@ from scipy.integrate import solve_ivp  # noqa: E402
 
 from stickslip.compile import DEFAULT_TOLERANCE, compile_motor  # noqa: E402
 from stickslip.config import load_preset  # noqa: E402
+from stickslip.friction.laws import stribeck  # noqa: E402
 from stickslip.reference import _rhs, reference_problem  # noqa: E402
 from stickslip.simulate import run_compiled, to_dataset  # noqa: E402
 from stickslip.validation.kernel import lsoda_reference, solves  # noqa: E402
@@ -57,6 +63,27 @@ def kernel_row(motor, **options):
     slipping = relative[1:] >= motor.contact.friction.parameters["stribeck_velocity"]
     return (seconds, dataset["time"].values, dataset["moving_displacement"].values,
             int(np.sum(~slipping)), int(np.sum(slipping)), rejected)
+
+
+def stick_drift(motor, scale):
+    """(fraction of the time below the Stribeck velocity, signed and absolute integral of
+    LuGre's drift term σ0·|v|·z/g(v) over those steps, each over ``scale``) on the kernel's
+    tol 1e-6 run: what a linear (elastic-bristle) step through the stick phases neglects."""
+    compiled = compile_motor(motor, PERIODS, tolerance=1e-6)
+    dataset = to_dataset(compiled, *run_compiled(compiled))
+    part = compiled.part
+    params, normal = part.law_params[0], float(part.normal_force[0])
+    time = dataset["time"].values
+    v = dataset["moving_velocity"].values - dataset["oscillating_velocity"].values
+    z = dataset["bristle_deflection"].values
+    g = np.array([stribeck(params, normal, value)[0] for value in v])
+    drift = params[0] * np.abs(v) * z / g  # Eq.5.2's σ0|v|z/g(v)
+    below = np.abs(v) < params[5]
+    stuck = below[1:] & below[:-1]
+    dt = np.diff(time)
+    mean = 0.5 * (drift[1:] + drift[:-1])
+    return (float(np.sum(dt[stuck]) / time[-1]), float(np.sum((mean * dt)[stuck]) / scale),
+            float(np.sum((np.abs(mean) * dt)[stuck]) / scale))
 
 
 def segments(motor):
@@ -164,6 +191,11 @@ def main() -> None:
         print(f"{label:34s} {stick:7d} {slip:7d} {rejected:8d} {per_step:8.0f}")
     if not rows["numbalsoda"]:
         print("numbalsoda is not installed (pip install numbalsoda; it needs gfortran)")
+    fraction, signed, absolute = stick_drift(motor, scale)
+    print(f"\nlinear stick step: below the Stribeck velocity {fraction:.0%} of the time; LuGre's "
+          f"drift σ0|v|z/g there integrates to {signed:.2e} (signed) / {absolute:.2e} (absolute)"
+          f" of the largest displacement: {'within' if abs(signed) <= TARGETS[0][0] else 'above'}"
+          f" 0.1 %, {'within' if abs(signed) <= TARGETS[1][0] else 'above'} 0.01 %")
     print()
     for accuracy, budget in TARGETS:
         best = {}
