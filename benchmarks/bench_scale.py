@@ -234,7 +234,9 @@ def bench_batch(count: int = 1000) -> None:
           f"{steps / count:5.0f} steps per case ({statistics.median(periods):.0f} periods of "
           f"{cases[0].grid.steps_per_period} steps) = {kernel * 1e3:5.2f} ms per case per core:"
           f" at most {floor:5.0f} runs/s on {threads} cores")
-    print("  target: >= 1000 runs/s")
+    print(f"  target: >= 1000 runs/s: {'met' if rates[threads] >= 1000 else 'not met'} "
+          f"({rates[threads]:.0f} runs/s, stopping on convergence; {to_bound:.0f} to the "
+          f"settling bound)")
 
 
 def _threaded_workers(workers):
