@@ -521,41 +521,68 @@ class NoiseEstimate:
 PATHS = {"solid": "housing_force", "friction": "friction_force"}
 
 
-def relative_estimate(motor: Motor, *, housing=None, include_friction: bool = False,
-                      periods: int | None = None) -> NoiseEstimate:
-    """Uncalibrated estimate at the reference distance (see :func:`estimate_noise`)."""
-    housing = RigidHousing() if housing is None else housing
+@dataclass(frozen=True)
+class SteadyRecord:
+    """The steady record a noise estimate analyses: the run (``dataset``) settled for its
+    settling periods and then ``periods`` more, resampled at ``times`` [s], uniform at ``rate``
+    [Hz] (the simulator's own step, an integer number of samples per period)."""
+
+    dataset: object
+    times: np.ndarray
+    rate: float
+    periods: int
+
+    def samples(self, variable: str) -> np.ndarray:
+        """``variable`` of the run at :attr:`times`."""
+        return np.interp(self.times, self.dataset["time"].values, self.dataset[variable].values)
+
+
+def steady_record(motor: Motor, periods: int | None = None) -> SteadyRecord:
+    """Run ``motor`` to its steady state and keep ``periods`` (default RECORD_PERIODS) of it."""
     record = RECORD_PERIODS if periods is None else checked_periods(periods)
     if record < 1:
         raise ConfigError(f"periods: must be >= 1, got {periods}")
     settle = settling_periods(motor)
     dataset = simulate(motor, periods=settle + record).dataset
     period = float(dataset.attrs["period"])
-    time = dataset["time"].values
-    # Uniform resampling at the simulator's own step, an integer number of samples per period.
     per_period = math.ceil(period / float(dataset.attrs["step"]))
-    uniform = settle * period + np.arange(record * per_period) * (period / per_period)
-    rate = per_period / period
+    times = settle * period + np.arange(record * per_period) * (period / per_period)
+    return SteadyRecord(dataset, times, per_period / period, record)
+
+
+def audible(frequencies: np.ndarray) -> np.ndarray:
+    """Mask of the lines within the third-octave bands of hearing (8.9 Hz to 22.4 kHz)."""
+    return (frequencies >= _LOWEST_AUDIBLE) & (frequencies < _HIGHEST_AUDIBLE)
+
+
+def relative_estimate(motor: Motor, *, housing=None, include_friction: bool = False,
+                      periods: int | None = None) -> NoiseEstimate:
+    """Uncalibrated estimate at the reference distance (see :func:`estimate_noise`)."""
+    housing = RigidHousing() if housing is None else housing
+    steady = steady_record(motor, periods)
+    record, rate, dataset = steady.periods, steady.rate, steady.dataset
+    period = float(dataset.attrs["period"])
     paths = ("solid", "friction") if include_friction else ("solid",)
-    forces = {path: np.interp(uniform, time, dataset[PATHS[path]].values) for path in paths}
+    forces = {path: steady.samples(PATHS[path]) for path in paths}
     frequencies, _ = acoustics.spectrum(forces["solid"], rate)
-    audible = (frequencies >= _LOWEST_AUDIBLE) & (frequencies < _HIGHEST_AUDIBLE)
-    gain = housing.gain(frequencies[audible])
+    audible_lines = audible(frequencies)
+    gain = housing.gain(frequencies[audible_lines])
 
     def filtered(force):
-        return acoustics.spectrum(force, rate)[1][audible] * gain
+        return acoustics.spectrum(force, rate)[1][audible_lines] * gain
 
     path_pressure = {path: filtered(force) for path, force in forces.items()}
     total = filtered(sum(forces.values())) if include_friction else path_pressure["solid"]
     above = frequencies >= HEARING_LIMIT
     ultrasonic = acoustics.spectrum(sum(forces.values()), rate)[1][above] * housing.gain(
         frequencies[above])
-    moving = np.interp([settle * period, (settle + record) * period], time,
+    start = steady.times[0]
+    moving = np.interp([start, start + record * period], dataset["time"].values,
                        dataset["moving_displacement"].values)
     return NoiseEstimate(
         motor=motor.name, signal=motor.drive.to_dict(), period=period, record_periods=record,
         distance=REFERENCE_DISTANCE, calibrated=False, housing=housing.name,
-        frequencies=frequencies[audible], pressure=total, path_pressure=path_pressure,
+        frequencies=frequencies[audible_lines], pressure=total, path_pressure=path_pressure,
         mean_speed=float(np.diff(moving)[0] / (record * period)),
         ultrasonic_frequencies=frequencies[above], ultrasonic_pressure=ultrasonic)
 

@@ -130,29 +130,19 @@ def source_levels(motor, record: int = 40) -> dict[str, dict[str, float]]:
     mounting (the noise model's solid path), and ``"casing"``, m_c·a_c, the force that
     accelerates the casing DOF -- the radiating body when the casing mass carries the housing's
     effective mass, as SPA-noise's does (scripts/noise_source.py, docs/noise.md)."""
-    import math
-
-    from ..experiments.batch import settling_periods
-    from ..noise import RigidHousing
-    from ..simulate import simulate
+    from ..noise import RigidHousing, audible, steady_record
 
     raw: dict[str, dict[str, float]] = {"mount": {}, "casing": {}}
     for name in FIG_6_13:
-        driven = motor.with_drive(make_signal(name, frequency=FREQUENCY, amplitude=AMPLITUDE))
-        settle = settling_periods(driven)
-        dataset = simulate(driven, periods=settle + record).dataset
-        period = float(dataset.attrs["period"])
-        per_period = math.ceil(period / float(dataset.attrs["step"]))
-        uniform = settle * period + np.arange(record * per_period) * (period / per_period)
+        steady = steady_record(
+            motor.with_drive(make_signal(name, frequency=FREQUENCY, amplitude=AMPLITUDE)), record)
         for source, variable in (("mount", "housing_force"), ("casing", "casing_displacement")):
-            frequencies, lines = acoustics.spectrum(
-                np.interp(uniform, dataset["time"].values, dataset[variable].values),
-                per_period / period)
+            frequencies, lines = acoustics.spectrum(steady.samples(variable), steady.rate)
             if source == "casing":  # m_c·a_c = −ω²·m_c·X_c line by line
                 lines = lines * motor.structure.casing_mass * (2 * np.pi * frequencies) ** 2
-            audible = (frequencies >= 20.0) & (frequencies < 20e3)
+            heard = audible(frequencies)
             raw[source][name] = acoustics.weighted_level(
-                frequencies[audible], lines[audible] * RigidHousing().gain(frequencies[audible]))
+                frequencies[heard], lines[heard] * RigidHousing().gain(frequencies[heard]))
     return {source: {name: 80.0 - values["x2"] + values[name] for name in FIG_6_13}
             for source, values in raw.items()}
 
