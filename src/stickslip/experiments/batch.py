@@ -84,19 +84,13 @@ class SteadySpeed:
 def settling_periods(motor: Motor) -> int:
     """Periods to settle from rest: five decay times of the slowest stuck mode, at least
     :data:`MIN_SETTLING_PERIODS`."""
-    return _settling(_stuck_poles(motor), motor.drive.period)
+    return _settling(stuck_poles(motor), motor.drive.period)
 
 
 def _settling(poles: np.ndarray, period: float) -> int:
     decaying = -poles.real[poles.real < 0]
     slowest = 1.0 / decaying.min() if decaying.size else 0.0
     return max(MIN_SETTLING_PERIODS, math.ceil(SETTLING_DECAY_TIMES * slowest / period))
-
-
-def _stuck_poles(motor: Motor, part=None) -> np.ndarray:
-    """Eigenvalues of the stuck system (the drive does not enter: kept per linear part,
-    compile.stuck_poles)."""
-    return stuck_poles(motor, part)
 
 
 @njit(parallel=True, cache=True, nogil=True)

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..compile import CompiledMotor, RunState, compile_motor
+from ..compile import CompiledMotor, RunState, compile_motor, stuck_poles
 from ..errors import ConfigError, SimulationError
 from ..friction.laws import END_STOP, NORMAL_CONTACT
 from ..motor import Motor
@@ -315,9 +315,7 @@ MEASURE_UNSTEADY = 3  # patterns averaged where the step never settles (a period
 
 def _stuck_decay(motor: Motor) -> float:
     """ρ: the factor per pattern by which the slowest stuck mode decays (0 without one)."""
-    from .batch import _stuck_poles
-
-    poles = _stuck_poles(motor)
+    poles = stuck_poles(motor)
     decaying = -poles.real[poles.real < 0]
     return math.exp(-decaying.min() * motor.drive.period) if decaying.size else 0.0
 
