@@ -315,6 +315,13 @@ BAD = [
     ('[[target]]\nkind = "curve"\ncsv = "nan.csv"\n', "NaN"),
     ('[[target]]\nkind = "speed"\nvalue = "1 mm/s"\n'
      '[[free]]\npath = "actuator.strok"\nlower = 1\nupper = 2\n', "unknown key 'strok'"),
+    # bounds with units: the path is checked before they are read in its unit
+    ('[[target]]\nkind = "speed"\nvalue = "1 mm/s"\n'
+     '[[free]]\npath = "drive.amplitudee"\nlower = "25 V"\nupper = "150 V"\n',
+     "unknown key 'amplitudee' of drive"),
+    ('[[target]]\nkind = "speed"\nvalue = "1 mm/s"\n'
+     '[[free]]\npath = "__class__.__init__"\nlower = "25 V"\nupper = "150 V"\n',
+     "unknown section '__class__'"),
     ('[[target]]\nkind = "speed"\nvalue = "1 mm/s"\n'
      '[[free]]\npath = "actuator.free_stroke"\nlower = "50 um"\nupper = "100 um"\n',
      "outside the bounds"),

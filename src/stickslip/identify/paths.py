@@ -29,7 +29,8 @@ from ..structure.lumped import LumpedStructure
 # SI unit of each numeric motor-file key (the units config/__init__.py reads them in).
 UNITS = {
     "actuator": {"free_stroke": "m", "stiffness": "N/m", "capacitance": "F", "max_voltage": "V",
-                 "min_voltage": "V", "damping": "N*s/m", "quality_factor": ""},
+                 "min_voltage": "V", "damping": "N*s/m", "quality_factor": "",
+                 "contraction_force_ratio": ""},
     "structure": {"oscillating_mass": "kg", "casing_mass": "kg", "ground_stiffness": "N/m",
                   "ground_damping": "N*s/m", "ground_quality_factor": ""},
     "contact": {"normal_force": "N"},
@@ -40,7 +41,8 @@ UNITS = {
     "slider.load": {"force": "N", "angle": "rad", "stiffness": "N/m", "position": "m"},
     "amplifier": {"current_limit": "A"},
     "drive": {"frequency": "Hz", "amplitude": "V", "dead_time": "s",
-              "slow_phase_fraction": ""},
+              "slow_phase_fraction": "", "first_mode_weight": "", "second_mode_weight": "",
+              "harmonic_phase": "rad"},
     "contact.thrust_offset": {"offset": "m", "arm": "m", "bending_stiffness": "N*m"},
     # The driven mechanism (stickslip.mechanisms): slider, rotary body or gear.
     "mechanism": {"mass": "kg", "inertia": "kg*m**2", "radius": "m", "payload_inertia": "kg*m**2",
@@ -153,9 +155,17 @@ def validate_path(motor: Motor, path: str) -> str:
 
 
 def unit(path: str) -> str:
-    """SI unit of the parameter at ``path`` ("" for a dimensionless one)."""
+    """SI unit of the parameter at ``path`` ("" for a dimensionless one); a path that names no
+    key of the motor file is a one-line ConfigError (before any motor is at hand, e.g. when a
+    targets file's bounds are read in this unit)."""
     section, key = _split(_without_kind(path)[0])
-    return UNITS.get(section, {}).get(key, "")
+    if section not in UNITS:
+        raise ConfigError(f"free parameter path {path!r}: unknown section {section!r}; "
+                          f"sections: {', '.join(_sections())}")
+    if key not in UNITS[section]:
+        raise ConfigError(f"free parameter path {path!r}: unknown key {key!r} of {section}; "
+                          f"known: {', '.join(sorted(UNITS[section]))}")
+    return UNITS[section][key]
 
 
 def _oscillator_mass_stiffness(motor: Motor, path: str) -> tuple[float, float]:
