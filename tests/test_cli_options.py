@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from stickslip.cli import build_parser, main
 from stickslip.cli import options
 from stickslip.errors import ConfigError, UnitError
+from stickslip.limits import GRID_POINTS
 
 PAIR = ["--geometry", "cylinder", "--radius", "30mm", "--length", "10mm", "--pair",
         "composite/ti6al4v"]
@@ -502,5 +503,16 @@ def test_any_grid_text_is_a_finite_ordered_grid_or_one_line(text):
     except ConfigError as error:
         assert "\n" not in str(error) and str(error).startswith("--frequencies")
         return
-    assert 1 <= grid.size <= options.MAX_GRID_POINTS
+    assert 1 <= grid.size <= GRID_POINTS.value
     assert np.all(np.isfinite(grid)) and np.all(np.diff(grid) > 0)
+
+
+def test_grid_size_follows_the_grid_limit_of_the_environment(monkeypatch):
+    """A command-line grid is sized against STICKSLIP_MAX_GRID, lowered or raised."""
+    monkeypatch.setenv(GRID_POINTS.variable, "10")
+    with pytest.raises(ConfigError, match=r"^--frequencies: needs 11 grid points, over the "
+                                          r"limit of 10; .*STICKSLIP_MAX_GRID"):
+        options.read_grid("1kHz:2kHz:11", "frequency", "--frequencies")
+    assert options.read_grid("1kHz:2kHz:10", "frequency", "--frequencies").size == 10
+    monkeypatch.setenv(GRID_POINTS.variable, "2e6")
+    assert options.read_grid("1Hz:2Hz:1500000", "frequency", "--frequencies").size == 1_500_000

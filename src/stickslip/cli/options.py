@@ -43,7 +43,6 @@ SIGNAL_FILE_SUFFIXES = (".toml", ".json")
 FIGURE_FORMATS = (".png", ".svg", ".pdf")  # what matplotlib's savefig writes from the suffix
 DATASET_FORMATS = (".nc", ".zarr")
 PROGRESS_AFTER = 2.0  # [s] runs expected to take longer show a progress bar
-MAX_GRID_POINTS = 1_000_000  # a grid is allocated before any run: refuse larger ones first
 
 
 # -- quantities --------------------------------------------------------------------------------
@@ -127,9 +126,6 @@ def read_grid(text: str, kind: str, option: str) -> np.ndarray:
         count = count[:-3].strip()
     for part, end in ((start, "START"), (stop, "STOP")):
         read_quantity(part, kind, f"{option} {end}")  # plausibility of bare ends
-    if count.strip().lstrip("+").isdigit() and int(count) > MAX_GRID_POINTS:
-        raise ConfigError(f"{option}: N = {int(count)} points is above the limit of "
-                          f"{MAX_GRID_POINTS}; give fewer points")
     values = linspace_spec(f"{start}:{stop}:{count}", QUANTITIES[kind].unit, option)
     if not logarithmic:
         return values
