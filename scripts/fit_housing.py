@@ -1,29 +1,41 @@
-"""Identify SPA-noise's radiating housing on Fig.6.5 and Fig.6.10, then check Fig.6.13.
+"""Identify the two structures SPA-noise radiates through: the housing of Fig.6.5/6.10 and the
+load-curve bench of Fig.6.12, on which Fig.6.13's levels were measured.
 
-    python scripts/fit_housing.py [--write FILE]
+    python scripts/fit_housing.py [--write FILE] [--write-bench FILE]
 
-The fit uses only numbers that Fig.6.13's check does not (§6.1.2, §6.2.3.1):
+The thesis measures SPA-noise's sound on two set-ups (§6.1.2, §6.2.3):
 
-- Fig.6.5: x² with the fixed actuator (the solid path) 92 dBA, with the moving actuator (the
-  vibration through the friction interface) 82 dBA, actuation "centred on [1 kHz; 1.5 kHz]":
-  the model's solid-path level minus its friction-path level, x² at 800 Hz (the preset's
-  amplifier follows x² up to 840 Hz).
-- Fig.6.10: x² + delay "quite constant - around 77 dB - no matter the actuation frequency"
-  over 100-2500 Hz, the QST signal (Eq.6.4, QST-2f) "until around 65 dB": the mean difference
-  x²+delay − QST-2f, and the spread (max − min) of x²+delay's level, at 100-2500 Hz (the
-  frequencies the preset's amplifier follows).
+- **the housing** "the SPA is fixed on", whose "modal landscape is assessed by a shock hammer"
+  (Fig.6.10), identified on
+  - Fig.6.5: x² with the fixed actuator (the solid path) 92 dBA, with the moving actuator (the
+    vibration through the friction interface) 82 dBA, actuation "centred on [1 kHz; 1.5 kHz]":
+    the model's solid-path level minus its friction-path level, x² at 800 Hz (the preset's
+    amplifier follows x² up to 840 Hz);
+  - Fig.6.10: x² + delay "quite constant - around 77 dB - no matter the actuation frequency"
+    over 100-2500 Hz, the QST signal (Eq.6.4, QST-2f) "until around 65 dB": the mean
+    difference x²+delay − QST-2f, and the spread (max − min) of x²+delay's level, at
+    100-2500 Hz (the frequencies the preset's amplifier follows);
+- **the bench** of Fig.6.12 ("Actuation setup ... introduced in section 2.2.4"), where the
+  moving mass pushes a spring and force sensor: Fig.6.13's load curves *and* its levels, x²
+  80, QST-2f 61, QST-3f 64 dBA at 30 cm. The thesis says how much QST's level owes to the
+  structure ("Modal landscape of the casing where the SPA is fixed is not always an available
+  piece of information so a setting phase must be required", §6.2.3.1), and gives no modal data
+  of the bench: its radiator is identified on the two QST levels (x² calibrated to 80 dBA).
+  Two levels fit by six parameters test nothing of the model; the fit shows that a radiator of
+  plausible modes makes the preset's forces sound as Fig.6.13 heard them.
 
-The free parameters are the housing's first mode (frequency, modal mass against the rigid mass);
-its Q, the housing's rigid mass and radius are marked assumptions. The force spectra into the
-mounting are simulated once (the SPA-noise preset, 150 V) and filtered by every candidate, so
-the grid costs algebra only. It prints every candidate's numbers, the best one, and the
-Fig.6.13 check with it (x² calibrated to 80 dBA at 800 Hz): QST-2f and QST-3f against 61 and
-64 dBA. ``--write`` writes the best housing as a housing file.
+Each structure is a rigid body plus two modes (frequency 1-20 kHz, Q 5-50, modal mass 0.01-10
+times the rigid mass, radiation order 0/1/2 each); the rigid mass and radius are assumptions.
+The force spectra into the mounting are simulated once (the SPA-noise preset, 150 V) and
+filtered by every candidate, so the search costs algebra only. ``--write`` / ``--write-bench``
+write the housing / the bench as housing files (``data/housing-SPA-noise.toml``,
+``data/housing-SPA-noise-bench.toml``).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 
 import numpy as np
 
@@ -61,8 +73,8 @@ def housing_of(parameters=(), orders=()):
     return RadiatingHousing(MASS, RADIUS, modes)
 
 
-def check_misfit(values) -> float:
-    """Fig.6.13's squared errors [dB²]: what the fit must NOT use (the oracle's objective)."""
+def bench_misfit(values) -> float:
+    """Fig.6.13's squared level errors [dB²] (x² calibrated to 80 dBA): the bench's objective."""
     return (values["qst2"] - 61.0) ** 2 + (values["qst3"] - 64.0) ** 2
 
 
@@ -91,9 +103,22 @@ def describe(label, parameters, values, orders=()) -> None:
           f"{values['qst2']:.1f} dBA (61 +-4), QST-3f {values['qst3']:.1f} dBA (64 +-4)")
 
 
+def written(parameters, orders, source: str):
+    """The housing of a search result, without the modes it left at its highest frequency and
+    heaviest modal mass (they radiate nothing the numbers need), with ``source``."""
+    kept = [index for index in range(len(orders))
+            if not (np.isclose(parameters[3 * index], BOUNDS[0][1], rtol=1e-3)
+                    and np.isclose(parameters[3 * index + 2], BOUNDS[2][1], rtol=1e-3))]
+    kept_parameters = np.concatenate([parameters[3 * i:3 * i + 3] for i in kept]) if kept else ()
+    kept_orders = [orders[i] for i in kept]
+    housing = housing_of(kept_parameters, kept_orders)
+    return dataclasses.replace(housing, source=source), kept_parameters, kept_orders
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--write", help="write the fitted housing to this housing file")
+    parser.add_argument("--write", help="write the housing (Fig.6.5/6.10) to this housing file")
+    parser.add_argument("--write-bench", help="write the Fig.6.12 bench (Fig.6.13) to this file")
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
     lines = force_lines(load_preset("SPA-noise"))
@@ -105,21 +130,18 @@ def main() -> None:
           f"- friction {largest_level_difference(x2['solid'], x2['friction']):.1f} dB (10)")
     describe(f"rigid housing of radius {RADIUS * 100:g} cm (no mode)", (),
              numbers(lines, housing_of()))
-    _, fitted, orders = search(lines, misfit, args.seed)
-    describe("fitted on Fig.6.5 and Fig.6.10", fitted, numbers(lines, housing_of(fitted, orders)),
-             orders)
-    _, oracle, oracle_orders = search(lines, check_misfit, args.seed)
-    describe("oracle fitted on Fig.6.13 itself (evidence only)", oracle,
-             numbers(lines, housing_of(oracle, oracle_orders)), oracle_orders)
-    if args.write:
-        kept = [index for index in range(len(orders))
-                if not (np.isclose(fitted[3 * index], BOUNDS[0][1], rtol=1e-3)
-                        and np.isclose(fitted[3 * index + 2], BOUNDS[2][1], rtol=1e-3))]
-        parameters = np.concatenate([fitted[3 * i:3 * i + 3] for i in kept]) if kept else ()
-        housing = housing_of(parameters, [orders[i] for i in kept])
-        describe("written", parameters, numbers(lines, housing), [orders[i] for i in kept])
-        with open(args.write, "w", encoding="utf-8") as file:
-            file.write(housing.to_toml())
+    for label, objective, path, source in (
+            ("housing, fitted on Fig.6.5 and Fig.6.10", misfit, args.write,
+             "scripts/fit_housing.py on Fig.6.5 and Fig.6.10 (thesis §6.1.2, §6.2.3.1)"),
+            ("Fig.6.12 bench, fitted on Fig.6.13's levels", bench_misfit, args.write_bench,
+             "scripts/fit_housing.py on Fig.6.13's QST-2f and QST-3f levels (thesis §6.2.3.2)")):
+        _, fitted, orders = search(lines, objective, args.seed)
+        describe(label, fitted, numbers(lines, housing_of(fitted, orders)), orders)
+        if path:
+            housing, kept, kept_orders = written(fitted, orders, source)
+            describe(f"written to {path}", kept, numbers(lines, housing), kept_orders)
+            with open(path, "w", encoding="utf-8") as file:
+                file.write(housing.to_toml())
 
 
 if __name__ == "__main__":

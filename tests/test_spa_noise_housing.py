@@ -1,5 +1,6 @@
-"""The evidence behind SPA-noise's housing (scripts/fit_housing.py, docs/noise.md): what its
-identified housing meets of Fig.6.5 and Fig.6.10, and why no housing meets Fig.6.13 as well.
+"""The evidence behind SPA-noise's two radiating structures (scripts/fit_housing.py,
+docs/noise.md): what the housing identified on Fig.6.5 and Fig.6.10 meets, what the Fig.6.12
+bench's radiator identified on Fig.6.13 meets, and why they cannot be one structure.
 
 The force into the mounting is simulated once per drive (the SPA-noise preset, 150 V); every
 housing filters the same lines, so the claims are about housings, not about runs."""
@@ -8,8 +9,7 @@ import numpy as np
 import pytest
 
 from stickslip.config import load_preset
-from stickslip.housing import RadiatingHousing, RadiatingMode, largest_level_difference, \
-    preset_housing
+from stickslip.housing import RadiatingHousing, largest_level_difference, preset_housing
 from stickslip.validation.presets_chapter6 import (FIG_6_5_DIFFERENCE, FIG_6_10_DIFFERENCE,
                                                    FIG_6_10_SPREAD, force_lines,
                                                    housing_numbers)
@@ -41,18 +41,25 @@ def test_no_housing_reaches_fig_6_5s_ten_decibels(lines):
     assert largest_level_difference(forces["solid"], forces["friction"]) < FIG_6_5_DIFFERENCE
 
 
-def test_a_housing_that_meets_fig_6_13_contradicts_fig_6_10(lines):
-    # scripts/fit_housing.py's search on Fig.6.13 itself: two quadrupole modes at 7.2 and
-    # 10.9 kHz with Q 50 bring QST-2f and QST-3f within 4 dB of 61 / 64 dBA ...
-    oracle = RadiatingHousing(0.05, 0.02, (RadiatingMode(7201.0, 50.0, 0.05 * 0.0214, 2),
-                                           RadiatingMode(10889.0, 49.4, 0.05 * 2.14, 2)))
-    numbers = housing_numbers(lines, oracle)
+def test_the_bench_meets_fig_6_13_and_is_not_the_housing_of_fig_6_10(lines):
+    # data/housing-SPA-noise-bench.toml: two quadrupole modes at 7.2 and 10.9 kHz with Q 50
+    # bring QST-2f and QST-3f within 4 dB of 61 / 64 dBA (x² calibrated to 80 dBA) ...
+    bench = preset_housing("SPA-noise-bench")
+    assert [(round(m.frequency, -2), m.order) for m in bench.modes] == [(7200.0, 2), (10900.0, 2)]
+    numbers = housing_numbers(lines, bench)
     assert abs(numbers["qst2"] - 61.0) <= 4 and abs(numbers["qst3"] - 64.0) <= 4
-    # ... and make x²+delay 30 dB louder than QST-2f (12 in Fig.6.10), not constant over the
-    # sweep, and the friction path louder than the solid one (Fig.6.5: 10 dB quieter)
+    # ... and, as the housing of Fig.6.10, would make x²+delay 30 dB louder than QST-2f (12),
+    # not constant over the sweep, and the friction path louder than the solid one (Fig.6.5:
+    # 10 dB quieter): one structure cannot be both set-ups, the thesis measured on two
     assert numbers["fig6.10"] > FIG_6_10_DIFFERENCE + 10
     assert numbers["spread"] > 2 * FIG_6_10_SPREAD
     assert numbers["fig6.5"] < 0
+    # the quadrupoles leave QST's 800-2400 Hz lines at the rigid body's gain (within 4 dB) and
+    # radiate 60 dB more than it at the light 7.2 kHz mode, where x²'s drop puts its lines
+    rigid = RadiatingHousing(bench.mass, bench.radius)
+    low = np.array([800.0, 1600.0, 2400.0])
+    assert np.all(bench.gain(low) < rigid.gain(low) * 10 ** (4 / 20))
+    assert bench.gain(np.array([7201.0]))[0] > 1000 * rigid.gain(np.array([7201.0]))[0]
 
 
 def test_the_identified_housing_leaves_qst_as_loud_as_x2_at_800_hz(lines):

@@ -175,7 +175,8 @@ def largest_level_difference(louder, quieter, dynamic_range: float = 100.0) -> f
 
 
 def preset_housing(name: str) -> RadiatingHousing:
-    """The shipped housing of preset ``name`` (``data/housing-<name>.toml``; SPA-noise has one)."""
+    """The shipped housing of preset ``name`` (``data/housing-<name>.toml``): ``SPA-noise``, the
+    housing of Fig.6.5/6.10, and ``SPA-noise-bench``, the Fig.6.12 bench of Fig.6.13."""
     from importlib import resources
 
     from .errors import unknown_name

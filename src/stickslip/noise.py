@@ -31,8 +31,9 @@ dBA) with the simulator in place of the motor:
      a CSV file by :func:`read_housing_frf`.
    - :class:`stickslip.housing.RadiatingHousing`: a rigid body plus modes (modal mass, frequency,
      Q), each radiating with the efficiency of a compact body of the housing's radius, which
-     falls as (ka)^(2n+2) below ka ≈ 1 (docs/noise.md); SPA-noise's is identified on Fig.6.5
-     and Fig.6.10 (``data/housing-SPA-noise.toml``).
+     falls as (ka)^(2n+2) below ka ≈ 1 (docs/noise.md); SPA-noise's housing is identified on
+     Fig.6.5 and Fig.6.10 (``data/housing-SPA-noise.toml``), the Fig.6.12 bench it was heard on
+     in Fig.6.13 on Fig.6.13's levels (``data/housing-SPA-noise-bench.toml``).
 
    Levels depend on |H| only: every force passes through the same H and is summed first.
 4. **Level.** The one-sided RMS line spectrum of the filtered force is weighted line by line
