@@ -154,7 +154,10 @@ _FORCE_DEPARTURE = (
     "μs·F_N, and the bench reduced to that rigid drive gives 13.3 N: the compliant chain "
     "loses the thrust, not the load-curve method (validation/blocked_force.py). Without the "
     "offset, 3.78 N: a rigid casing 5.54 N, a 10x stiffer actuator 4.95 N, Coulomb friction "
-    "3.91 N; the speeds, which the preload and offset were sized to, agree")
+    "3.91 N; the speeds, which the preload and offset were sized to, agree. No preload and "
+    "offset meet all four (25-80 N, 1-4 mm): the forward force peaks near 4.0 N at 35 N, where "
+    "the speeds are 11.6 / -13.3 mm/s, and the offset makes speed and force asymmetric alike "
+    "(1.78 / 1.88 at 35 N, 4 mm) where Fig.8.2/8.3 have 1.43 and 1.75")
 for _key, _reference, _figure, _kind in (
         ("speed_forward", 7e-3, "Fig.8.2", "speed"), ("speed_backward", -10e-3, "Fig.8.2", "speed"),
         ("force_forward", 4.0, "Fig.8.3", "force"), ("force_backward", -7.0, "Fig.8.3", "force")):
