@@ -44,15 +44,38 @@ def _():
     return free_oscillation(motor, linear_part(motor))
 
 
+REACH_VOLTAGE = 150.0  # [V] Fig.2.12's full voltage (Fig.5.6's drive runs just above threshold)
+REACH_STEP = 250.0  # [Hz] the frequencies tried, up to the first resonance
+
+
 @check("s5.1.1-spa35xs-reachable-speed",
-       quantity="SPA35XS speed x² + one pattern of dead time, 4 kHz, 150 V",
-       source="thesis §5.1.1 (\"30 mm/s can be reached\")", reference=30e-3, unit="mm/s",
-       rel_tol=0.30, departure="the thesis names a speed that can be reached, a lower bound: "
-       "the model's drive exceeds it by four fifths (55 mm/s)")
+       quantity="SPA35XS largest speed below its first resonance (the 2.3 kHz free oscillation): "
+                "x² with and without one pattern of dead time (Fig.5.6's family), 150 V, every "
+                "250 Hz the amplifier follows",
+       source="thesis §5.1.1 (\"30 mm/s can be reached\"); §2.2.3.2 footnote 4: nominal speed "
+              "is \"a speed obtained below the resonance frequencies\"",
+       reference=30e-3, unit="mm/s", rel_tol=0.30)
 def _():
+    from ..compile import check_amplifier
+    from ..errors import AmplifierLimitError
+
     motor = load_preset("SPA35XS")
-    drive = make_signal("x2-delay", frequency=4000.0, amplitude=150.0)
-    return steady_speeds([motor.with_drive(drive)])[0].mean_speed
+    resonance = free_oscillation(motor, linear_part(motor))
+    driven = []
+    for name in ("x2", "x2-delay"):
+        for frequency in np.arange(REACH_STEP, resonance, REACH_STEP):
+            candidate = motor.with_drive(make_signal(name, frequency=float(frequency),
+                                                     amplitude=REACH_VOLTAGE))
+            try:
+                check_amplifier(candidate)
+            except AmplifierLimitError:
+                continue
+            driven.append((name, float(frequency), candidate))
+    speeds = [s.mean_speed for s in steady_speeds([m for *_, m in driven])]
+    best = int(np.argmax(speeds))
+    name, frequency, _ = driven[best]
+    return Measured(speeds[best], detail=f"{name} at {frequency:g} Hz, of {len(driven)} drives "
+                                         f"up to {resonance:.0f} Hz")
 
 
 FIG_2_10_VOLTAGES = (60.0, 90.0, 120.0)  # [V], the linear range at 300 Hz (Fig.2.10's blue area)
