@@ -103,6 +103,29 @@ def test_unknown_path_lists_the_known_keys(spa35xs, path, message):
     assert "\n" not in str(error.value)
 
 
+_SECTIONS = sorted(paths.UNITS)
+_KEYS = sorted({key for keys in paths.UNITS.values() for key in keys})
+
+
+@given(path=st.one_of(
+    st.text(max_size=40),
+    st.builds(lambda a, b: f"{a}.{b}", st.sampled_from(_SECTIONS + ["__class__", "", "x"]),
+              st.sampled_from(_KEYS + ["__init__", "", "k.j"]))))
+@settings(max_examples=300, deadline=None)
+def test_any_free_path_has_a_unit_and_a_value_or_is_one_line(spa35xs, path):
+    """Every path a targets file may name reads as a known key of the motor (its unit and
+    value) or is refused with one line, both before and with the motor at hand."""
+    for call in (lambda: paths.unit(path), lambda: paths.get_value(spa35xs, path)):
+        try:
+            result = call()
+        except ConfigError as error:
+            assert "\n" not in str(error) and str(error).startswith("free parameter path")
+            continue
+        assert isinstance(result, (str, float))
+        if isinstance(result, float):
+            assert paths.unit(path) == paths.UNITS[path.rsplit(".", 1)[0]][path.rsplit(".", 1)[1]]
+
+
 def test_setter_validates_like_a_motor_file(spa35xs):
     with pytest.raises(ConfigError, match="slider.mass"):
         paths.with_values(spa35xs, {"slider.mass": -1.0})
