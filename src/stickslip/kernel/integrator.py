@@ -43,7 +43,12 @@ def _row_dot(rows, j, x):
 
 @njit(cache=True, inline="always")
 def _store(out, row, values):
-    """out[row] = values, element by element (no row view, see :func:`_parameters`)."""
+    """out[row] = values, element by element (no row view, see :func:`_parameters`).
+
+    For the records before and after the step loop only: called under the loop's record
+    branch, its array arguments were still reference-counted there (12 % of the
+    error-controlled kernel's time on SPA35XS, perf), so the step loops write their records
+    element by element in place."""
     for i in range(values.size):
         out[row, i] = values[i]
 
@@ -252,10 +257,12 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
             z[j] = new_z[j]
             stuck[j] = new_stuck[j]
             velocity[j] = _row_dot(Cv, j, x)
-        if (k + 1) % stride == 0:
-            _store(x_out, record, x)
-            _store(force_out, record, force)
-            _store(z_out, record, z)
+        if (k + 1) % stride == 0:  # written out, not _store (reference counting)
+            for i in range(n):
+                x_out[record, i] = x[i]
+            for j in range(nc):
+                force_out[record, j] = force[j]
+                z_out[record, j] = z[j]
             record += 1
         if (k + 1) % PROGRESS_EVERY == 0:
             done[0] = k + 1
@@ -502,15 +509,19 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     return BUFFER_FULL, k, record
                 t_out[record] = (base_time[k] + H * tau + h if position < units
                                  else base_time[k + 1])
-                _store(x_out, record, x)
-                _store(force_out, record, force_now)
-                _store(z_out, record, z)
+                for i in range(n):  # written out, not _store (reference counting)
+                    x_out[record, i] = x[i]
+                for j in range(nc):
+                    force_out[record, j] = force_now[j]
+                    z_out[record, j] = z[j]
                 record += 1
         if not record_substeps and (k + 1) % stride == 0:
             t_out[record] = base_time[k + 1]
-            _store(x_out, record, x)
-            _store(force_out, record, force_now)
-            _store(z_out, record, z)
+            for i in range(n):
+                x_out[record, i] = x[i]
+            for j in range(nc):
+                force_out[record, j] = force_now[j]
+                z_out[record, j] = z[j]
             record += 1
         if (k + 1) % PROGRESS_EVERY == 0:
             done[0] = k + 1
