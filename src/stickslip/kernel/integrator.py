@@ -100,14 +100,14 @@ def _contact_forces(G_hold, gains, gains_x, Cv, Cx, xp, h, law_ids, params, norm
     own force (friction.laws.contact_step), Gauss-Seidel sweeps between contacts (and on one
     contact whose normal force follows its own friction force, a thrust-axis offset).
 
-    ``xp``: the state at the end of the step with every contact force held at its start value
-    ``force``; ``G_hold`` (n, nc): the state's response to a change of each end force, ``gains``
-    / ``gains_x`` that of each contact's relative velocity / displacement to its own force;
-    ``guess``: each force's extrapolation (the implicit solve's start). The normal force of a
-    contact is :func:`normal_scale` of its nominal one. Writes
-    ``new_force``, ``new_z``, ``new_stuck``; returns OK, CONTACT_DIVERGED or NON_FINITE.
+    ``xp``: the state (its first n entries) at the end of the step with every contact force held
+    at its start value ``force``; ``G_hold`` (n, nc): the state's response to a change of each
+    end force, ``gains`` / ``gains_x`` that of each contact's relative velocity / displacement to
+    its own force; ``guess``: each force's extrapolation (the implicit solve's start). The normal
+    force of a contact is :func:`normal_scale` of its nominal one. Writes ``new_force``,
+    ``new_z``, ``new_stuck``; returns OK, CONTACT_DIVERGED or NON_FINITE.
     """
-    n = xp.size
+    n = G_hold.shape[0]  # xp may hold more than the state (_run_levels)
     nc = law_ids.size
     coupled = False  # a thrust-axis offset makes one contact's solve a fixed point too
     for j in range(nc):
@@ -368,7 +368,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
         # A run from rest has no force history to estimate its error from (_hold_defect): it
         # starts at the finest step and coarsens as the estimate allows.
         level = finest
-    xp = np.empty(n)
+    xp = np.empty(n + 2 * nc)  # the state, then each contact's v_pred, then its x_pred
     x_new = np.empty(n)
     velocity = np.zeros(nc)
     new_force = np.zeros(nc)
@@ -398,9 +398,11 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     # The step's prediction xp = Φx + Γc0·F0 - Γerr·(older change) + Γp0·u + Γp1·u'd + Γp2·u''d²/2
     # + Γe as one product xp = P·y per set and level: P = [Φ Γc0 Γerr Γp0 Γp1 Γp2 Γe], a
     # contiguous row each, y = [x, F0, older terms, input terms, 1] (one loop of n + 2nc +
-    # 3·inputs + 1 terms per row instead of six; 6 % faster steps on SPA35XS).
+    # 3·inputs + 1 terms per row instead of six; 6 % faster steps on SPA35XS). Its rows n.. are
+    # Cv·P and Cx·P: each contact's predicted relative velocity and displacement come from y
+    # directly, not after xp (a shorter chain from one step's solve to the next: 3-5 %).
     width = n + 2 * nc + 3 * n_inputs + 1
-    P = np.empty((h_values.size, levels, n, width))
+    P = np.zeros((h_values.size, levels, n + 2 * nc, width))
     for s in range(h_values.size):
         for l in range(levels):
             for i in range(n):
@@ -414,6 +416,11 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     P[s, l, i, n + 2 * nc + n_inputs + q] = Gp1[s, l, i, q]
                     P[s, l, i, n + 2 * nc + 2 * n_inputs + q] = Gp2[s, l, i, q]
                 P[s, l, i, width - 1] = Ge[s, l, i]
+            for j in range(nc):
+                for i in range(n):
+                    for m in range(width):
+                        P[s, l, n + j, m] += Cv[j, i] * P[s, l, i, m]
+                        P[s, l, n + nc + j, m] += Cx[j, i] * P[s, l, i, m]
     y = np.empty(width)
     y[width - 1] = 1.0
     G_eff = np.empty((n, nc))
@@ -467,7 +474,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                 y[n + 2 * nc + q] = a[q] + (b[q] + c[q] * tau) * tau
                 y[n + 2 * nc + n_inputs + q] = (b[q] + 2.0 * c[q] * tau) * d
                 y[n + 2 * nc + 2 * n_inputs + q] = c[q] * d * d
-            for i in range(n):
+            for i in range(n + 2 * nc):
                 acc = 0.0
                 for m in range(width):
                     acc += P[s, level, i, m] * y[m]
@@ -476,8 +483,8 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                 guess[j] = _extrapolated(forces[0, j], forces[1, j], forces[2, j], h, h1, h2)
             if single:
                 status, new_force[0], new_z[0], new_stuck[0] = _single_contact(
-                    law_ids[0], p0, normal_force[0], h, velocity[0], _row_dot(Cv, 0, xp),
-                    gain_eff[0], _row_dot(Cx, 0, xp), gain_x_eff[0], z[0], force_now[0],
+                    law_ids[0], p0, normal_force[0], h, velocity[0], xp[n],
+                    gain_eff[0], xp[n + nc], gain_x_eff[0], z[0], force_now[0],
                     guess[0], stuck[0])
             else:
                 status = _contact_forces(G_eff, gain_eff, gain_x_eff, Cv, Cx, xp, h, law_ids,
