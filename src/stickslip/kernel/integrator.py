@@ -514,6 +514,8 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     continue
                 if status != OK:
                     return status, k, record
+            if single:  # Cv·x_new as v_pred + gain·(F1 - F0): one product less on the chain
+                velocity[0] = xp[n] + gain_eff[0] * (new_force[0] - forces[0, 0])
             for j in range(nc):
                 forces[2, j] = forces[1, j]
                 forces[1, j] = forces[0, j]
@@ -523,8 +525,9 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                 stuck[j] = new_stuck[j]
             for i in range(n):
                 x[i] = x_new[i]
-            for j in range(nc):
-                velocity[j] = _row_dot(Cv, j, x)
+            if not single:  # the other contacts' forces move each contact's velocity too
+                for j in range(nc):
+                    velocity[j] = _row_dot(Cv, j, x)
             h2 = h1
             h1 = h
             position += size
