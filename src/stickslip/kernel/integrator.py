@@ -290,32 +290,31 @@ COARSEN_BELOW = 0.1
 
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True, inline="always")
-def _extrapolated(f0, f1, f2, h, h1, h2):
-    """Quadratic extrapolation to +h of the forces f0, f1, f2 at 0, -h1, -h1-h2 (a node with a
-    zero step is missing: linear, then constant)."""
+def _extrapolation_weights(h, h1, h2):
+    """Weights of the forces at 0, -h1, -h1-h2 in their quadratic extrapolation to +h (a node
+    with a zero step is missing: linear, then constant)."""
     if h1 <= 0.0:
-        return f0
+        return 1.0, 0.0, 0.0
     if h2 <= 0.0:
-        return f0 + (f0 - f1) * h / h1
+        return 1.0 + h / h1, -h / h1, 0.0
     h12 = h1 + h2
-    return (f0 * (h + h1) * (h + h12) / (h1 * h12) - f1 * h * (h + h12) / (h1 * h2)
-            + f2 * h * (h + h1) / (h12 * h2))
+    return (h + h1) * (h + h12) / (h1 * h12), -h * (h + h12) / (h1 * h2), h * (h + h1) / (h12 * h2)
 
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True, inline="always")
-def _hold_defect(law, f_new, f0, f1, h, h1):
+def _hold_defect(law, f_new, f0, f1, ratio, older):
     """The coefficient of a contact's hold-error column (compile.discretise_levels' Γerr): the
     departure of the force from the hold over the step just taken (F0 at 0 -> F_new at h).
 
     A force held linear (bristle laws) departs from its chord by F''·s(s - h)/2: the coefficient
     is F''h²/2 with F'' the second divided difference through the end values at -h1, 0, h. A
     force held constant at its end value (Coulomb, normal contact, end stop) departs from it by
-    F'·(s - h): the coefficient is the force's change over the step."""
+    F'·(s - h): the coefficient is the force's change over the step. With ``ratio`` = h/(h + h1)
+    and ``older`` = h²/(h1·(h + h1)) (0 without history: no curvature to measure yet) that is
+    (F_new - F0)·ratio - (F0 - F1)·older."""
     if law == COULOMB or law == NORMAL_CONTACT or law == END_STOP:
         return f_new - f0
-    if h1 <= 0.0:  # no history (a run from rest): no curvature to measure yet
-        return 0.0
-    return ((f_new - f0) / h - (f0 - f1) / h1) * h * h / (h + h1)
+    return (f_new - f0) * ratio - (f0 - f1) * older
 
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
@@ -424,6 +423,8 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     y = np.empty(width)
     y[width - 1] = 1.0
     G_eff = np.empty((n, nc))
+    held_set, held_level, held_h1, held_h2 = -1, -1, -1.0, -1.0
+    ratio = older = w0 = w1 = w2 = 0.0
     gain_eff = np.empty(nc)
     gain_x_eff = np.empty(nc)
     for j in range(nc):
@@ -454,17 +455,21 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
             # through the last two step ends and the new one, i.e. the linear hold plus
             # Γerr·D(F1) with D linear in F1 (_hold_defect): weight r = h/(h + h1) on F1 - F0,
             # the older change F0 - F-1 known. Solved implicitly with the contact.
-            ratio = 0.0
-            older = 0.0
-            if controlled and h1 > 0.0:
-                ratio = h / (h + h1)
-                older = h * h / (h1 * (h + h1))
-            for j in range(nc):
-                w = ratio * smooth[j]
-                gain_eff[j] = gains[s, level, j] + w * gains_err[s, level, j]
-                gain_x_eff[j] = gains_x[s, level, j] + w * gains_x_err[s, level, j]
-                for i in range(n):
-                    G_eff[i, j] = G_hold[s, level, i, j] + w * G_err[s, level, i, j]
+            if s != held_set or level != held_level or h1 != held_h1 or h2 != held_h2:
+                # The step's coefficients, recomputed only where the steps change (1-2 %)
+                held_set, held_level, held_h1, held_h2 = s, level, h1, h2
+                ratio = 0.0
+                older = 0.0
+                if controlled and h1 > 0.0:
+                    ratio = h / (h + h1)
+                    older = h * h / (h1 * (h + h1))
+                w0, w1, w2 = _extrapolation_weights(h, h1, h2)
+                for j in range(nc):
+                    w = ratio * smooth[j]
+                    gain_eff[j] = gains[s, level, j] + w * gains_err[s, level, j]
+                    gain_x_eff[j] = gains_x[s, level, j] + w * gains_x_err[s, level, j]
+                    for i in range(n):
+                        G_eff[i, j] = G_hold[s, level, i, j] + w * G_err[s, level, i, j]
             for i in range(n):
                 y[i] = x[i]
             for j in range(nc):
@@ -480,7 +485,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     acc += P[s, level, i, m] * y[m]
                 xp[i] = acc
             for j in range(nc):
-                guess[j] = _extrapolated(forces[0, j], forces[1, j], forces[2, j], h, h1, h2)
+                guess[j] = w0 * forces[0, j] + w1 * forces[1, j] + w2 * forces[2, j]
             if single:
                 status, new_force[0], new_z[0], new_stuck[0] = _single_contact(
                     law_ids[0], p0, normal_force[0], h, velocity[0], xp[n],
@@ -494,7 +499,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
             if status == OK:
                 for j in range(nc):
                     defect[j] = _hold_defect(law_ids[j], new_force[j], forces[0, j],
-                                             forces[1, j], h, h1) if controlled else 0.0
+                                             forces[1, j], ratio, older) if controlled else 0.0
                 for i in range(n):
                     acc = xp[i]
                     estimate = 0.0
