@@ -55,6 +55,19 @@ def test_noise_with_a_housing_frf(capsys, tmp_path):
     assert code == 0 and json.loads(out)["housing"] == "measured"
 
 
+def test_noise_on_a_shipped_housing_by_name(capsys):
+    # Fig.6.13 on the bench it was heard on, without a path into the installed package
+    code, out, _ = run(capsys, "noise", "--preset", "SPA-noise", "--signal", "x2,qst2",
+                       "--frequency", "800Hz", "--calibrate", "80dBA:x2@800Hz", "--housing",
+                       "SPA-noise-bench", "--json")
+    rows = json.loads(out)
+    assert code == 0 and {row["housing"] for row in rows} == {"radiating"}
+    levels = {row["signal"]["type"]: row["dba"] for row in rows}
+    assert levels["x2"] == pytest.approx(80.0) and abs(levels["qst2"] - 61.0) <= 4.0
+    code, _, err = run(capsys, "noise", *FAST, "--housing", "SPA-noise-benchh")
+    assert code == 2 and err.count("\n") == 1 and "SPA-noise, SPA-noise-bench" in err
+
+
 def test_signals_compare_json(capsys, tmp_path):
     tradeoff, fft = tmp_path / "tradeoff.png", tmp_path / "fft.png"
     code, out, err = run(capsys, "signals", "compare", "--preset", "SPA35XS", "--frequency",

@@ -174,17 +174,25 @@ def largest_level_difference(louder, quieter, dynamic_range: float = 100.0) -> f
         return float(20 * np.log10(np.max(a[shown] / b[shown])))
 
 
+def _shipped_folder():
+    from importlib import resources
+
+    return resources.files("stickslip") / "data"
+
+
+def preset_housing_names() -> list[str]:
+    """Names of the shipped housings (``data/housing-<name>.toml``)."""
+    return sorted(entry.name[len("housing-"):-len(".toml")] for entry in _shipped_folder().iterdir()
+                  if entry.name.startswith("housing-") and entry.name.endswith(".toml"))
+
+
 def preset_housing(name: str) -> RadiatingHousing:
     """The shipped housing of preset ``name`` (``data/housing-<name>.toml``): ``SPA-noise``, the
     housing of Fig.6.5/6.10, and ``SPA-noise-bench``, the Fig.6.12 bench of Fig.6.13."""
-    from importlib import resources
-
     from .errors import unknown_name
     from .noise import load_housing
 
-    folder = resources.files("stickslip") / "data"
-    names = sorted(entry.name[len("housing-"):-len(".toml")] for entry in folder.iterdir()
-                   if entry.name.startswith("housing-") and entry.name.endswith(".toml"))
+    names = preset_housing_names()
     if name not in names:
         raise unknown_name("preset housing", name, names)
-    return load_housing(str(folder / f"housing-{name}.toml"))
+    return load_housing(str(_shipped_folder() / f"housing-{name}.toml"))

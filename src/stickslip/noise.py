@@ -297,14 +297,20 @@ def _read_radiating_housing(path, content):
 
 def load_housing(path):
     """A housing model from a file: a measured FRF (.csv) or a list of modes (.toml; with
-    ``mass`` and ``radius`` a radiating housing)."""
+    ``mass`` and ``radius`` a radiating housing); or the name of a shipped housing
+    (:func:`stickslip.housing.preset_housing`, e.g. ``SPA-noise-bench``)."""
+    from .housing import preset_housing, preset_housing_names
+
+    if isinstance(path, str) and path in preset_housing_names():
+        return preset_housing(path)
     suffix = Path(path).suffix.lower()
     if suffix == ".csv":
         return read_housing_frf(path)
     if suffix == ".toml":
         return read_housing_modes(path)
-    raise FileFormatError(f"{path}: a housing is a .csv FRF or a .toml list of modes, "
-                          f"got {suffix or 'no suffix'!r}")
+    raise FileFormatError(f"{path}: a housing is a .csv FRF, a .toml list of modes or a shipped "
+                          f"housing ({', '.join(preset_housing_names())}), got "
+                          f"{suffix or 'no suffix'!r}")
 
 
 # -- calibration -------------------------------------------------------------------------------

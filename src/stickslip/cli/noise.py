@@ -33,12 +33,13 @@ def register(subparsers) -> None:
 def add_noise_options(parser) -> None:
     """--housing, --distance, --calibrate, --friction-path, --periods (shared with ``signals``)."""
     group = parser.add_argument_group("noise")
-    group.add_argument("--housing", metavar="FILE",
+    group.add_argument("--housing", metavar="FILE|NAME",
                        help="housing model: a measured FRF (.csv: frequency, magnitude or "
                             "magnitude[dB]) or modes (.toml: [[mode]] frequency, quality, gain; "
                             "with mass and radius a radiating housing, [[mode]] modal_mass, "
-                            "order, docs/noise.md); default a small rigid radiator, pressure ∝ "
-                            "dF/dt")
+                            "order, docs/noise.md), or a shipped one: SPA-noise (the housing "
+                            "of Fig.6.5/6.10), SPA-noise-bench (the bench of Fig.6.13); "
+                            "default a small rigid radiator, pressure ∝ dF/dt")
     group.add_argument("--distance", default="0.3m", help="microphone distance (default 0.3m)")
     group.add_argument("--calibrate", metavar="LEVEL:SIGNAL@F",
                        help='one measured level, e.g. "80dBA:x2@1kHz" (at 30 cm; '
