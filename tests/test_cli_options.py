@@ -516,3 +516,28 @@ def test_grid_size_follows_the_grid_limit_of_the_environment(monkeypatch):
     assert options.read_grid("1kHz:2kHz:10", "frequency", "--frequencies").size == 10
     monkeypatch.setenv(GRID_POINTS.variable, "2e6")
     assert options.read_grid("1Hz:2Hz:1500000", "frequency", "--frequencies").size == 1_500_000
+
+
+def test_periods_is_one_option_with_one_error(capsys, tmp_path):
+    """--periods counts what each command runs (its help), with one parser and one message;
+    each command refuses fewer periods than it needs before anything runs."""
+    minimums = {("simulate",): 1, ("capacity",): 1, ("loadcurve",): 2, ("noise",): 1,
+                ("signals", "compare"): 1, ("signals", "optimise"): 1}
+    for command, minimum in minimums.items():
+        periods = option(command, "--periods")
+        assert periods.type is int and periods.metavar == "N"
+        err = _one_line_error(capsys, command, tmp_path, "--periods", str(minimum - 1))
+        assert f"--periods must be >= {minimum}, got {minimum - 1}" in err, command
+        assert not any(tmp_path.iterdir()), command
+
+
+def test_signals_compare_analyses_the_periods_asked(monkeypatch, capsys, tmp_path):
+    from stickslip import noise
+
+    asked = []
+    estimate = noise.relative_estimate
+    monkeypatch.setattr(noise, "relative_estimate",
+                        lambda motor, **kw: asked.append(kw["periods"]) or estimate(motor, **kw))
+    code, out, _ = run(capsys, *argv(("signals", "compare"), tmp_path))
+    assert code == 0 and asked == [2]
+    assert "      -      - " in out  # --no-forces: no force is shown, not NaN

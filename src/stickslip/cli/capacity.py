@@ -7,10 +7,9 @@ from __future__ import annotations
 
 import math
 
-from ..errors import ConfigError
 from ..units import linspace_spec, quantity
 from .common import print_json
-from .options import add_motor_options, load_motor_from
+from .options import add_motor_options, add_periods_option, load_motor_from, periods
 
 
 def register(subparsers) -> None:
@@ -28,7 +27,7 @@ def register(subparsers) -> None:
                         help="mounting angle from horizontal for gravity (default 90deg: lifting)")
     parser.add_argument("--loads", metavar="START:STOP:N",
                         help="loads to try, N or kg (default: 9 up to μs·F_N, then bisection)")
-    parser.add_argument("--periods", type=int, default=20, help="drive periods per run (20)")
+    add_periods_option(parser, "drive periods per run (default 20)", default=20)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(handler=run)
 
@@ -36,8 +35,7 @@ def register(subparsers) -> None:
 def run(args) -> int:
     from ..experiments.loadcurve import load_capacity
 
-    if args.periods < 1:
-        raise ConfigError(f"--periods must be >= 1, got {args.periods}")
+    periods(args)
     unit = "kg" if args.mode == "gravity" else "N"
     loads = None if args.loads is None else linspace_spec(args.loads, unit, "--loads")
     angle = quantity(args.angle, "rad", "--angle")

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from ..errors import ConfigError
 from ..units import positive
 from .common import in_unit, print_json, shown
 from .options import (add_drive_options, add_motor_options, add_output_options,
-                      add_progress_option, motor_source, motor_with_drive, output_targets,
-                      progress, read_quantity, report_written,
+                      add_periods_option, add_progress_option, motor_source, motor_with_drive,
+                      output_targets, periods, progress, read_quantity, report_written,
                       warn_if_against_direction)
 
 DIRECTION_KEYS = {1: "forward", -1: "backward"}
@@ -31,8 +30,8 @@ def register(subparsers) -> None:
     add_drive_options(parser)
     parser.add_argument("--spring", help="spring stiffness, e.g. 200N/m (default: soft enough "
                                          "for the curve not to depend on it)")
-    parser.add_argument("--periods", type=int,
-                        help="drive periods against the spring (default: long enough to stall)")
+    add_periods_option(parser, "drive periods against the spring (default: long enough to "
+                               "stall)")
     add_output_options(parser)
     add_progress_option(parser)
     parser.set_defaults(handler=run)
@@ -44,8 +43,7 @@ def run(args) -> int:
 
     spring = None if args.spring is None else positive(
         read_quantity(args.spring, "stiffness", "--spring"), "--spring")
-    if args.periods is not None and args.periods < 2:
-        raise ConfigError(f"--periods must be >= 2, got {args.periods}")
+    periods(args, minimum=2)
     target = output_targets(args)["plot"]
     motor = motor_with_drive(args)
     # load_curves, one direction at a time for the progress bar

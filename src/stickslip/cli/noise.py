@@ -12,8 +12,9 @@ import math
 from ..units import bounded, positive
 from .common import print_json, shown
 from .options import (add_drive_options, add_motor_options, add_output_options,
-                      add_progress_option, drive_signals, load_motor_from, motor_source,
-                      output_targets, progress, read_quantity, report_written)
+                      add_periods_option, add_progress_option, drive_signals, load_motor_from,
+                      motor_source, output_targets, periods, progress, read_quantity,
+                      report_written)
 
 
 def register(subparsers) -> None:
@@ -46,7 +47,7 @@ def add_noise_options(parser) -> None:
                             '"80dBA@0.5m:x2@1kHz" for another distance)')
     group.add_argument("--friction-path", action="store_true",
                        help="add the friction force, the secondary path (§6.1.2)")
-    group.add_argument("--periods", type=int, help="periods analysed after settling (default 8)")
+    add_periods_option(group, "periods analysed after settling (default 8)")
 
 
 def noise_options(args) -> dict:
@@ -59,7 +60,7 @@ def noise_options(args) -> dict:
                                 "--distance", *noise.DISTANCE_RANGE, "m"),
             "calibration": None if args.calibrate is None
             else noise.Calibration.parse(args.calibrate),
-            "include_friction": args.friction_path}
+            "include_friction": args.friction_path, "periods": periods(args)}
 
 
 def checked_motors(motor, signals) -> list:
@@ -80,7 +81,7 @@ def run(args) -> int:
     motor = load_motor_from(args)
     motors = checked_motors(motor, drive_signals(motor, args))
     calibration = options["calibration"]
-    estimates = noise.noise_estimates(motors, periods=args.periods, **options,
+    estimates = noise.noise_estimates(motors, **options,
                                       progress=lambda items: progress(items, args, "noise"))
     if targets["plot"] is not None:
         noise.plot_noise(estimates, targets["plot"])

@@ -332,6 +332,19 @@ def tolerance(args) -> float | None:
         raise ConfigError(f"--{error}") from None
 
 
+# -- periods -----------------------------------------------------------------------------------
+def add_periods_option(parser, help: str, default: int | None = None) -> None:
+    """``--periods N``: how many drive periods a command runs (what they count: ``help``)."""
+    parser.add_argument("--periods", type=int, metavar="N", default=default, help=help)
+
+
+def periods(args, minimum: int = 1) -> int | None:
+    """``--periods`` checked against the ``minimum`` the command needs (None: not given)."""
+    if args.periods is not None and args.periods < minimum:
+        raise ConfigError(f"--periods must be >= {minimum}, got {args.periods}")
+    return args.periods
+
+
 # -- progress ----------------------------------------------------------------------------------
 def add_progress_option(parser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -113,7 +113,7 @@ def run_optimise(args) -> int:
     result = optimise_signals(
         motor, objectives=[name.strip() for name in args.objectives.split(",") if name.strip()], harmonics=args.harmonics,
         budget=args.budget, population=args.population, seed=args.seed, frequency=frequency,
-        max_dba=args.max_dba, periods=args.periods, store=folder / STORE,
+        max_dba=args.max_dba, store=folder / STORE,
         discard_other_store=args.overwrite, workers=processes,
         progress=show_progress(args), **options)
     written = write_outputs(result, folder, overwrite=args.overwrite)

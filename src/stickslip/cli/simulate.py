@@ -9,9 +9,10 @@ from ..structure.modal_structure import COUPLINGS, ModalStructure, load_modal_st
 from ..units import positive
 from .common import print_json, shown, write_dataset
 from .options import (DATASET_FORMATS, add_drive_options, add_motor_options, add_output_options,
+                      add_periods_option,
                       add_progress_option, add_tolerance_option, motor_source, motor_with_drive,
-                      output_targets, progress_callback, read_quantity, report_written,
-                      tolerance, warn_if_against_direction)
+                      output_targets, periods, progress_callback, read_quantity,
+                      report_written, tolerance, warn_if_against_direction)
 
 
 def register(subparsers) -> None:
@@ -21,7 +22,7 @@ def register(subparsers) -> None:
                     "report step size, mean speed, free-oscillation frequency and peak current.")
     add_motor_options(parser)
     add_drive_options(parser)
-    parser.add_argument("--periods", type=int, default=20, help="drive periods (default 20)")
+    add_periods_option(parser, "drive periods (default 20)", default=20)
     parser.add_argument("--step", help="fixed time step, e.g. 1us (default: error-controlled, "
                                        "see --tolerance)")
     add_tolerance_option(parser)
@@ -73,8 +74,7 @@ def with_contact_separation(motor, args):
 def run(args) -> int:
     from ..simulate import simulate
 
-    if args.periods < 1:
-        raise ConfigError(f"--periods must be >= 1, got {args.periods}")
+    periods(args)
     step = None if args.step is None else positive(read_quantity(args.step, "time", "--step"),
                                                    "--step")
     from ..streaming import parse_record

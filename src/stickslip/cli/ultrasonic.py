@@ -8,8 +8,9 @@ from ..errors import ConfigError
 from ..units import positive, quantity
 from .common import print_json, shown
 from .options import (add_drive_options, add_motor_options, add_output_options,
-                      add_progress_option, motor_source, motor_with_drive, output_targets,
-                      progress_callback, read_quantity, report_written)
+                      add_periods_option, add_progress_option, motor_source, motor_with_drive,
+                      output_targets, periods, progress_callback, read_quantity,
+                      report_written)
 
 
 def register(subparsers) -> None:
@@ -47,9 +48,8 @@ def register(subparsers) -> None:
     tune.add_argument("--optimise", choices=("speed", "symmetry"),
                       help="search the displacement ratio and phase on the model for the "
                            "fastest forward run or the most symmetric fast one")
-    tune.add_argument("--periods", type=int,
-                      help="simulate the tuned drive for this many periods, both directions "
-                           "(forward: the direction requested)")
+    add_periods_option(tune, "simulate the tuned drive for this many periods, both "
+                             "directions (forward: the direction requested)")
     add_output_options(tune, out=(".toml", ".json"), out_help="write the tuned signal")
     add_progress_option(tune)
     tune.set_defaults(handler=run_tune)
@@ -149,8 +149,7 @@ def run_tune(args) -> int:
     from ..simulate import simulate
 
     targets = output_targets(args)
-    if args.periods is not None and args.periods < 8:
-        raise ConfigError(f"--periods must be >= 8, got {args.periods}")
+    periods(args, minimum=8)
     if targets["plot"] is not None and args.periods is None:
         raise ConfigError("--plot draws the simulated displacements: give --periods")
     motor = motor_with_drive(args)

@@ -174,13 +174,18 @@ class SignalComparison:
         for row in self.rows:
             lines.append(
                 f"{row.label:<28} {row.speed_forward * 1e3:8.2f} {row.speed_backward * 1e3:8.2f} "
-                f"{row.force_forward:6.2f} {row.force_backward:6.2f} "
+                f"{_force_cell(row.force_forward)} {_force_cell(row.force_backward)} "
                 f"{row.peak_current * 1e3:6.0f} {row.noise.dba:16.1f} "
                 f"{row.noise.acoustic_fundamental:7.0f}")
         lines.append("thesis Fig.6.13: " + "; ".join(
             f"{p.label.split(' ')[0]} {p.dba:g} dBA, {p.speed * 1e3:g} mm/s, {p.force:g} N"
             for p in THESIS_FIG_6_13))
         return "\n".join(lines)
+
+
+def _force_cell(force: float) -> str:
+    """A blocked force [N] in the table's six columns; "-" where it was not computed."""
+    return f"{force:6.2f}" if math.isfinite(force) else f"{'-':>6}"
 
 
 def named_signals(motor: Motor, names, *, frequency: float | None = None,
@@ -223,11 +228,13 @@ def blocked_force(motor: Motor, speed: float) -> float:
 def compare_signals(motor: Motor, signals, *, frequency: float | None = None,
                     amplitude: float | None = None, calibration=None, housing=None,
                     distance: float = noise.REFERENCE_DISTANCE, include_friction: bool = False,
-                    forces: bool = True, progress=None) -> SignalComparison:
+                    periods: int | None = None, forces: bool = True,
+                    progress=None) -> SignalComparison:
     """Run each of ``signals`` (names or Signal objects) on ``motor`` and tabulate them.
 
-    ``forces=False`` skips the load curves (the expensive part; forces are then NaN).
-    ``progress``: a wrapper of the list of signals as they run (a tqdm bar).
+    ``periods``: drive periods of each noise estimate after settling (:func:`noise.estimate_noise`).
+    ``forces=False`` skips the load curves (the expensive part; forces are then NaN, "-" in the
+    table). ``progress``: a wrapper of the list of signals as they run (a tqdm bar).
     """
     drives = named_signals(motor, signals, frequency=frequency, amplitude=amplitude)
     if not drives:
@@ -239,8 +246,8 @@ def compare_signals(motor: Motor, signals, *, frequency: float | None = None,
     motors = [motor.with_drive(drive) for drive in drives]
     for candidate in motors:
         check_drive(candidate)
-    estimates = [noise.relative_estimate(m, housing=housing, include_friction=include_friction)
-                 for m in motors]
+    estimates = [noise.relative_estimate(m, housing=housing, include_friction=include_friction,
+                                         periods=periods) for m in motors]
     if calibration is not None:
         estimates = noise.calibrate(estimates, calibration)
     rows = []
