@@ -302,6 +302,15 @@ def _extrapolation_weights(h, h1, h2):
 
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True, inline="always")
+def _retry_weights(h, h1):
+    """Weights of the forces at 0, -h1 and at 2h (the end of a rejected step) in their quadratic
+    interpolation to +h, the end of its half (without a previous step: linear in 0 and 2h)."""
+    if h1 <= 0.0:
+        return 0.5, 0.0, 0.5
+    return (h + h1) / (2.0 * h1), -h * h / (h1 * (h1 + 2.0 * h)), (h + h1) / (2.0 * (h1 + 2.0 * h))
+
+
+@njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True, inline="always")
 def _hold_defect(law, f_new, f0, f1, ratio, older):
     """The coefficient of a contact's hold-error column (compile.discretise_levels' Γerr): the
     departure of the force from the hold over the step just taken (F0 at 0 -> F_new at h).
@@ -425,6 +434,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     G_eff = np.empty((n, nc))
     held_set, held_level, held_h1, held_h2 = -1, -1, -1.0, -1.0
     ratio = older = w0 = w1 = w2 = 0.0
+    retry = False  # the step is the half of a rejected one whose solve converged
     gain_eff = np.empty(nc)
     gain_x_eff = np.empty(nc)
     for j in range(nc):
@@ -484,8 +494,15 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                 for m in range(width):
                     acc += P[s, level, i, m] * y[m]
                 xp[i] = acc
-            for j in range(nc):
-                guess[j] = w0 * forces[0, j] + w1 * forces[1, j] + w2 * forces[2, j]
+            if retry:
+                # The rejected attempt's end force (at 2h) interpolated with the last two step
+                # ends: a closer start for its half than the extrapolation from them.
+                r0, r1, r2 = _retry_weights(h, h1)
+                for j in range(nc):
+                    guess[j] = r0 * forces[0, j] + r1 * forces[1, j] + r2 * new_force[j]
+            else:
+                for j in range(nc):
+                    guess[j] = w0 * forces[0, j] + w1 * forces[1, j] + w2 * forces[2, j]
             if single:
                 status, new_force[0], new_z[0], new_stuck[0] = _single_contact(
                     law_ids[0], p0, normal_force[0], h, velocity[0], xp[n],
@@ -511,6 +528,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     if not np.isfinite(acc):
                         status = NON_FINITE
                 error /= d  # per unit base step
+            retry = status == OK
             if status != OK or error > tolerance:
                 if level < finest:
                     level += 1  # halve and take it again
@@ -519,6 +537,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     continue
                 if status != OK:
                     return status, k, record
+            retry = False
             if single:  # Cv·x_new as v_pred + gain·(F1 - F0): one product less on the chain
                 velocity[0] = xp[n] + gain_eff[0] * (new_force[0] - forces[0, 0])
             for j in range(nc):
