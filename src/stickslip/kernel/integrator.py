@@ -429,7 +429,8 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     for m in range(width):
                         P[s, l, n + j, m] += Cv[j, i] * P[s, l, i, m]
                         P[s, l, n + nc + j, m] += Cx[j, i] * P[s, l, i, m]
-    y = np.empty(width)
+    y = np.empty(width)  # y[:n] is x
+    y[:n] = x
     y[width - 1] = 1.0
     G_eff = np.empty((n, nc))
     held_set, held_level, held_h1, held_h2 = -1, -1, -1.0, -1.0
@@ -480,8 +481,6 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     gain_x_eff[j] = gains_x[s, level, j] + w * gains_x_err[s, level, j]
                     for i in range(n):
                         G_eff[i, j] = G_hold[s, level, i, j] + w * G_err[s, level, i, j]
-            for i in range(n):
-                y[i] = x[i]
             for j in range(nc):
                 y[n + j] = forces[0, j]
                 y[n + nc + j] = -smooth[j] * older * (forces[0, j] - forces[1, j])
@@ -547,8 +546,9 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                 force_now[j] = new_force[j]
                 z[j] = new_z[j]
                 stuck[j] = new_stuck[j]
-            for i in range(n):
+            for i in range(n):  # y's state part is written here, not copied from x (the chain)
                 x[i] = x_new[i]
+                y[i] = x_new[i]
             if not single:  # the other contacts' forces move each contact's velocity too
                 for j in range(nc):
                     velocity[j] = _row_dot(Cv, j, x)
