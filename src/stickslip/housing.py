@@ -190,9 +190,9 @@ def preset_housing(name: str) -> RadiatingHousing:
     """The shipped housing of preset ``name`` (``data/housing-<name>.toml``): ``SPA-noise``, the
     housing of Fig.6.5/6.10, and ``SPA-noise-bench``, the Fig.6.12 bench of Fig.6.13."""
     from .errors import unknown_name
-    from .noise import load_housing
+    from .noise import read_housing_modes
 
     names = preset_housing_names()
     if name not in names:
         raise unknown_name("preset housing", name, names)
-    return load_housing(str(_shipped_folder() / f"housing-{name}.toml"))
+    return read_housing_modes(str(_shipped_folder() / f"housing-{name}.toml"))
