@@ -6,6 +6,8 @@ output times, against scipy LSODA at rtol 1e-10 sampled every 50 ns. Rows:
 
   * the error-controlled kernel at several tolerances (and the default), with its steps in
     stick and in slip and the steps its error estimate rejected,
+  * the same with the contact force held on every step (the presliding step left out,
+    compile.without_presliding: the kernel before it, the baseline of that change),
   * the fixed automatic step (simulate's default, the batch kernel's, the kernel before
     error control),
   * numbalsoda (compiled LSODA, numba cfunc right-hand side) at several rtol, if installed,
@@ -14,7 +16,8 @@ output times, against scipy LSODA at rtol 1e-10 sampled every 50 ns. Rows:
 It also measures what a linear step through the stick phases would neglect (issue 11, route
 "exact propagation while stuck"): LuGre's drift term σ0·|v|·z/g(v) integrated over the steps
 where the contact's relative velocity stays below the Stribeck velocity, over the largest
-displacement, against the 0.1 % and 0.01 % targets.
+displacement, against the 0.1 % and 0.01 % targets: why the presliding step holds the drift
+rather than dropping it.
 
 For each target accuracy (0.1 %, 0.01 %) it prints the cheapest run of each solver within it,
 the kernel's ratios against them and whether the issue's targets are met: the kernel
@@ -33,7 +36,7 @@ for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 import numpy as np  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
-from stickslip.compile import DEFAULT_TOLERANCE, compile_motor  # noqa: E402
+from stickslip.compile import DEFAULT_TOLERANCE, compile_motor, without_presliding  # noqa: E402
 from stickslip.config import load_preset  # noqa: E402
 from stickslip.friction.laws import stribeck  # noqa: E402
 from stickslip.reference import _rhs, reference_problem  # noqa: E402
@@ -50,9 +53,12 @@ SPEEDUP_NUMBALSODA, SPEEDUP_LSODA = 10.0, 200.0
 SAMPLES_PER_PERIOD = 400  # output of the ODE solvers
 
 
-def kernel_row(motor, **options):
-    """(seconds, time, x, steps in stick, steps in slip, rejected steps) of one kernel run."""
+def kernel_row(motor, presliding=True, **options):
+    """(seconds, time, x, steps in stick, steps in slip, rejected steps) of one kernel run
+    (``presliding`` False: the contact force held on every step)."""
     compiled = compile_motor(motor, PERIODS, **options)
+    if not presliding:
+        compiled.levels = without_presliding(compiled.levels)
     seconds = median_time(lambda: run_compiled(compiled), REPEATS, warm_up=True)
     dataset = to_dataset(compiled, *run_compiled(compiled))
     # The error-controlled kernel counts its rejected steps.
@@ -156,14 +162,16 @@ def main() -> None:
     def error(times, values):
         return float(np.max(np.abs(values - np.interp(times, reference_t, reference_x))) / scale)
 
-    rows = {"kernel": [], "fixed": [], "numbalsoda": [], "scipy": []}
+    rows = {"kernel": [], "force held": [], "fixed": [], "numbalsoda": [], "scipy": []}
     phases = []
     for tolerance in TOLERANCES:
-        seconds, t, x, *counts = kernel_row(motor, tolerance=tolerance)
-        label = f"kernel tol {tolerance:g}" + (" (recommended)" if tolerance == DEFAULT_TOLERANCE
-                                               else "")
-        rows["kernel"].append((label, seconds, error(t, x), t.size))
-        phases.append((label, *counts))
+        for presliding, group, name in ((True, "kernel", "kernel"),
+                                        (False, "force held", "force held")):
+            seconds, t, x, *counts = kernel_row(motor, presliding, tolerance=tolerance)
+            label = f"{name} tol {tolerance:g}" + (
+                " (recommended)" if tolerance == DEFAULT_TOLERANCE and presliding else "")
+            rows[group].append((label, seconds, error(t, x), t.size))
+            phases.append((label, *counts))
     seconds, t, x, *counts = kernel_row(motor)
     rows["fixed"].append(("fixed automatic step (default)", seconds, error(t, x), t.size))
     phases.append(("fixed automatic step (default)", *counts))
@@ -212,8 +220,8 @@ def main() -> None:
             continue
         print(f"  target kernel <= {budget * 1e3:g} ms: "
               f"{'met' if kernel[1] <= budget else 'not met'} ({kernel[1] * 1e3:.3f} ms)")
-        for name, factor in (("fixed", 1.0), ("numbalsoda", SPEEDUP_NUMBALSODA),
-                             ("scipy", SPEEDUP_LSODA)):
+        for name, factor in (("force held", 1.0), ("fixed", 1.0),
+                             ("numbalsoda", SPEEDUP_NUMBALSODA), ("scipy", SPEEDUP_LSODA)):
             other = best[name]
             if other is None:
                 print(f"  vs {name}: no run within the accuracy")

@@ -11,13 +11,15 @@ from hypothesis import strategies as st
 from stickslip import load_preset, simulate
 from stickslip.compile import (DEFAULT_TOLERANCE, MIN_STEPS_PER_PATTERN_GIVEN, automatic_step,
                                checked_tolerance, compile_motor, discretise, discretise_levels,
-                               linear_part)
+                               linear_part, presliding_part, without_presliding)
 from stickslip.config import preset_names
 from stickslip.errors import ConfigError
-from stickslip.simulate import run_compiled
+from stickslip.friction.laws import COULOMB
+from stickslip.simulate import run_compiled, to_dataset
 from stickslip.validation import REGISTRY, evaluate
 from stickslip.validation.kernel import (error_against_reference,
-                                         hold_error_column_departure, lsoda_reference, solves)
+                                         hold_error_column_departure, lsoda_reference,
+                                         presliding_pole_departure, solves)
 
 STEP_FACTORS = np.geomspace(0.05, 20.0, 50)
 
@@ -151,12 +153,63 @@ def test_default_tolerance_and_progress_count_the_base_steps():
     np.testing.assert_array_equal(x[:, column], result.dataset["moving_velocity"].values)
 
 
-@pytest.mark.parametrize("law", ["lugre", "coulomb"])
+@pytest.mark.parametrize("law", ["lugre", "coulomb", "presliding"])
 def test_hold_error_columns_are_the_response_to_the_departure_from_the_hold(law):
     # Γerr (the embedded error estimate's columns) against quadrature of the exact response to
-    # the force's departure from its hold: σ² - σ held linear (bristle laws), σ - 1 held at the
-    # end value (Coulomb).
+    # the force's departure from its hold: σ² - σ held linear (bristle laws, and the drift of
+    # the presliding part), σ - 1 held at the end value (Coulomb).
     assert hold_error_column_departure(law) < 1e-8
+
+
+def test_the_presliding_part_is_the_stuck_system_with_the_deflection_as_a_state():
+    # With no drift, z' = C_v·x: the presliding part's poles are the stuck system's and a zero.
+    assert presliding_pole_departure() < 1e-9
+    outcome = evaluate(REGISTRY["kernel-presliding-poles"])
+    assert outcome.status == "pass", outcome
+
+
+@pytest.mark.parametrize("change", ["coulomb", "two motors", "separation"])
+def test_the_presliding_step_applies_to_one_bristle_contact_at_a_constant_normal_force(change):
+    motor = load_preset("SPA35XS")
+    assert presliding_part(linear_part(motor)) is not None
+    part = linear_part(motor)
+    if change == "coulomb":
+        part.law_ids = np.array([COULOMB])
+    elif change == "two motors":
+        part.law_ids = np.repeat(part.law_ids, 2)
+    else:
+        part.normal_source = np.array([1])
+    assert presliding_part(part) is None
+
+
+def _stuck_velocity_reversals(dataset, period):
+    """Sign changes of the contact's relative velocity in the last period's stuck phases (the
+    drop at half the pattern and its slip excluded)."""
+    time = dataset["time"].values
+    relative = dataset["moving_velocity"].values - dataset["oscillating_velocity"].values
+    phase = time % period / period
+    last = time >= time[-1] - period * (1 - 1e-9)
+    stuck = last & ((phase < 0.5) | (phase > 0.65))
+    return int(np.sum(np.diff(np.sign(relative[stuck])) != 0))
+
+
+def test_the_error_controlled_kernel_does_not_ring_where_the_contact_sticks():
+    # Held on its parabola, the bristle force of the stuck contact makes the step a two-step
+    # method whose parasitic root leaves the unit circle at ωh ≈ 1.7 of the bristle mode
+    # (~53-82 kHz on SPA35XS): at a loose tolerance the force-held kernel rang there, its
+    # relative velocity changing sign from step to step. The presliding step carries that
+    # mode exactly: as few reversals as a run a hundred times tighter.
+    motor = load_preset("SPA35XS")
+    period = motor.drive.period
+    reversals = {}
+    for tolerance in (3e-4, 3e-6):
+        reversals[tolerance] = _stuck_velocity_reversals(
+            simulate(motor, 4, tolerance=tolerance).dataset, period)
+    compiled = compile_motor(motor, 4, tolerance=3e-4)
+    compiled.levels = without_presliding(compiled.levels)
+    held = _stuck_velocity_reversals(to_dataset(compiled, *run_compiled(compiled)), period)
+    assert reversals[3e-4] <= reversals[3e-6] + 4
+    assert held >= 5 * max(reversals[3e-6], 1)
 
 
 def test_the_embedded_estimate_costs_fewer_solves_than_the_fixed_step_at_a_smaller_error(

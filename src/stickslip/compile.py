@@ -19,8 +19,8 @@ from .electrical import max_frequency_at_full_voltage
 from .errors import AmplifierLimitError, ConfigError
 from .limits import STEPS, guard
 from .friction import FrictionLaw
-from .friction.laws import (COULOMB, END_STOP, N_PARAMETERS, NORMAL_CONTACT, REVERSE_NORMAL,
-                            THRUST_COUPLING)
+from .friction.laws import (COULOMB, ELASTOPLASTIC, END_STOP, LUGRE, N_PARAMETERS,
+                            NORMAL_CONTACT, REVERSE_NORMAL, THRUST_COUPLING)
 from .motor import Motor
 from .piezo import slew_corners, slew_windows
 from .threads import one_blas_thread
@@ -289,6 +289,54 @@ def discretise_levels(part: LinearPart, h_values, levels: int) -> tuple:
             E = E @ E
         per_set.append([np.stack(parts) for parts in zip(*ladder[::-1])])
     return tuple(np.ascontiguousarray(np.stack(parts)) for parts in zip(*per_set))
+
+
+def presliding_part(part: LinearPart):
+    """The linear part with a single bristle contact's presliding spring inside it, or None.
+
+    A bristle force F = σ0·z + σ1·ż + σ2·v with ż = v - w (LuGre, elastoplastic: Eq.5.2, w the
+    drift σ0|v|z/g(v)) is linear in the state [x, z] but for w: dx/dt = (A + (σ1 + σ2)·B_c·C_v)x
+    + σ0·B_c·z - σ1·B_c·w + ..., dz/dt = C_v·x - w. Exact propagation of this part carries the
+    stiff bristle mode (53 kHz on SPA35XS) for any step; only w is held. Applies to one contact
+    at a constant normal force (the kernel's one-contact path); None otherwise."""
+    if (part.law_ids.size != 1 or part.law_ids[0] not in (LUGRE, ELASTOPLASTIC)
+            or part.normal_source[0] >= 0 or part.law_params[0, THRUST_COUPLING] != 0.0):
+        return None
+    sigma0, sigma1, sigma2 = part.law_params[0, :3]
+    n = part.A.shape[0]
+    b_c, c_v = part.B_contact[:, 0], part.C_relative[0]
+    A = np.zeros((n + 1, n + 1))
+    A[:n, :n] = part.A + (sigma1 + sigma2) * np.outer(b_c, c_v)
+    A[:n, n] = sigma0 * b_c
+    A[n, :n] = c_v
+    drift = np.append(-sigma1 * b_c, -1.0)[:, None]
+    pad = (lambda column: None if column is None
+           else np.concatenate([column, np.zeros((1,) + column.shape[1:])]))
+    return dataclasses.replace(part, A=A, B_piezo=pad(part.B_piezo), B_contact=drift,
+                               b_constant=pad(part.b_constant), B_external=pad(part.B_external),
+                               C_relative=np.append(c_v, 0.0)[None, :],
+                               C_relative_position=np.append(part.C_relative_position[0],
+                                                             0.0)[None, :])
+
+
+# The presliding discretisation of a motor it does not apply to: eight empty arrays.
+_NO_PRESLIDING = tuple(np.zeros((0,) * dimensions) for dimensions in (4, 4, 4, 4, 4, 4, 3, 4))
+
+
+def discretise_presliding_levels(part: LinearPart, h_values, levels: int) -> tuple:
+    """:func:`discretise_levels` of :func:`presliding_part` (its held input the drift w), or
+    eight empty arrays where it does not apply."""
+    presliding = presliding_part(part)
+    if presliding is None:
+        return _NO_PRESLIDING
+    return discretise_levels(presliding, h_values, levels)
+
+
+def without_presliding(levels: tuple) -> tuple:
+    """A compiled motor's ``levels`` with the presliding discretisation left out: the
+    error-controlled kernel then holds the contact force on every step, as it does for several
+    contacts (what the checks of the one-contact solve compare)."""
+    return levels[:8] + _NO_PRESLIDING
 
 
 # Contact stiffness standing for a stuck Coulomb contact, per kg of the lighter body [N/m/kg].
@@ -741,7 +789,8 @@ def _compile_motor(motor: Motor, periods: int, step: float | None, start: RunSta
         command, voltage, piezo_force = command[::2], voltage[::2], piezo_force[::2]
         external = None if external is None else external[::2]
         matrices = ()
-        stacked = discretise_levels(part, grid.h_values, levels)
+        stacked = (discretise_levels(part, grid.h_values, levels)
+                   + discretise_presliding_levels(part, grid.h_values, levels))
     else:
         matrices = discretise_steps(part, grid.h_values)
         stacked = None

@@ -23,7 +23,7 @@ from numba import njit
 
 from ..friction import laws
 from ..friction.laws import (COULOMB, END_STOP, N_PARAMETERS, NORMAL_CONTACT,
-                             THRUST_COUPLING, contact_step)
+                             THRUST_COUPLING, bristle_rate, contact_step)
 from .cache import drop_stale_cache
 
 drop_stale_cache(__file__, laws.__file__)
@@ -160,6 +160,36 @@ def _single_contact(law, p, normal_force, h, v0, v_pred, gain, x_pred, gain_x, z
     return (CONTACT_DIVERGED if np.isfinite(v_pred) else NON_FINITE), f1, z1, st1
 
 
+_MAX_DRIFT_ITERATIONS = 20
+
+
+@njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True, inline="always")
+def _drift_solve(law, p, normal_force, w0, guess, v_pred, gain_v, z_pred, gain_z):
+    """The presliding step's contact solve: the end drift w1 = rate(z1, v1)·z1 (Eq.5.2's
+    σ0|v|z/g(v)) with v1 and z1 linear in w1 (v_pred + gain_v·(w1 - w0), z_pred +
+    gain_z·(w1 - w0)). Newton from ``guess`` to a thousandth of the Stribeck velocity, the last
+    correction applied to v1 and z1 on the linearisation. Returns (converged, w1, v1, z1, rate1).
+    """
+    w = guess
+    tolerance = 1e-3 * p[5]
+    v = v_pred
+    z = z_pred
+    rate = 0.0
+    for _ in range(_MAX_DRIFT_ITERATIONS):
+        v = v_pred + gain_v * (w - w0)
+        z = z_pred + gain_z * (w - w0)
+        rate, rate_slope = bristle_rate(law, p, normal_force, z, v)
+        residual = w - rate * z
+        derivative = 1.0 - rate_slope * gain_v * z - rate * gain_z
+        if not derivative > 0.1:  # the drift is not slow over this step: the step is halved
+            return False, w, v, z, rate
+        step = -residual / derivative
+        w += step
+        if abs(step) <= tolerance:
+            return True, w, v + gain_v * step, z + gain_z * step, rate
+    return False, w, v, z, rate
+
+
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
 def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, piezo, x0,
          law_ids, params, normal_force, normal_source, stride, x_out, force_out, z_out,
@@ -278,9 +308,14 @@ def _run(step_set, n_steps, h_values, Phi, Gp0, Gp1, Gc0, G_hold, Ge, Cv, Cx, pi
 
 # Rows of the contact state the error-controlled kernel keeps beyond the four of ``_run``: the
 # two previous step lengths (the force extrapolation's and the error estimate's nodes) and the
-# level last used.
-STEP_PREVIOUS, STEP_OLDER, LEVEL = 4, 5, 6
-CONTACT_STATE_ROWS = 7
+# level last used; the bristle drift w at the last two step ends (the presliding step's hold).
+STEP_PREVIOUS, STEP_OLDER, LEVEL, DRIFT, DRIFT_PREVIOUS = 4, 5, 6, 7, 8
+CONTACT_STATE_ROWS = 9
+# The presliding step (compile.presliding_part: the bristle spring inside the linear part, only
+# the drift w = rate·z held) is taken where the drift is slow over the step, rate·h below this
+# at both ends; elsewhere the bristle force is held, and the bristle update relaxes z exactly
+# over a slip's fast drift. 0.1, 0.5 and 2 took about as many solves on SPA35XS.
+PRESLIDING_RATE_STEP = 0.5
 BUFFER_FULL = 3
 # An error estimate (per unit base step, O(h²)) below this fraction of the tolerance lets the
 # next step double: the doubled one then stays within the tolerance (4x the estimate) with a
@@ -327,8 +362,9 @@ def _hold_defect(law, f_new, f0, f1, ratio, older):
 
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
-def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, Ge, G_err, Cv,
-                Cx, inputs, x0, law_ids, params, normal_force, normal_source, weights, tolerance,
+def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, Ge, G_err,
+                Phi_k, Gp0_k, Gp1_k, Gp2_k, Gw0, Gw_hold, Ge_k, Gw_err, Cv, Cx, inputs, x0,
+                law_ids, params, normal_force, normal_source, weights, tolerance,
                 record_substeps, stride, period_steps, t_out, x_out, force_out, z_out,
                 contact_state, stuck_state, x_end, done):
     """Integrate the base steps of ``step_set``, each in substeps of 2^-l of it (l < levels).
@@ -432,6 +468,48 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     y = np.empty(width)  # y[:n] is x
     y[:n] = x
     y[width - 1] = 1.0
+    # The presliding step (compile.presliding_part): the state [x, z] propagated with the bristle
+    # spring inside, the drift w held (linear, under error control its parabola); its product
+    # P_k·y_k with y_k = [x, z, w0, older drift term, input terms, 1], one more row for C_v.
+    presliding = controlled and single and Phi_k.shape[0] > 0
+    nk = n + 1
+    width_k = nk + 2 + 3 * n_inputs + 1
+    P_k = np.zeros((h_values.size if presliding else 0, levels, nk + 1, width_k))
+    drift_gain = np.zeros((P_k.shape[0], levels))
+    drift_gain_err = np.zeros((P_k.shape[0], levels))
+    for s in range(P_k.shape[0]):
+        for l in range(levels):
+            for i in range(nk):
+                for m in range(nk):
+                    P_k[s, l, i, m] = Phi_k[s, l, i, m]
+                P_k[s, l, i, nk] = Gw0[s, l, i, 0]
+                P_k[s, l, i, nk + 1] = Gw_err[s, l, i, 0]
+                for q in range(n_inputs):
+                    P_k[s, l, i, nk + 2 + q] = Gp0_k[s, l, i, q]
+                    P_k[s, l, i, nk + 2 + n_inputs + q] = Gp1_k[s, l, i, q]
+                    P_k[s, l, i, nk + 2 + 2 * n_inputs + q] = Gp2_k[s, l, i, q]
+                P_k[s, l, i, width_k - 1] = Ge_k[s, l, i]
+            for i in range(n):
+                drift_gain[s, l] += Cv[0, i] * Gw_hold[s, l, i, 0]
+                drift_gain_err[s, l] += Cv[0, i] * Gw_err[s, l, i, 0]
+                for m in range(width_k):
+                    P_k[s, l, nk, m] += Cv[0, i] * P_k[s, l, i, m]
+    y_k = np.zeros(width_k)
+    y_k[width_k - 1] = 1.0
+    G_drift = np.empty(nk)
+    drift_gain_eff = 0.0
+    # The drift at the last two step ends and its rate (contact_state rows DRIFT...; from the
+    # bristle state where the run has no step history).
+    drift = contact_state[DRIFT, 0] if nc > 0 else 0.0
+    drift_previous = contact_state[DRIFT_PREVIOUS, 0] if nc > 0 else 0.0
+    drift_rate = 0.0
+    use_presliding = converged = False
+    hold_force = False  # this substep holds the force (a presliding attempt handed it back)
+    drift_new = v_new = z_new = rate_new = 0.0
+    if presliding:
+        drift_rate = bristle_rate(law_ids[0], p0, normal_force[0], z[0], _row_dot(Cv, 0, x))[0]
+        if h1 <= 0.0:
+            drift = drift_previous = drift_rate * z[0]
     G_eff = np.empty((n, nc))
     held_set, held_level, held_h1, held_h2 = -1, -1, -1.0, -1.0
     ratio = older = w0 = w1 = w2 = 0.0
@@ -481,52 +559,110 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     gain_x_eff[j] = gains_x[s, level, j] + w * gains_x_err[s, level, j]
                     for i in range(n):
                         G_eff[i, j] = G_hold[s, level, i, j] + w * G_err[s, level, i, j]
-            for j in range(nc):
-                y[n + j] = forces[0, j]
-                y[n + nc + j] = -smooth[j] * older * (forces[0, j] - forces[1, j])
-            for q in range(n_inputs):
-                y[n + 2 * nc + q] = a[q] + (b[q] + c[q] * tau) * tau
-                y[n + 2 * nc + n_inputs + q] = (b[q] + 2.0 * c[q] * tau) * d
-                y[n + 2 * nc + 2 * n_inputs + q] = c[q] * d * d
-            for i in range(n + 2 * nc):
-                acc = 0.0
-                for m in range(width):
-                    acc += P[s, level, i, m] * y[m]
-                xp[i] = acc
-            if retry:
-                # The rejected attempt's end force (at 2h) interpolated with the last two step
-                # ends: a closer start for its half than the extrapolation from them.
-                r0, r1, r2 = _retry_weights(h, h1)
-                for j in range(nc):
-                    guess[j] = r0 * forces[0, j] + r1 * forces[1, j] + r2 * new_force[j]
-            else:
-                for j in range(nc):
-                    guess[j] = w0 * forces[0, j] + w1 * forces[1, j] + w2 * forces[2, j]
-            if single:
-                status, new_force[0], new_z[0], new_stuck[0] = _single_contact(
-                    law_ids[0], p0, normal_force[0], h, velocity[0], xp[n],
-                    gain_eff[0], xp[n + nc], gain_x_eff[0], z[0], force_now[0],
-                    guess[0], stuck[0])
-            else:
-                status = _contact_forces(G_eff, gain_eff, gain_x_eff, Cv, Cx, xp, h, law_ids,
-                                         params, normal_force, normal_source, velocity, z,
-                                         force_now, guess, stuck, new_force, new_z, new_stuck)
-            error = 0.0
-            if status == OK:
-                for j in range(nc):
-                    defect[j] = _hold_defect(law_ids[j], new_force[j], forces[0, j],
-                                             forces[1, j], ratio, older) if controlled else 0.0
+                if presliding:  # the drift held on its parabola likewise
+                    drift_gain_eff = drift_gain[s, level] + ratio * drift_gain_err[s, level]
+                    for i in range(nk):
+                        G_drift[i] = Gw_hold[s, level, i, 0] + ratio * Gw_err[s, level, i, 0]
+            use_presliding = (presliding and not hold_force
+                              and drift_rate * h < PRESLIDING_RATE_STEP)
+            if use_presliding:
                 for i in range(n):
-                    acc = xp[i]
-                    estimate = 0.0
+                    y_k[i] = x[i]
+                y_k[n] = z[0]
+                y_k[nk] = drift
+                y_k[nk + 1] = -older * (drift - drift_previous)
+                for q in range(n_inputs):
+                    y_k[nk + 2 + q] = a[q] + (b[q] + c[q] * tau) * tau
+                    y_k[nk + 2 + n_inputs + q] = (b[q] + 2.0 * c[q] * tau) * d
+                    y_k[nk + 2 + 2 * n_inputs + q] = c[q] * d * d
+                for i in range(nk + 1):
+                    acc = 0.0
+                    for m in range(width_k):
+                        acc += P_k[s, level, i, m] * y_k[m]
+                    xp[i] = acc  # xp[n]: z predicted, xp[n + 1]: the relative velocity
+                drift_guess = drift
+                if h1 > 0.0:
+                    drift_guess = drift + (drift - drift_previous) * h / h1
+                converged, drift_new, v_new, z_new, rate_new = _drift_solve(
+                    law_ids[0], p0, normal_force[0], drift, drift_guess, xp[nk], drift_gain_eff,
+                    xp[n], G_drift[n])
+                if converged and (not rate_new * h < PRESLIDING_RATE_STEP
+                                  or v_new * velocity[0] < 0.0):
+                    # The drift turns fast within the step, or the relative velocity changes
+                    # sign, where w = σ0|v|z/g has a kink its hold cannot follow (the bristle
+                    # ringing shows in w rectified): the substep is taken again holding F.
+                    hold_force = True
+                    continue
+                status = OK if converged else (CONTACT_DIVERGED if np.isfinite(xp[nk])
+                                               else NON_FINITE)
+                new_force[0] = p0[0] * z_new + p0[1] * (v_new - drift_new) + p0[2] * v_new
+                new_z[0] = z_new
+                new_stuck[0] = abs(v_new) < 1e-9
+                error = 0.0
+                if status == OK:
+                    # The estimate: the larger of the drift's hold defect and the force's (the
+                    # hold this step replaces), whose curvature sees the bristle ringing the
+                    # drift shows only rectified; both through their exact response columns.
+                    drift_defect = _hold_defect(law_ids[0], drift_new, drift, drift_previous,
+                                                ratio, older)
+                    force_defect = _hold_defect(law_ids[0], new_force[0], forces[0, 0],
+                                                forces[1, 0], ratio, older)
+                    change = drift_new - drift
+                    for i in range(n):
+                        acc = xp[i] + G_drift[i] * change
+                        x_new[i] = acc
+                        error = max(error, weights[i] * abs(Gw_err[s, level, i, 0] * drift_defect),
+                                    weights[i] * abs(G_err[s, level, i, 0] * force_defect))
+                        if not np.isfinite(acc):
+                            status = NON_FINITE
+                    error /= d  # per unit base step
+            else:
+                for j in range(nc):
+                    y[n + j] = forces[0, j]
+                    y[n + nc + j] = -smooth[j] * older * (forces[0, j] - forces[1, j])
+                for q in range(n_inputs):
+                    y[n + 2 * nc + q] = a[q] + (b[q] + c[q] * tau) * tau
+                    y[n + 2 * nc + n_inputs + q] = (b[q] + 2.0 * c[q] * tau) * d
+                    y[n + 2 * nc + 2 * n_inputs + q] = c[q] * d * d
+                for i in range(n + 2 * nc):
+                    acc = 0.0
+                    for m in range(width):
+                        acc += P[s, level, i, m] * y[m]
+                    xp[i] = acc
+                if retry:
+                    # The rejected attempt's end force (at 2h) interpolated with the last two step
+                    # ends: a closer start for its half than the extrapolation from them.
+                    r0, r1, r2 = _retry_weights(h, h1)
                     for j in range(nc):
-                        acc += G_eff[i, j] * (new_force[j] - forces[0, j])
-                        estimate += G_err[s, level, i, j] * defect[j]
-                    x_new[i] = acc
-                    error = max(error, weights[i] * abs(estimate))
-                    if not np.isfinite(acc):
-                        status = NON_FINITE
-                error /= d  # per unit base step
+                        guess[j] = r0 * forces[0, j] + r1 * forces[1, j] + r2 * new_force[j]
+                else:
+                    for j in range(nc):
+                        guess[j] = w0 * forces[0, j] + w1 * forces[1, j] + w2 * forces[2, j]
+                if single:
+                    status, new_force[0], new_z[0], new_stuck[0] = _single_contact(
+                        law_ids[0], p0, normal_force[0], h, velocity[0], xp[n],
+                        gain_eff[0], xp[n + nc], gain_x_eff[0], z[0], force_now[0],
+                        guess[0], stuck[0])
+                else:
+                    status = _contact_forces(G_eff, gain_eff, gain_x_eff, Cv, Cx, xp, h, law_ids,
+                                             params, normal_force, normal_source, velocity, z,
+                                             force_now, guess, stuck, new_force, new_z, new_stuck)
+                error = 0.0
+                if status == OK:
+                    for j in range(nc):
+                        defect[j] = _hold_defect(law_ids[j], new_force[j], forces[0, j],
+                                                 forces[1, j], ratio, older) if controlled else 0.0
+                    for i in range(n):
+                        acc = xp[i]
+                        estimate = 0.0
+                        for j in range(nc):
+                            acc += G_eff[i, j] * (new_force[j] - forces[0, j])
+                            estimate += G_err[s, level, i, j] * defect[j]
+                        x_new[i] = acc
+                        error = max(error, weights[i] * abs(estimate))
+                        if not np.isfinite(acc):
+                            status = NON_FINITE
+                    error /= d  # per unit base step
             retry = status == OK
             if status != OK or error > tolerance:
                 if level < finest:
@@ -537,8 +673,18 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                 if status != OK:
                     return status, k, record
             retry = False
-            if single:  # Cv·x_new as v_pred + gain·(F1 - F0): one product less on the chain
+            if use_presliding:
+                velocity[0] = v_new
+                drift_previous = drift
+                drift = drift_new
+                drift_rate = rate_new
+            elif single:  # Cv·x_new as v_pred + gain·(F1 - F0): one product less on the chain
                 velocity[0] = xp[n] + gain_eff[0] * (new_force[0] - forces[0, 0])
+                if presliding:
+                    drift_rate = bristle_rate(law_ids[0], p0, normal_force[0], new_z[0],
+                                              velocity[0])[0]
+                    drift_previous = drift
+                    drift = drift_rate * new_z[0]
             for j in range(nc):
                 forces[2, j] = forces[1, j]
                 forces[1, j] = forces[0, j]
@@ -552,6 +698,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
             if not single:  # the other contacts' forces move each contact's velocity too
                 for j in range(nc):
                     velocity[j] = _row_dot(Cv, j, x)
+            hold_force = False
             h2 = h1
             h1 = h
             position += size
@@ -594,6 +741,9 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     contact_state[STEP_PREVIOUS] = h1
     contact_state[STEP_OLDER] = h2
     contact_state[LEVEL] = level
+    if nc > 0:
+        contact_state[DRIFT, 0] = drift
+        contact_state[DRIFT_PREVIOUS, 0] = drift_previous
     stuck_state[:] = stuck
     x_end[:] = x
     return OK, n_steps, record

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from ..compile import (DEFAULT_TOLERANCE, automatic_step, compile_motor, discretise_levels,
-                       linear_part)
+                       linear_part, presliding_part, stuck_poles, without_presliding)
 from ..friction.laws import COULOMB
 from ..kernel.integrator import integrate_levels
 from ..config import load_preset
@@ -86,15 +86,19 @@ def hold_error_column_departure(law: str = "lugre", h: float = 12.5e-6, levels: 
     """Largest |Γerr - exact| over max |exact| on SPA35XS's linear part, levels h·2^-l: the
     embedded estimate's columns (compile.discretise_levels) against quadrature of the exact
     response ∫0^h e^{A(h-s)}·B_c·w(s/h) ds to the force's departure w from its hold, σ² - σ for
-    a force held linear (``law`` "lugre"), σ - 1 for one held at its end value ("coulomb")."""
+    a force held linear (``law`` "lugre"), σ - 1 for one held at its end value ("coulomb");
+    "presliding": the drift's column of the presliding part (compile.presliding_part), held
+    linear."""
     from scipy.integrate import quad_vec
     from scipy.linalg import expm
 
     part = linear_part(load_preset("SPA35XS"))
     if law == "coulomb":
         part.law_ids = np.array([COULOMB])
+    if law == "presliding":
+        part = presliding_part(part)
     G_err = discretise_levels(part, [h], levels)[7][0]
-    departure = (lambda r: r * r - r) if law == "lugre" else (lambda r: r - 1.0)
+    departure = (lambda r: r - 1.0) if law == "coulomb" else (lambda r: r * r - r)
     worst = 0.0
     for level in range(levels):
         step = h / 2 ** level
@@ -107,10 +111,32 @@ def hold_error_column_departure(law: str = "lugre", h: float = 12.5e-6, levels: 
 
 @check("kernel-hold-error-columns", quantity="SPA35XS: largest relative departure of the error "
        "estimate's columns Γerr from the exact response to a force's departure from its hold "
-       "(linear and end-value holds, 3 levels)", source="closed form: quadrature of "
-       "∫ e^{A(h-s)} B_c w(s/h) ds", reference=0.0, unit="", abs_tol=1e-8)
+       "(linear and end-value holds, and the presliding part's drift, 3 levels)",
+       source="closed form: quadrature of ∫ e^{A(h-s)} B_c w(s/h) ds", reference=0.0, unit="",
+       abs_tol=1e-8)
 def _():
-    return max(hold_error_column_departure("lugre"), hold_error_column_departure("coulomb"))
+    return max(hold_error_column_departure(law) for law in ("lugre", "coulomb", "presliding"))
+
+
+def presliding_pole_departure(preset: str = "SPA35XS") -> float:
+    """Largest distance of the presliding part's eigenvalues (compile.presliding_part) from the
+    stuck system's poles and one at zero, over the largest pole: the bristle deflection z as a
+    state is the relative displacement up to a constant while the drift is zero."""
+    motor = load_preset(preset)
+    part = linear_part(motor)
+    expected = np.append(stuck_poles(motor, part), 0.0)
+    found = np.linalg.eigvals(presliding_part(part).A)
+    worst = max(float(np.min(np.abs(found - pole))) for pole in expected)
+    return worst / float(np.max(np.abs(expected)))
+
+
+@check("kernel-presliding-poles", quantity="SPA35XS: the presliding part's eigenvalues (the "
+       "bristle spring inside the linear part, the drift held) against the stuck system's "
+       "poles and zero, largest distance over the largest pole", source="identity: with no "
+       "drift, z' = C_v·x makes z the relative displacement up to a constant",
+       reference=0.0, unit="", abs_tol=1e-9)
+def _():
+    return presliding_pole_departure()
 
 
 def solves(compiled) -> tuple[int, int]:
@@ -160,7 +186,10 @@ def single_contact_departure(periods: int = 2) -> float:
     motor = load_preset("SPA35XS")
     worst = 0.0
     for options in ({}, {"tolerance": DEFAULT_TOLERANCE}):
-        single = run_compiled(compile_motor(motor, periods, **options))[0]
+        compiled = compile_motor(motor, periods, **options)
+        if compiled.levels is not None:  # the force held on every step, as by the sweeps
+            compiled.levels = without_presliding(compiled.levels)
+        single = run_compiled(compiled)[0]
         compiled = compile_motor(motor, periods, **options)
         params = compiled.part.law_params.copy()  # the cached linear part's stays as it is
         params[0, THRUST_COUPLING] = 1e-300
