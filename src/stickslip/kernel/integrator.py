@@ -580,6 +580,9 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     for m in range(width_k):
                         acc += P_k[s, level, i, m] * y_k[m]
                     xp[i] = acc  # xp[n]: z predicted, xp[n + 1]: the relative velocity
+                if xp[nk] * velocity[0] < 0.0:  # v changes sign even with w held: hold F
+                    hold_force = True
+                    continue
                 drift_guess = drift
                 if h1 > 0.0:
                     drift_guess = drift + (drift - drift_previous) * h / h1
