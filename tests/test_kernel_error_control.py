@@ -182,6 +182,18 @@ def test_the_presliding_step_applies_to_one_bristle_contact_at_a_constant_normal
     assert presliding_part(part) is None
 
 
+@pytest.mark.parametrize("name", ["SPA-noise", "LSPA35XS"])
+def test_the_error_falls_with_the_tolerance_on_other_one_contact_presets(name):
+    # The presliding step on two more motors of one LuGre contact (a 2.5 g bench slider at
+    # 800 Hz; the linear SPA): the error against LSODA falls with every tolerance.
+    motor = load_preset(name)
+    reference = lsoda_reference(motor, 4)
+    errors = [error_against_reference(motor, 4, reference, tolerance=t)
+              for t in (3e-4, 1e-4, 3e-5, 1e-5)]
+    assert all(later < earlier for earlier, later in zip(errors, errors[1:])), errors
+    assert errors[-1] < 1e-4
+
+
 def _stuck_velocity_reversals(dataset, period):
     """Sign changes of the contact's relative velocity in the last period's stuck phases (the
     drop at half the pattern and its slip excluded)."""
