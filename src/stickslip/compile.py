@@ -789,8 +789,10 @@ def _compile_motor(motor: Motor, periods: int, step: float | None, start: RunSta
         command, voltage, piezo_force = command[::2], voltage[::2], piezo_force[::2]
         external = None if external is None else external[::2]
         matrices = ()
-        stacked = (discretise_levels(part, grid.h_values, levels)
-                   + discretise_presliding_levels(part, grid.h_values, levels))
+        # The presliding step runs under error control only: a given step holds the force.
+        stacked = discretise_levels(part, grid.h_values, levels) + (
+            discretise_presliding_levels(part, grid.h_values, levels) if tolerance is not None
+            else _NO_PRESLIDING)
     else:
         matrices = discretise_steps(part, grid.h_values)
         stacked = None
