@@ -362,6 +362,37 @@ def _hold_defect(law, f_new, f0, f1, ratio, older):
 
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
+def _prediction_matrix(Phi, G0, G_err, Gp0, Gp1, Gp2, Ge, outputs):
+    """P = [Φ Γ0 Γerr Γp0 Γp1 Γp2 Γe] per set and level, a contiguous row for each state, then
+    one row of outputs·P for each row of ``outputs`` (a contact's relative velocity or
+    displacement): the step's prediction is P·y with y = [state, held inputs at their start
+    values, older hold terms, input terms, 1] (see _run_levels)."""
+    sets, levels, n = Phi.shape[0], Phi.shape[1], Phi.shape[2]
+    nc = G0.shape[3]
+    n_inputs = Gp0.shape[3]
+    width = n + 2 * nc + 3 * n_inputs + 1
+    P = np.zeros((sets, levels, n + outputs.shape[0], width))
+    for s in range(sets):
+        for l in range(levels):
+            for i in range(n):
+                for m in range(n):
+                    P[s, l, i, m] = Phi[s, l, i, m]
+                for j in range(nc):
+                    P[s, l, i, n + j] = G0[s, l, i, j]
+                    P[s, l, i, n + nc + j] = G_err[s, l, i, j]
+                for q in range(n_inputs):
+                    P[s, l, i, n + 2 * nc + q] = Gp0[s, l, i, q]
+                    P[s, l, i, n + 2 * nc + n_inputs + q] = Gp1[s, l, i, q]
+                    P[s, l, i, n + 2 * nc + 2 * n_inputs + q] = Gp2[s, l, i, q]
+                P[s, l, i, width - 1] = Ge[s, l, i]
+            for r in range(outputs.shape[0]):
+                for i in range(n):
+                    for m in range(width):
+                        P[s, l, n + r, m] += outputs[r, i] * P[s, l, i, m]
+    return P
+
+
+@njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
 def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, Ge, G_err,
                 Phi_k, Gp0_k, Gp1_k, Gp2_k, Gw0, Gw_hold, Ge_k, Gw_err, Cv, Cx, inputs, x0,
                 law_ids, params, normal_force, normal_source, weights, tolerance,
@@ -446,25 +477,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     # Cv·P and Cx·P: each contact's predicted relative velocity and displacement come from y
     # directly, not after xp (a shorter chain from one step's solve to the next: 3-5 %).
     width = n + 2 * nc + 3 * n_inputs + 1
-    P = np.zeros((h_values.size, levels, n + 2 * nc, width))
-    for s in range(h_values.size):
-        for l in range(levels):
-            for i in range(n):
-                for m in range(n):
-                    P[s, l, i, m] = Phi[s, l, i, m]
-                for j in range(nc):
-                    P[s, l, i, n + j] = Gc0[s, l, i, j]
-                    P[s, l, i, n + nc + j] = G_err[s, l, i, j]
-                for q in range(n_inputs):
-                    P[s, l, i, n + 2 * nc + q] = Gp0[s, l, i, q]
-                    P[s, l, i, n + 2 * nc + n_inputs + q] = Gp1[s, l, i, q]
-                    P[s, l, i, n + 2 * nc + 2 * n_inputs + q] = Gp2[s, l, i, q]
-                P[s, l, i, width - 1] = Ge[s, l, i]
-            for j in range(nc):
-                for i in range(n):
-                    for m in range(width):
-                        P[s, l, n + j, m] += Cv[j, i] * P[s, l, i, m]
-                        P[s, l, n + nc + j, m] += Cx[j, i] * P[s, l, i, m]
+    P = _prediction_matrix(Phi, Gc0, G_err, Gp0, Gp1, Gp2, Ge, np.concatenate((Cv, Cx)))
     y = np.empty(width)  # y[:n] is x
     y[:n] = x
     y[width - 1] = 1.0
@@ -474,26 +487,18 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     presliding = controlled and single and Phi_k.shape[0] > 0
     nk = n + 1
     width_k = nk + 2 + 3 * n_inputs + 1
-    P_k = np.zeros((h_values.size if presliding else 0, levels, nk + 1, width_k))
+    P_k = np.zeros((0, levels, nk + 1, width_k))
+    if presliding:
+        velocity_k = np.zeros((1, nk))  # the relative velocity's row on [x, z]
+        velocity_k[0, :n] = Cv[0]
+        P_k = _prediction_matrix(Phi_k, Gw0, Gw_err, Gp0_k, Gp1_k, Gp2_k, Ge_k, velocity_k)
     drift_gain = np.zeros((P_k.shape[0], levels))
     drift_gain_err = np.zeros((P_k.shape[0], levels))
     for s in range(P_k.shape[0]):
         for l in range(levels):
-            for i in range(nk):
-                for m in range(nk):
-                    P_k[s, l, i, m] = Phi_k[s, l, i, m]
-                P_k[s, l, i, nk] = Gw0[s, l, i, 0]
-                P_k[s, l, i, nk + 1] = Gw_err[s, l, i, 0]
-                for q in range(n_inputs):
-                    P_k[s, l, i, nk + 2 + q] = Gp0_k[s, l, i, q]
-                    P_k[s, l, i, nk + 2 + n_inputs + q] = Gp1_k[s, l, i, q]
-                    P_k[s, l, i, nk + 2 + 2 * n_inputs + q] = Gp2_k[s, l, i, q]
-                P_k[s, l, i, width_k - 1] = Ge_k[s, l, i]
             for i in range(n):
                 drift_gain[s, l] += Cv[0, i] * Gw_hold[s, l, i, 0]
                 drift_gain_err[s, l] += Cv[0, i] * Gw_err[s, l, i, 0]
-                for m in range(width_k):
-                    P_k[s, l, nk, m] += Cv[0, i] * P_k[s, l, i, m]
     y_k = np.zeros(width_k)
     y_k[width_k - 1] = 1.0
     G_drift = np.empty(nk)
