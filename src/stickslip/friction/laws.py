@@ -135,6 +135,16 @@ def bristle_rate(law, p, normal_force, z, v):
     return rate, slope
 
 
+# A bristle contact whose relative velocity ends a step below this [m/s] counts as stuck.
+STUCK_VELOCITY = 1e-9
+
+
+@njit(cache=True, inline="always")
+def bristle_friction(p, z, z_dot, v):
+    """Eq.5.2's friction force σ0·z + σ1·ż + σ2·v (LuGre, elastoplastic)."""
+    return p[0] * z + p[1] * z_dot + p[2] * v
+
+
 @njit(cache=True, inline="always")
 def bristle_force(law, p, normal_force, h, z0, v0, v1):
     """End-of-step bristle deflection z1, force, dF/dv1 and dz1/dv1 for a step with v: v0 -> v1
@@ -152,7 +162,7 @@ def bristle_force(law, p, normal_force, h, z0, v0, v1):
         return z1, p[0] * z1, p[0] * dz_dv, dz_dv
     rate_end, rate_end_slope = bristle_rate(law, p, normal_force, z1, v1)
     z_dot = v1 - rate_end * z1
-    force = p[0] * z1 + p[1] * z_dot + p[2] * v1
+    force = bristle_friction(p, z1, z_dot, v1)
     dz_dot = 1.0 - rate_end_slope * z1 - rate_end * dz_dv
     slope = p[0] * dz_dv + p[1] * dz_dot + p[2]
     return z1, force, slope, dz_dv
@@ -309,7 +319,7 @@ def contact_step(law, p, normal_force, scale, h, v0, v_pred, gain, x_pred, gain_
         return force, 0.0, v1, stuck, True
     force, z1, v1, converged = _bristle_step(law, p, normal_force, scale, h, v0, v_pred, gain,
                                              z0, force0, force_guess)
-    return force, z1, v1, abs(v1) < 1e-9, converged
+    return force, z1, v1, abs(v1) < STUCK_VELOCITY, converged
 
 
 @njit(cache=True)
@@ -319,4 +329,4 @@ def bristle_rhs(law, p, normal_force, z, v):
     z_dot = v - rate * z
     if law == DAHL:
         return z_dot, p[0] * z
-    return z_dot, p[0] * z + p[1] * z_dot + p[2] * v
+    return z_dot, bristle_friction(p, z, z_dot, v)

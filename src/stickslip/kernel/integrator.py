@@ -22,8 +22,8 @@ import numpy as np
 from numba import njit
 
 from ..friction import laws
-from ..friction.laws import (COULOMB, END_STOP, N_PARAMETERS, NORMAL_CONTACT,
-                             THRUST_COUPLING, bristle_rate, contact_step)
+from ..friction.laws import (COULOMB, END_STOP, N_PARAMETERS, NORMAL_CONTACT, STUCK_VELOCITY,
+                             THRUST_COUPLING, bristle_friction, bristle_rate, contact_step)
 from .cache import drop_stale_cache
 
 drop_stale_cache(__file__, laws.__file__)
@@ -603,9 +603,9 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     continue
                 status = OK if converged else (CONTACT_DIVERGED if np.isfinite(xp[nk])
                                                else NON_FINITE)
-                new_force[0] = p0[0] * z_new + p0[1] * (v_new - drift_new) + p0[2] * v_new
+                new_force[0] = bristle_friction(p0, z_new, v_new - drift_new, v_new)
                 new_z[0] = z_new
-                new_stuck[0] = abs(v_new) < 1e-9
+                new_stuck[0] = abs(v_new) < STUCK_VELOCITY
                 error = 0.0
                 if status == OK:
                     # The estimate: the larger of the drift's hold defect and the force's (the
