@@ -186,6 +186,11 @@ def preset_housing_names() -> list[str]:
                   if entry.name.startswith("housing-") and entry.name.endswith(".toml"))
 
 
+def shipped_housing_file(name: str) -> str:
+    """The file of the shipped housing ``name`` (one of :func:`preset_housing_names`)."""
+    return str(_shipped_folder() / f"housing-{name}.toml")
+
+
 def preset_housing(name: str) -> RadiatingHousing:
     """The shipped housing of preset ``name`` (``data/housing-<name>.toml``): ``SPA-noise``, the
     housing of Fig.6.5/6.10, and ``SPA-noise-bench``, the Fig.6.12 bench of Fig.6.13."""
@@ -195,4 +200,4 @@ def preset_housing(name: str) -> RadiatingHousing:
     names = preset_housing_names()
     if name not in names:
         raise unknown_name("preset housing", name, names)
-    return read_housing_modes(str(_shipped_folder() / f"housing-{name}.toml"))
+    return read_housing_modes(shipped_housing_file(name))

@@ -299,10 +299,10 @@ def load_housing(path):
     """A housing model from a file: a measured FRF (.csv) or a list of modes (.toml; with
     ``mass`` and ``radius`` a radiating housing); or the name of a shipped housing
     (:func:`stickslip.housing.preset_housing`, e.g. ``SPA-noise-bench``)."""
-    from .housing import preset_housing, preset_housing_names
+    from .housing import preset_housing_names, shipped_housing_file
 
-    if isinstance(path, str) and path in preset_housing_names():
-        return preset_housing(path)
+    if isinstance(path, str) and path in preset_housing_names():  # listed once: read it here
+        return read_housing_modes(shipped_housing_file(path))
     suffix = Path(path).suffix.lower()
     if suffix == ".csv":
         return read_housing_frf(path)
