@@ -502,6 +502,15 @@ def _segments(signal, h_target: float, corners=()) -> tuple[np.ndarray, np.ndarr
     return lengths, np.maximum(1.0, np.ceil(lengths / h_target - 1e-9))
 
 
+def segment_starts(signal, periods: int, h_target: float, corners=()) -> np.ndarray:
+    """Whether each step of :func:`time_grid` starts a segment, at a breakpoint of the signal
+    or a corner (where an input may have a kink), as uint8 flags."""
+    counts = _segments(signal, h_target, corners)[1].astype(np.int64)
+    first = np.zeros(int(counts.sum()), dtype=np.uint8)
+    first[np.cumsum(counts) - counts] = 1
+    return np.tile(first, periods)
+
+
 def planned_steps(signal, periods: int, h_target: float, corners=()) -> float:
     """Steps :func:`time_grid` will make, computed without allocating them (the resource guard
     compares it with :data:`stickslip.limits.STEPS`)."""
@@ -670,6 +679,9 @@ class CompiledMotor:
     error_weights: np.ndarray | None = None
     voltage_midpoints: np.ndarray | None = None  # the applied voltage there [V]
     record_time: np.ndarray | None = None  # [s] of the last run's records (simulate.run_compiled)
+    # (N,) uint8 under error control: the base steps that start a segment of the grid, where an
+    # input may have a kink (the kernel's hold there does not reach back across it).
+    kinks: np.ndarray | None = None
 
     @property
     def inputs(self) -> np.ndarray:
@@ -770,7 +782,8 @@ def _compile_motor(motor: Motor, periods: int, step: float | None, start: RunSta
     else:
         h_target = automatic if step is None else step
         levels = FIXED_STEP_LEVELS
-    grid = time_grid(motor.drive, periods, h_target, input_corners(motor, start_voltage))
+    corners = input_corners(motor, start_voltage)
+    grid = time_grid(motor.drive, periods, h_target, corners)
     ladder = step is not None or tolerance is not None
     # The error-controlled kernel holds the inputs quadratic over a step: it needs them at the
     # midpoints of the steps too (exact for the parabolic x² and the slew ramps).
@@ -799,7 +812,9 @@ def _compile_motor(motor: Motor, periods: int, step: float | None, start: RunSta
     return CompiledMotor(motor, part, grid, command, voltage, piezo_force, matrices, external,
                          start, stacked, inputs_midpoints,
                          float("inf") if tolerance is None else tolerance,
-                         error_weights(motor, part, h_target), voltage_midpoints)
+                         error_weights(motor, part, h_target), voltage_midpoints,
+                         kinks=(segment_starts(motor.drive, periods, h_target, corners)
+                                if tolerance is not None else None))
 
 
 def _with_midpoints(grid: TimeGrid) -> TimeGrid:

@@ -346,7 +346,17 @@ def _retry_weights(h, h1):
 
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True, inline="always")
-def _hold_defect(law, f_new, f0, f1, ratio, older):
+def _backward_slope(f0, f1, f2, h1, h2):
+    """dF/dt at the last step end from the end values at 0, -h1, -h1-h2 (the derivative of
+    their parabola; without the older node the chord's slope)."""
+    s1 = (f0 - f1) / h1
+    if h2 <= 0.0:
+        return s1
+    return s1 + h1 * (s1 - (f1 - f2) / h2) / (h1 + h2)
+
+
+@njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True, inline="always")
+def _hold_defect(law, f_new, f0, ratio, history):
     """The coefficient of a contact's hold-error column (compile.discretise_levels' Γerr): the
     departure of the force from the hold over the step just taken (F0 at 0 -> F_new at h).
 
@@ -355,10 +365,12 @@ def _hold_defect(law, f_new, f0, f1, ratio, older):
     force held constant at its end value (Coulomb, normal contact, end stop) departs from it by
     F'·(s - h): the coefficient is the force's change over the step. With ``ratio`` = h/(h + h1)
     and ``older`` = h²/(h1·(h + h1)) (0 without history: no curvature to measure yet) that is
-    (F_new - F0)·ratio - (F0 - F1)·older."""
+    (F_new - F0)·ratio - history with ``history`` = (F0 - F1)·older. On the first substep after
+    an input corner the parabola is the one through F0 and F_new with the slope F'(0) of the
+    forces before it (:func:`_backward_slope`): ``ratio`` 1 and ``history`` h·F'(0)."""
     if law == COULOMB or law == NORMAL_CONTACT or law == END_STOP:
         return f_new - f0
-    return (f_new - f0) * ratio - (f0 - f1) * older
+    return (f_new - f0) * ratio - history
 
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
@@ -397,7 +409,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                 Phi_k, Gp0_k, Gp1_k, Gp2_k, Gw0, Gw_hold, Ge_k, Gw_err, Cv, Cx, inputs, x0,
                 law_ids, params, normal_force, normal_source, weights, tolerance,
                 record_substeps, stride, period_steps, t_out, x_out, force_out, z_out,
-                contact_state, stuck_state, x_end, done):
+                contact_state, stuck_state, x_end, done, kinks):
     """Integrate the base steps of ``step_set``, each in substeps of 2^-l of it (l < levels).
 
     Error control (``tolerance`` finite), an embedded estimate at no extra solve: the step's
@@ -413,7 +425,12 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     transitions. ``tolerance`` inf: single substeps at the level-0 step, halved only where the
     contact solve does not converge (as is any substep, down to the finest level). The inputs
     are held quadratic over a base step through their samples at its start, middle and end
-    (``inputs`` rows 2k, 2k+1, 2k+2). ``record_substeps``: store every ``stride``-th substep and
+    (``inputs`` rows 2k, 2k+1, 2k+2). ``kinks[k]`` != 0: base step k starts where an input may
+    have a kink (a breakpoint of the drive, a slew corner). The contact force then keeps its
+    slope there, but its curvature jumps with the input's slope: a parabola through the force
+    before the corner would see only h/(h + h1) of the new curvature, in its hold and in the
+    estimate. The first substep after a corner therefore holds the force (and the drift) on the
+    parabola through its two ends with the slope the forces before the corner give at it. ``record_substeps``: store every ``stride``-th substep and
     each end of ``period_steps`` base steps; else every ``stride``-th base step's end.
     ``done[0]``: the base steps done (progress); ``done[1]``, where ``done`` has it: the
     substeps rejected by the error estimate or a contact solve that did not converge.
@@ -451,6 +468,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     new_stuck = np.ones(nc, dtype=np.bool_)
     guess = np.zeros(nc)
     defect = np.zeros(nc)
+    history = np.zeros(nc)
     a = np.empty(n_inputs)
     b = np.empty(n_inputs)
     c = np.empty(n_inputs)
@@ -516,7 +534,8 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
         if h1 <= 0.0:
             drift = drift_previous = drift_rate * z[0]
     G_eff = np.empty((n, nc))
-    held_set, held_level, held_h1, held_h2 = -1, -1, -1.0, -1.0
+    held_set, held_level, held_h1, held_h2, held_corner = -1, -1, -1.0, -1.0, False
+    drift_history = 0.0
     ratio = older = w0 = w1 = w2 = 0.0
     retry = False  # the step is the half of a rejected one whose solve converged
     gain_eff = np.empty(nc)
@@ -545,16 +564,20 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
             tau = position / units
             d = size / units
             h = H / (1 << level)
+            at_corner = controlled and kinks[k] != 0 and position == 0 and h1 > 0.0
             # Under error control a force held linear gets a third-order hold: its parabola
             # through the last two step ends and the new one, i.e. the linear hold plus
             # Γerr·D(F1) with D linear in F1 (_hold_defect): weight r = h/(h + h1) on F1 - F0,
             # the older change F0 - F-1 known. Solved implicitly with the contact.
-            if s != held_set or level != held_level or h1 != held_h1 or h2 != held_h2:
+            if (s != held_set or level != held_level or h1 != held_h1 or h2 != held_h2
+                    or at_corner != held_corner):
                 # The step's coefficients, recomputed only where the steps change (1-2 %)
-                held_set, held_level, held_h1, held_h2 = s, level, h1, h2
+                held_set, held_level, held_h1, held_h2, held_corner = s, level, h1, h2, at_corner
                 ratio = 0.0
                 older = 0.0
-                if controlled and h1 > 0.0:
+                if at_corner:
+                    ratio = 1.0
+                elif controlled and h1 > 0.0:
                     ratio = h / (h + h1)
                     older = h * h / (h1 * (h + h1))
                 w0, w1, w2 = _extrapolation_weights(h, h1, h2)
@@ -568,6 +591,17 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     drift_gain_eff = drift_gain[s, level] + ratio * drift_gain_err[s, level]
                     for i in range(nk):
                         G_drift[i] = Gw_hold[s, level, i, 0] + ratio * Gw_err[s, level, i, 0]
+            # The hold's known part: the older change, or after an input corner h·F'(0) (the
+            # drift's slope from its last two values, the only ones kept).
+            if at_corner:
+                for j in range(nc):
+                    history[j] = h * _backward_slope(forces[0, j], forces[1, j], forces[2, j],
+                                                     h1, h2)
+                drift_history = h * (drift - drift_previous) / h1
+            else:
+                for j in range(nc):
+                    history[j] = older * (forces[0, j] - forces[1, j])
+                drift_history = older * (drift - drift_previous)
             use_presliding = (presliding and not hold_force
                               and drift_rate * h < PRESLIDING_RATE_STEP)
             if use_presliding:
@@ -575,7 +609,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     y_k[i] = x[i]
                 y_k[n] = z[0]
                 y_k[nk] = drift
-                y_k[nk + 1] = -older * (drift - drift_previous)
+                y_k[nk + 1] = -drift_history
                 for q in range(n_inputs):
                     y_k[nk + 2 + q] = a[q] + (b[q] + c[q] * tau) * tau
                     y_k[nk + 2 + n_inputs + q] = (b[q] + 2.0 * c[q] * tau) * d
@@ -611,10 +645,10 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     # The estimate: the larger of the drift's hold defect and the force's (the
                     # hold this step replaces), whose curvature sees the bristle ringing the
                     # drift shows only rectified; both through their exact response columns.
-                    drift_defect = _hold_defect(law_ids[0], drift_new, drift, drift_previous,
-                                                ratio, older)
-                    force_defect = _hold_defect(law_ids[0], new_force[0], forces[0, 0],
-                                                forces[1, 0], ratio, older)
+                    drift_defect = _hold_defect(law_ids[0], drift_new, drift, ratio,
+                                                drift_history)
+                    force_defect = _hold_defect(law_ids[0], new_force[0], forces[0, 0], ratio,
+                                                history[0])
                     change = drift_new - drift
                     for i in range(n):
                         acc = xp[i] + G_drift[i] * change
@@ -627,7 +661,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
             else:
                 for j in range(nc):
                     y[n + j] = forces[0, j]
-                    y[n + nc + j] = -smooth[j] * older * (forces[0, j] - forces[1, j])
+                    y[n + nc + j] = -smooth[j] * history[j]
                 for q in range(n_inputs):
                     y[n + 2 * nc + q] = a[q] + (b[q] + c[q] * tau) * tau
                     y[n + 2 * nc + n_inputs + q] = (b[q] + 2.0 * c[q] * tau) * d
@@ -658,8 +692,8 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                 error = 0.0
                 if status == OK:
                     for j in range(nc):
-                        defect[j] = _hold_defect(law_ids[j], new_force[j], forces[0, j],
-                                                 forces[1, j], ratio, older) if controlled else 0.0
+                        defect[j] = _hold_defect(law_ids[j], new_force[j], forces[0, j], ratio,
+                                                 history[j]) if controlled else 0.0
                     for i in range(n):
                         acc = xp[i]
                         estimate = 0.0
@@ -759,13 +793,15 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
 
 def integrate_levels(step_set, h_values, base_time, levels, inputs, x0, Cv, Cx, law_ids, params,
                      normal_force, normal_source, weights, tolerance, stride=1,
-                     record_substeps=True, period_steps=1, done=None, contact_state=None):
+                     record_substeps=True, period_steps=1, done=None, contact_state=None,
+                     kinks=None):
     """Integrate one compiled motor with the error-controlled kernel (see :func:`_run_levels`).
 
     ``levels``: the stacked (Φ, Γp0, Γp1, Γp2, Γc0, Γc_hold, Γe, Γerr) of
     :func:`stickslip.compile.discretise_levels`; ``inputs`` (2·steps + 1, inputs): the driving
     inputs at the base steps' ends and midpoints; ``tolerance`` inf: no error control (a given
-    step, halved only where the contact solve does not converge). Returns
+    step, halved only where the contact solve does not converge); ``kinks`` (steps,) the base
+    steps that start at an input corner (compile.segment_starts; None: none). Returns
     (t, x, force, z, status, failed_step, contact_state) with the records' times ``t``.
     """
     n_steps = step_set.size
@@ -777,6 +813,8 @@ def integrate_levels(step_set, h_values, base_time, levels, inputs, x0, Cv, Cx, 
     forces[:given.shape[0]] = given  # a state of the fixed-step kernel has no step history
     stuck = np.array(contact_state[1], dtype=np.bool_)
     inputs = np.ascontiguousarray(np.asarray(inputs, dtype=float).reshape(2 * n_steps + 1, -1))
+    kinks = (np.zeros(n_steps, dtype=np.uint8) if kinks is None
+             else np.ascontiguousarray(kinks, dtype=np.uint8))
     capacity = (n_steps // stride + 2) if not record_substeps else 16 * (n_steps + 2) // stride
     while True:
         t_out = np.empty(capacity)
@@ -787,7 +825,8 @@ def integrate_levels(step_set, h_values, base_time, levels, inputs, x0, Cv, Cx, 
         status, step, records = _run_levels(
             step_set, h_values, base_time, *levels, Cv, Cx, inputs, x0, law_ids, params,
             normal_force, normal_source, weights, float(tolerance), record_substeps,
-            stride, period_steps, t_out, x_out, force_out, z_out, state, flags, x_end, done)
+            stride, period_steps, t_out, x_out, force_out, z_out, state, flags, x_end, done,
+            kinks)
         if status != BUFFER_FULL:
             break
         capacity *= 4  # rare: more substeps than the first guess; run again with room

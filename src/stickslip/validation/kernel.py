@@ -147,7 +147,7 @@ def solves(compiled) -> tuple[int, int]:
                                 compiled.inputs_midpoints, part.initial_state, part.C_relative,
                                 part.C_relative_position, part.law_ids, part.law_params,
                                 part.normal_force, part.normal_source, compiled.error_weights,
-                                compiled.tolerance, done=done)
+                                compiled.tolerance, done=done, kinks=compiled.kinks)
     return time.size - 1, int(done[1])
 
 
