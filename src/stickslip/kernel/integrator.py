@@ -460,7 +460,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
         # A run from rest has no force history to estimate its error from (_hold_defect): it
         # starts at the finest step and coarsens as the estimate allows.
         level = finest
-    xp = np.empty(n + 2 * nc)  # the state, then each contact's v_pred, then its x_pred
+    xp = np.zeros(n + 2 * nc)  # the state, then each contact's v_pred, then its x_pred
     x_new = np.empty(n)
     velocity = np.zeros(nc)
     new_force = np.zeros(nc)
@@ -496,6 +496,12 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     # directly, not after xp (a shorter chain from one step's solve to the next: 3-5 %).
     width = n + 2 * nc + 3 * n_inputs + 1
     P = _prediction_matrix(Phi, Gc0, G_err, Gp0, Gp1, Gp2, Ge, np.concatenate((Cv, Cx)))
+    # The rows the contact solve reads: a single contact its v_pred (and x_pred for a normal
+    # contact or a stop), several contacts only the state (_contact_forces sums their shifts).
+    predicted_rows = n
+    if single:
+        predicted_rows = n + 2 * nc if (law_ids[0] == NORMAL_CONTACT
+                                        or law_ids[0] == END_STOP) else n + nc
     y = np.empty(width)  # y[:n] is x
     y[:n] = x
     y[width - 1] = 1.0
@@ -614,14 +620,21 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     y_k[nk + 2 + q] = a[q] + (b[q] + c[q] * tau) * tau
                     y_k[nk + 2 + n_inputs + q] = (b[q] + 2.0 * c[q] * tau) * d
                     y_k[nk + 2 + 2 * n_inputs + q] = c[q] * d * d
-                for i in range(nk + 1):
+                # The relative velocity's row first: where v changes sign even with w held the
+                # substep holds F without the state's rows (465 of the 2231 presliding tries on
+                # SPA35XS at tolerance 3e-4).
+                acc = 0.0
+                for m in range(width_k):
+                    acc += P_k[s, level, nk, m] * y_k[m]
+                xp[nk] = acc
+                if acc * velocity[0] < 0.0:
+                    hold_force = True
+                    continue
+                for i in range(nk):
                     acc = 0.0
                     for m in range(width_k):
                         acc += P_k[s, level, i, m] * y_k[m]
-                    xp[i] = acc  # xp[n]: z predicted, xp[n + 1]: the relative velocity
-                if xp[nk] * velocity[0] < 0.0:  # v changes sign even with w held: hold F
-                    hold_force = True
-                    continue
+                    xp[i] = acc  # xp[n]: z predicted
                 drift_guess = drift
                 if h1 > 0.0:
                     drift_guess = drift + (drift - drift_previous) * h / h1
@@ -666,7 +679,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
                     y[n + 2 * nc + q] = a[q] + (b[q] + c[q] * tau) * tau
                     y[n + 2 * nc + n_inputs + q] = (b[q] + 2.0 * c[q] * tau) * d
                     y[n + 2 * nc + 2 * n_inputs + q] = c[q] * d * d
-                for i in range(n + 2 * nc):
+                for i in range(predicted_rows):
                     acc = 0.0
                     for m in range(width):
                         acc += P[s, level, i, m] * y[m]
