@@ -21,6 +21,7 @@ from .limits import STEPS, guard
 from .friction import FrictionLaw
 from .friction.laws import (COULOMB, ELASTOPLASTIC, END_STOP, LUGRE, N_PARAMETERS,
                             NORMAL_CONTACT, REVERSE_NORMAL, THRUST_COUPLING)
+from .kernel.integrator import prediction_matrices
 from .motor import Motor
 from .piezo import slew_corners, slew_windows
 from .threads import one_blas_thread
@@ -682,6 +683,20 @@ class CompiledMotor:
     # (N,) uint8 under error control: the base steps that start a segment of the grid, where an
     # input may have a kink (the kernel's hold there does not reach back across it).
     kinks: np.ndarray | None = None
+    # The kernel's prediction products of ``levels`` and the levels they were made from.
+    _predictions: tuple | None = dataclasses.field(default=None, repr=False)
+    _predicted_levels: tuple | None = dataclasses.field(default=None, repr=False)
+
+    @property
+    def predictions(self) -> tuple:
+        """The error-controlled kernel's prediction products of :attr:`levels`
+        (kernel.integrator.prediction_matrices), made on first use and again where ``levels``
+        was replaced (compile.without_presliding)."""
+        if self._predicted_levels is not self.levels:
+            self._predictions = prediction_matrices(self.levels, self.part.C_relative,
+                                                    self.part.C_relative_position)
+            self._predicted_levels = self.levels
+        return self._predictions
 
     @property
     def inputs(self) -> np.ndarray:

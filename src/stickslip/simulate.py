@@ -161,7 +161,8 @@ def run_compiled(compiled: CompiledMotor, output_every: int = 1, progress=None,
                          part.C_relative_position, part.law_ids, part.law_params,
                          part.normal_force, part.normal_source, compiled.error_weights,
                          compiled.tolerance, output_every, np.isfinite(compiled.tolerance),
-                         grid.steps_per_period, done, contacts, compiled.kinks)
+                         grid.steps_per_period, done, contacts, compiled.kinks,
+                         compiled.predictions)
         if progress is None:
             outcome = function(*arguments)
         else:  # the stepper releases the GIL: this thread reads `done` while it runs

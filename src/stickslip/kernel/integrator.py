@@ -405,8 +405,8 @@ def _prediction_matrix(Phi, G0, G_err, Gp0, Gp1, Gp2, Ge, outputs):
 
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True)
-def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, Ge, G_err,
-                Phi_k, Gp0_k, Gp1_k, Gp2_k, Gw0, Gw_hold, Ge_k, Gw_err, Cv, Cx, inputs, x0,
+def _run_levels(step_set, h_values, base_time, P, G_hold, G_err, P_k, Gw_hold, Gw_err, Cv, Cx,
+                inputs, x0,
                 law_ids, params, normal_force, normal_source, weights, tolerance,
                 record_substeps, stride, period_steps, t_out, x_out, force_out, z_out,
                 contact_state, stuck_state, x_end, done, kinks):
@@ -439,7 +439,7 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     n = x0.size
     nc = law_ids.size
     n_inputs = inputs.shape[1]
-    levels = Phi.shape[1]
+    levels = G_hold.shape[1]
     finest = levels - 1
     units = 1 << finest
     n_steps = step_set.size
@@ -488,14 +488,9 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     for j in range(nc):
         smooth[j] = 0.0 if (law_ids[j] == COULOMB or law_ids[j] == NORMAL_CONTACT
                             or law_ids[j] == END_STOP) else 1.0
-    # The step's prediction xp = Φx + Γc0·F0 - Γerr·(older change) + Γp0·u + Γp1·u'd + Γp2·u''d²/2
-    # + Γe as one product xp = P·y per set and level: P = [Φ Γc0 Γerr Γp0 Γp1 Γp2 Γe], a
-    # contiguous row each, y = [x, F0, older terms, input terms, 1] (one loop of n + 2nc +
-    # 3·inputs + 1 terms per row instead of six; 6 % faster steps on SPA35XS). Its rows n.. are
-    # Cv·P and Cx·P: each contact's predicted relative velocity and displacement come from y
-    # directly, not after xp (a shorter chain from one step's solve to the next: 3-5 %).
-    width = n + 2 * nc + 3 * n_inputs + 1
-    P = _prediction_matrix(Phi, Gc0, G_err, Gp0, Gp1, Gp2, Ge, np.concatenate((Cv, Cx)))
+    # The step's prediction is the product P·y (prediction_matrices), y = [x, F0, older terms,
+    # input terms, 1].
+    width = P.shape[3]
     # The rows the contact solve reads: a single contact its v_pred (and x_pred for a normal
     # contact or a stop), several contacts only the state (_contact_forces sums their shifts).
     predicted_rows = n
@@ -508,14 +503,9 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     # The presliding step (compile.presliding_part): the state [x, z] propagated with the bristle
     # spring inside, the drift w held (linear, under error control its parabola); its product
     # P_k·y_k with y_k = [x, z, w0, older drift term, input terms, 1], one more row for C_v.
-    presliding = controlled and single and Phi_k.shape[0] > 0
+    presliding = controlled and single and P_k.shape[0] > 0
     nk = n + 1
     width_k = nk + 2 + 3 * n_inputs + 1
-    P_k = np.zeros((0, levels, nk + 1, width_k))
-    if presliding:
-        velocity_k = np.zeros((1, nk))  # the relative velocity's row on [x, z]
-        velocity_k[0, :n] = Cv[0]
-        P_k = _prediction_matrix(Phi_k, Gw0, Gw_err, Gp0_k, Gp1_k, Gp2_k, Ge_k, velocity_k)
     drift_gain = np.zeros((P_k.shape[0], levels))
     drift_gain_err = np.zeros((P_k.shape[0], levels))
     for s in range(P_k.shape[0]):
@@ -804,17 +794,42 @@ def _run_levels(step_set, h_values, base_time, Phi, Gp0, Gp1, Gp2, Gc0, G_hold, 
     return OK, n_steps, record
 
 
+def prediction_matrices(levels, Cv, Cx) -> tuple[np.ndarray, np.ndarray]:
+    """The error-controlled kernel's prediction products of a discretisation ``levels``
+    (compile.discretise_levels + discretise_presliding_levels), computed once per compiled
+    motor (:attr:`stickslip.compile.CompiledMotor.predictions`), not on every run.
+
+    The force-held step's prediction xp = Φx + Γc0·F0 - Γerr·(older term) + Γp0·u + Γp1·u'd +
+    Γp2·u''d²/2 + Γe is one product P·y per set and level: P = [Φ Γc0 Γerr Γp0 Γp1 Γp2 Γe], a
+    contiguous row each (one loop of n + 2nc + 3·inputs + 1 terms per row instead of six: 6 %
+    faster steps on SPA35XS). Its rows n.. are Cv·P and Cx·P: each contact's predicted relative
+    velocity and displacement come from y directly, not after xp (a shorter chain from one
+    step's solve to the next: 3-5 %). P_k is the presliding step's product on [x, z] with one
+    more row for the relative velocity (empty where the presliding step does not apply)."""
+    (Phi, Gp0, Gp1, Gp2, Gc0, _, Ge, G_err,
+     Phi_k, Gp0_k, Gp1_k, Gp2_k, Gw0, _, Ge_k, Gw_err) = levels
+    P = _prediction_matrix(Phi, Gc0, G_err, Gp0, Gp1, Gp2, Ge,
+                           np.ascontiguousarray(np.concatenate((Cv, Cx))))
+    n, n_inputs = Phi.shape[2], Gp0.shape[3]
+    if Phi_k.shape[0] == 0:
+        return P, np.zeros((0, Phi.shape[1], n + 2, n + 3 + 3 * n_inputs + 1))
+    velocity_k = np.zeros((1, n + 1))  # the relative velocity's row on [x, z]
+    velocity_k[0, :n] = Cv[0]
+    return P, _prediction_matrix(Phi_k, Gw0, Gw_err, Gp0_k, Gp1_k, Gp2_k, Ge_k, velocity_k)
+
+
 def integrate_levels(step_set, h_values, base_time, levels, inputs, x0, Cv, Cx, law_ids, params,
                      normal_force, normal_source, weights, tolerance, stride=1,
                      record_substeps=True, period_steps=1, done=None, contact_state=None,
-                     kinks=None):
+                     kinks=None, predictions=None):
     """Integrate one compiled motor with the error-controlled kernel (see :func:`_run_levels`).
 
     ``levels``: the stacked (Φ, Γp0, Γp1, Γp2, Γc0, Γc_hold, Γe, Γerr) of
     :func:`stickslip.compile.discretise_levels`; ``inputs`` (2·steps + 1, inputs): the driving
     inputs at the base steps' ends and midpoints; ``tolerance`` inf: no error control (a given
     step, halved only where the contact solve does not converge); ``kinks`` (steps,) the base
-    steps that start at an input corner (compile.segment_starts; None: none). Returns
+    steps that start at an input corner (compile.segment_starts; None: none); ``predictions``
+    :func:`prediction_matrices` of ``levels`` (None: computed here). Returns
     (t, x, force, z, status, failed_step, contact_state) with the records' times ``t``.
     """
     n_steps = step_set.size
@@ -828,6 +843,7 @@ def integrate_levels(step_set, h_values, base_time, levels, inputs, x0, Cv, Cx, 
     inputs = np.ascontiguousarray(np.asarray(inputs, dtype=float).reshape(2 * n_steps + 1, -1))
     kinks = (np.zeros(n_steps, dtype=np.uint8) if kinks is None
              else np.ascontiguousarray(kinks, dtype=np.uint8))
+    P, P_k = prediction_matrices(levels, Cv, Cx) if predictions is None else predictions
     capacity = (n_steps // stride + 2) if not record_substeps else 16 * (n_steps + 2) // stride
     while True:
         t_out = np.empty(capacity)
@@ -836,7 +852,8 @@ def integrate_levels(step_set, h_values, base_time, levels, inputs, x0, Cv, Cx, 
         z_out = np.empty((capacity, law_ids.size))
         state, flags, x_end = forces.copy(), stuck.copy(), x0.copy()
         status, step, records = _run_levels(
-            step_set, h_values, base_time, *levels, Cv, Cx, inputs, x0, law_ids, params,
+            step_set, h_values, base_time, P, levels[5], levels[7], P_k, levels[13], levels[15],
+            Cv, Cx, inputs, x0, law_ids, params,
             normal_force, normal_source, weights, float(tolerance), record_substeps,
             stride, period_steps, t_out, x_out, force_out, z_out, state, flags, x_end, done,
             kinks)
