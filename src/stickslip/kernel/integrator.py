@@ -319,9 +319,11 @@ PRESLIDING_RATE_STEP = 0.5
 BUFFER_FULL = 3
 # An error estimate (per unit base step, O(h²)) below this fraction of the tolerance lets the
 # next step double: the doubled one then stays within the tolerance (4x the estimate) with a
-# margin. 0.1 took fewer solves for the same error on SPA35XS than 0.2 or 0.35 (fewer rejected
-# doublings) and about as many as 0.05.
-COARSEN_BELOW = 0.1
+# margin. With the corner hold, 0.15 took 7 % fewer solves than 0.1 on SPA35XS (20 periods,
+# tolerance 3e-4: 2834 against 3039, error 7.3e-4 against 9.7e-4) and its errors fall with the
+# tolerance on the five one-contact presets; at 0.2 and 0.25 they do not on LSPA35XS and
+# SPA30uXS (4 periods, tolerances 3e-4...1e-5).
+COARSEN_BELOW = 0.15
 
 
 @njit(cache=True, fastmath=KERNEL_FASTMATH, nogil=True, inline="always")
