@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from stickslip import load_preset, simulate
 from stickslip.compile import (DEFAULT_TOLERANCE, MIN_STEPS_PER_PATTERN_GIVEN, automatic_step,
                                checked_tolerance, compile_motor, discretise, discretise_levels,
-                               linear_part, presliding_part, without_presliding)
+                               input_corners, linear_part, presliding_part, without_presliding)
 from stickslip.config import preset_names
 from stickslip.errors import ConfigError
 from stickslip.friction.laws import COULOMB
@@ -276,3 +276,50 @@ def test_the_one_contact_solve_is_the_general_contact_solve():
 def test_the_one_contact_solve_check_passes():
     outcome = evaluate(REGISTRY["kernel-single-contact-solve"])
     assert outcome.status == "pass", outcome
+
+
+def test_the_kinks_flag_the_first_base_step_of_every_segment():
+    # Every base step that starts at a breakpoint of the drive or an input corner (a slew
+    # window's end, a pivot crossing) is flagged, and only those, on every period.
+    motor = load_preset("SPA35XS")
+    compiled = compile_motor(motor, 3, tolerance=1e-4)
+    period = motor.drive.period
+    points = np.unique(np.concatenate([[0.0], motor.drive.breakpoints(),
+                                       input_corners(motor)]))
+    points = points[points < period]
+    points = points[np.concatenate([[True], np.diff(points) > 1e-12 * period])]
+    starts = compiled.grid.time[:-1]
+    offsets = np.mod(starts, period)
+    at_point = np.min(np.abs(offsets[:, None] - points[None, :]), axis=1) <= 1e-12 * period
+    # Two corners within 1e-12 of the period make one segment boundary (compile._segments).
+    assert compiled.kinks.shape == compiled.grid.step_set.shape
+    np.testing.assert_array_equal(compiled.kinks.astype(bool), at_point)
+    assert int(compiled.kinks.sum()) == 3 * points.size
+    # A given step has no error control, hence no flags.
+    assert compile_motor(motor, 3, step=5e-6).kinks is None
+
+
+def test_the_error_keeps_falling_below_1e_5_past_the_input_corners(spa35xs_reference):
+    # After a kink of the drive (its end of rise at 0.5 ms, the slew window's ends) the contact
+    # force keeps its slope but not its curvature. Held on a parabola through the force before
+    # the kink, its hold and its estimate saw h/(h + h1) of the new curvature: the error stalled
+    # at 1.2e-5 from tolerance 1e-5 to 3e-6 (1.44e-5, 1.24e-5). Held from the slope the
+    # forces before the corner give there, it keeps falling (5.5e-6, 2.0e-6).
+    motor, reference = spa35xs_reference
+    errors = [error_against_reference(motor, 4, reference, tolerance=t) for t in (1e-5, 3e-6)]
+    assert errors[1] < 0.5 * errors[0], errors
+
+
+def test_the_backward_slope_is_exact_on_a_parabola():
+    # F'(0) from the values at 0, -h1, -h1-h2 (unequal steps) is exact for a quadratic in time.
+    from stickslip.kernel.integrator import _backward_slope
+
+    def force(t):
+        return 0.3 - 2.0 * t + 5.0 * t * t
+
+    h1, h2 = 0.7, 1.3
+    assert _backward_slope(force(0.0), force(-h1), force(-h1 - h2), h1, h2) == pytest.approx(
+        -2.0, abs=1e-12)
+    # Without the older node, the chord.
+    assert _backward_slope(force(0.0), force(-h1), 0.0, h1, 0.0) == pytest.approx(
+        (force(0.0) - force(-h1)) / h1, abs=1e-12)
