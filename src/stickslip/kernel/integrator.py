@@ -471,6 +471,7 @@ def _run_levels(step_set, h_values, base_time, P, G_hold, G_err, P_k, Gw_hold, G
     guess = np.zeros(nc)
     defect = np.zeros(nc)
     history = np.zeros(nc)
+    weighted = np.flatnonzero(weights)  # the states the estimate measures (compile.error_weights)
     a = np.empty(n_inputs)
     b = np.empty(n_inputs)
     c = np.empty(n_inputs)
@@ -658,10 +659,12 @@ def _run_levels(step_set, h_values, base_time, P, G_hold, G_err, P_k, Gw_hold, G
                     for i in range(n):
                         acc = xp[i] + G_drift[i] * change
                         x_new[i] = acc
-                        error = max(error, weights[i] * abs(Gw_err[s, level, i, 0] * drift_defect),
-                                    weights[i] * abs(G_err[s, level, i, 0] * force_defect))
                         if not np.isfinite(acc):
                             status = NON_FINITE
+                    for r in range(weighted.size):
+                        i = weighted[r]
+                        error = max(error, weights[i] * abs(Gw_err[s, level, i, 0] * drift_defect),
+                                    weights[i] * abs(G_err[s, level, i, 0] * force_defect))
                     error /= d  # per unit base step
             else:
                 for j in range(nc):
@@ -701,14 +704,17 @@ def _run_levels(step_set, h_values, base_time, P, G_hold, G_err, P_k, Gw_hold, G
                                                  history[j]) if controlled else 0.0
                     for i in range(n):
                         acc = xp[i]
-                        estimate = 0.0
                         for j in range(nc):
                             acc += G_eff[i, j] * (new_force[j] - forces[0, j])
-                            estimate += G_err[s, level, i, j] * defect[j]
                         x_new[i] = acc
-                        error = max(error, weights[i] * abs(estimate))
                         if not np.isfinite(acc):
                             status = NON_FINITE
+                    for r in range(weighted.size):
+                        i = weighted[r]
+                        estimate = 0.0
+                        for j in range(nc):
+                            estimate += G_err[s, level, i, j] * defect[j]
+                        error = max(error, weights[i] * abs(estimate))
                     error /= d  # per unit base step
             retry = status == OK
             if status != OK or error > tolerance:
