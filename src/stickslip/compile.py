@@ -684,8 +684,10 @@ class CompiledMotor:
     # input may have a kink (the kernel's hold there does not reach back across it).
     kinks: np.ndarray | None = None
     # The kernel's prediction products of ``levels`` and the levels they were made from.
-    _predictions: tuple | None = dataclasses.field(default=None, repr=False)
-    _predicted_levels: tuple | None = dataclasses.field(default=None, repr=False)
+    _predictions: tuple | None = dataclasses.field(default=None, init=False, repr=False,
+                                                   compare=False)
+    _predicted_levels: tuple | None = dataclasses.field(default=None, init=False, repr=False,
+                                                        compare=False)
 
     @property
     def predictions(self) -> tuple:
