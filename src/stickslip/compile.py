@@ -431,9 +431,9 @@ def automatic_step(motor: Motor, part: LinearPart) -> float:
 
 # Error control (issue 11). The kernel steps each grid step ("base step") in 2^-l fractions,
 # l = 0..levels-1, chosen by the local error estimate; the base steps end on the breakpoints.
-# The recommended tolerance: SPA35XS's periods 1-4 within 1e-4 of LSODA at rtol 1e-10, a third of
-# the automatic fixed step's 2.9e-4 (simulate's default), in 1650 contact solves (rejected steps
-# included) instead of its 2324 (benchmarks/bench_kernel.py, validation/kernel.py).
+# The recommended tolerance: SPA35XS's periods 1-4 within 1e-4 of LSODA at rtol 1e-10 (4.4e-5), a
+# sixth of the automatic fixed step's 2.9e-4 (simulate's default), in 1310 contact solves
+# (rejected steps included) instead of its 2324 (benchmarks/bench_kernel.py, validation/kernel.py).
 DEFAULT_TOLERANCE = 3e-5
 BASE_STEPS_PER_PATTERN = 40  # base steps per drive pattern (the longest step taken)
 FINEST_PER_CONTACT_STEP = 64  # the finest substep: automatic_step / this, or finer
