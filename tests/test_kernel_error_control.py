@@ -310,6 +310,19 @@ def test_the_error_keeps_falling_below_1e_5_past_the_input_corners(spa35xs_refer
     assert errors[1] < 0.5 * errors[0], errors
 
 
+def test_kink_flags_of_the_wrong_length_are_refused():
+    from stickslip.kernel.integrator import integrate_levels
+
+    compiled = compile_motor(load_preset("SPA35XS"), 1, tolerance=1e-4)
+    grid, part = compiled.grid, compiled.part
+    with pytest.raises(ValueError, match="one flag per base step"):
+        integrate_levels(grid.step_set, grid.h_values, grid.time, compiled.levels,
+                         compiled.inputs_midpoints, part.initial_state, part.C_relative,
+                         part.C_relative_position, part.law_ids, part.law_params,
+                         part.normal_force, part.normal_source, compiled.error_weights,
+                         compiled.tolerance, kinks=compiled.kinks[:-1])
+
+
 def test_the_backward_slope_is_exact_on_a_parabola():
     # F'(0) from the values at 0, -h1, -h1-h2 (unequal steps) is exact for a quadratic in time.
     from stickslip.kernel.integrator import _backward_slope

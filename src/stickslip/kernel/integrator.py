@@ -851,6 +851,9 @@ def integrate_levels(step_set, h_values, base_time, levels, inputs, x0, Cv, Cx, 
     inputs = np.ascontiguousarray(np.asarray(inputs, dtype=float).reshape(2 * n_steps + 1, -1))
     kinks = (np.zeros(n_steps, dtype=np.uint8) if kinks is None
              else np.ascontiguousarray(kinks, dtype=np.uint8))
+    if kinks.shape != (n_steps,):  # the stepper reads kinks[k] for every base step k
+        raise ValueError(f"kinks: expected one flag per base step ({n_steps}), got shape "
+                         f"{kinks.shape}")
     P, P_k = prediction_matrices(levels, Cv, Cx) if predictions is None else predictions
     capacity = (n_steps // stride + 2) if not record_substeps else 16 * (n_steps + 2) // stride
     while True:
