@@ -138,15 +138,17 @@ PROGRESS_POLL = 0.1  # [s] between two reports of the steps done
 
 
 def run_compiled(compiled: CompiledMotor, output_every: int = 1, progress=None,
-                 final_state: bool = False):
+                 final_state: bool = False, done: np.ndarray | None = None):
     """Run the kernel on a compiled motor: (x, force, z), and if asked the final state
     (contact forces and states, stuck flags, x); ``progress`` as for :func:`simulate`.
+    ``done``: the int64 array the kernel counts its (base) steps in; with a second element the
+    error-controlled kernel adds the substeps it rejected there.
 
     The error-controlled kernel (a compiled motor with ``levels``) stores the times of its
     records in ``compiled.record_time`` (what :func:`to_dataset` puts on the time axis)."""
     part, grid = compiled.part, compiled.grid
     try:
-        done = np.zeros(1, dtype=np.int64)
+        done = np.zeros(1, dtype=np.int64) if done is None else done
         contacts = None if compiled.start is None else compiled.start.contacts
         if compiled.levels is None:
             function = integrate

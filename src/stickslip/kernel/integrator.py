@@ -432,8 +432,9 @@ def _run_levels(step_set, h_values, base_time, P, G_hold, G_err, P_k, Gw_hold, G
     slope there, but its curvature jumps with the input's slope: a parabola through the force
     before the corner would see only h/(h + h1) of the new curvature, in its hold and in the
     estimate. The first substep after a corner therefore holds the force (and the drift) on the
-    parabola through its two ends with the slope the forces before the corner give at it. ``record_substeps``: store every ``stride``-th substep and
-    each end of ``period_steps`` base steps; else every ``stride``-th base step's end.
+    parabola through its two ends with the slope the forces before the corner give at it.
+    ``record_substeps``: store every ``stride``-th substep and each end of ``period_steps`` base
+    steps; else every ``stride``-th base step's end.
     ``done[0]``: the base steps done (progress); ``done[1]``, where ``done`` has it: the
     substeps rejected by the error estimate or a contact solve that did not converge.
     Returns (status, base step, records).

@@ -9,11 +9,10 @@ import numpy as np
 
 from ..compile import (DEFAULT_TOLERANCE, automatic_step, compile_motor, discretise_levels,
                        linear_part, presliding_part, stuck_poles, without_presliding)
-from ..friction.laws import COULOMB
-from ..kernel.integrator import integrate_levels
+from ..friction.laws import COULOMB, THRUST_COUPLING
 from ..config import load_preset
 from ..reference import moving_displacement
-from ..simulate import simulate
+from ..simulate import run_compiled, simulate
 from . import Measured, check
 
 PERIODS = 4
@@ -141,14 +140,9 @@ def _():
 
 def solves(compiled) -> tuple[int, int]:
     """(steps taken, steps rejected) of the error-controlled kernel on a compiled motor."""
-    grid, part = compiled.grid, compiled.part
     done = np.zeros(2, dtype=np.int64)
-    time, *_ = integrate_levels(grid.step_set, grid.h_values, grid.time, compiled.levels,
-                                compiled.inputs_midpoints, part.initial_state, part.C_relative,
-                                part.C_relative_position, part.law_ids, part.law_params,
-                                part.normal_force, part.normal_source, compiled.error_weights,
-                                compiled.tolerance, done=done, kinks=compiled.kinks)
-    return time.size - 1, int(done[1])
+    run_compiled(compiled, done=done)
+    return compiled.record_time.size - 1, int(done[1])
 
 
 @check("kernel-solves-at-the-fixed-step-accuracy", quantity="SPA35XS periods 1–4: contact "
@@ -180,8 +174,6 @@ def single_contact_departure(periods: int = 2) -> float:
     kernel.integrator._single_contact against the general Gauss-Seidel solve
     (_contact_forces), forced by a thrust-axis coupling of 1e-300 (1 + κF/F_N rounds to 1:
     the same physics, solved by the sweeps)."""
-    from ..friction.laws import THRUST_COUPLING
-    from ..simulate import run_compiled
 
     motor = load_preset("SPA35XS")
     worst = 0.0
