@@ -210,6 +210,40 @@ def test_a_product_of_two_parameters_is_flagged_as_not_separable(spa35xs):
         "contact.normal_force", "contact.friction.dynamic_coefficient"))
 
 
+def test_minimax_meets_conflicting_targets_at_equal_residuals_where_least_squares_does_not(
+        spa35xs):
+    """Two measurements of one anti-resonance, 3000 ± 10 Hz and 3100 ± 30 Hz, one free
+    capacitance: least squares takes the weighted mean 3010 Hz (residuals −1 / +3, worst 3);
+    the minimax fit equalises them, (f − 3000)/10 = (3100 − f)/30, at 3025 Hz (worst 2.5)."""
+    targets = [Target(kind="antiresonance", value=3000.0, uncertainty=10.0, label="1. f_a"),
+               Target(kind="antiresonance", value=3100.0, uncertainty=30.0, label="2. f_a")]
+    free = (FreeParameter("actuator.capacitance", 0.01e-6, 3e-6),)
+    options = dict(FAST, samples=0)
+    squares = identify(spa35xs, targets, free, **options)
+    minimax = identify(spa35xs, targets, free, objective="minimax", **options)
+    assert squares.worst == pytest.approx(3.0, abs=0.01)
+    assert float(squares.model_values[0][0]) == pytest.approx(3010.0, abs=0.1)
+    assert minimax.worst == pytest.approx(2.5, abs=0.01)
+    assert float(minimax.model_values[0][0]) == pytest.approx(3025.0, abs=0.1)
+    assert minimax.residual == pytest.approx([2.5, -2.5], abs=0.01)
+    assert minimax.objective == "minimax" and minimax.stages[-1].name == "minimax"
+
+
+def test_minimax_recovers_parameters_perturbed_by_a_factor_two(spa35xs):
+    targets = synthetic(spa35xs, KINDS[1:])  # the four stuck-mode and admittance frequencies
+    fit = identify(perturbed(spa35xs, 2.0), targets, FREE, objective="minimax", **FAST)
+    for path, value in TRUE.items():
+        assert fit.values[path] == pytest.approx(value, rel=0.02), path
+    assert fit.worst < 1e-3
+
+
+def test_an_unknown_objective_is_a_config_error(spa35xs):
+    targets = [Target(kind="antiresonance", value=3000.0, uncertainty=10.0)]
+    with pytest.raises(ConfigError, match="objective.*minimax"):
+        identify(spa35xs, targets, (FreeParameter("actuator.capacitance", 0.01e-6, 3e-6),),
+                 objective="chebyshev", **FAST)
+
+
 def test_capacitance_from_the_antiresonance_matches_the_bvd_closed_form(spa35xs):
     """f_a² = f_r² (1 + C_m/C_0) (Eq.1.10): C_0 = C_m / ((f_a/f_r)² − 1) without losses."""
     # the ground mount's damper is in the motional branch too (the chain's lowest mode)

@@ -20,7 +20,8 @@ def register(subparsers) -> None:
         "identify", help="fit motor parameters to measurements (a targets file)",
         description="Fit the [[free]] parameters of a motor to the [[target]] values of a "
                     "targets file (docs/identify.md): a global stage (differential evolution or "
-                    "multi-start), then bounded least squares, evaluations in parallel. "
+                    "multi-start), then bounded least squares (or a minimax fit of the worst "
+                    "residual), evaluations in parallel. "
                     "Writes into --out the fitted motor file (motor.toml), residual, parameter, "
                     "correlation and sensitivity tables (CSV and report.md), plots and "
                     "summary.json. An interrupted run resumes when rerun with the same "
@@ -34,10 +35,15 @@ def register(subparsers) -> None:
     parser.add_argument("--method", choices=("differential_evolution", "multistart"),
                         default="differential_evolution",
                         help="global stage before least squares (default differential_evolution)")
+    parser.add_argument("--objective", choices=("least_squares", "minimax"),
+                        default="least_squares",
+                        help="least_squares: the cost ½Σr² (default); minimax: the largest "
+                             "|residual|, so that every target ends within its uncertainty "
+                             "where the targets allow it")
     parser.add_argument("--samples", type=int,
                         help="multistart: Sobol points (default: 8 per free parameter)")
     parser.add_argument("--starts", type=int, default=2,
-                        help="least-squares runs from the best global points (default 2)")
+                        help="local runs from the best global points (default 2)")
     parser.add_argument("--no-sensitivity", action="store_true",
                         help="skip the global sensitivity analysis (Morris)")
     parser.set_defaults(handler=run)
@@ -77,7 +83,7 @@ def run(args) -> int:
         if args.overwrite and store.exists():
             store.unlink()
         fit = identify(motor, targets, workers=processes, store=store, method=args.method,
-                       samples=args.samples, starts=args.starts,
+                       samples=args.samples, starts=args.starts, objective=args.objective,
                        sensitivity=not args.no_sensitivity, progress=show_progress(args))
         written = write_report(fit, folder, overwrite=True, motor_text=text)
         store.unlink()
@@ -85,8 +91,8 @@ def run(args) -> int:
         report_written(args, *(written[name] for name in sorted(written)))
         print_json(json.loads(Path(written["summary.json"]).read_text()))
         return 0
-    print(f"{motor.name} against {targets.name}: cost {fit.cost:.4g} after {fit.evaluations} "
-          f"evaluations ({fit.seconds:.1f} s)")
+    print(f"{motor.name} against {targets.name}: cost {fit.cost:.4g}, worst residual "
+          f"{fit.worst:.3g} after {fit.evaluations} evaluations ({fit.seconds:.1f} s)")
     for f in fit.problem.free:
         sigma = fit.standard_errors[f.path]
         print(f"  {f.path:<34} {fit.values[f.path]:12.5g} ± {sigma:.3g}")

@@ -23,8 +23,8 @@ import numpy as np
 
 from ..errors import ConfigError, SimulationError, unknown_name
 from ..motor import Motor
-from .fit import Evaluator, Problem, Statistics, check_problem, distinct_starts, \
-    evolution_stage, global_stage, jacobian, local_stage, statistics
+from .fit import OBJECTIVES, Evaluator, Problem, Statistics, check_problem, distinct_starts, \
+    evolution_stage, global_stage, jacobian, local_stage, minimax_stage, statistics
 from .targets import FreeParameter, Target, Targets, load_targets, parse_free, targets_from_dict
 
 GLOBAL_METHODS = ("differential_evolution", "multistart")
@@ -32,7 +32,7 @@ SAMPLES_PER_PARAMETER = 8  # multistart: Sobol points per free parameter
 POPULATION = 8  # differential evolution: members per free parameter
 GENERATIONS = 25
 STARTS = 2  # local least-squares runs from the best distinct global points
-MAX_ITERATIONS = 40  # residual evaluations of one least-squares run (Jacobians excluded)
+MAX_ITERATIONS = 40  # residual evaluations of one local run (Jacobians excluded)
 
 
 @dataclass
@@ -53,6 +53,7 @@ class Identification:
     evaluations: int = 0
     evaluation_seconds: float = 0.0
     seconds: float = 0.0
+    objective: str = "least_squares"
 
     @property
     def standard_errors(self) -> dict:
@@ -73,6 +74,11 @@ class Identification:
     def cost(self) -> float:
         """½·Σr² of the scaled residuals at the fit."""
         return 0.5 * float(self.residual @ self.residual)
+
+    @property
+    def worst(self) -> float:
+        """The largest |scaled residual| at the fit (what ``minimax`` minimises)."""
+        return float(np.max(np.abs(self.residual)))
 
     def write(self, folder, overwrite: bool = False, motor_text: str | None = None,
               motor_file=None) -> dict:
@@ -109,7 +115,7 @@ def identify(motor: Motor, targets, free=None, *, workers: int | None = 1, store
              backend=None, method: str = "differential_evolution", samples: int | None = None,
              population: int = POPULATION, generations: int = GENERATIONS, starts: int = STARTS,
              max_iterations: int = MAX_ITERATIONS, sensitivity: bool = True,
-             trajectories: int | None = None, seed: int = 0,
+             trajectories: int | None = None, seed: int = 0, objective: str = "least_squares",
              progress: bool = False) -> Identification:
     """Fit the free parameters of ``motor`` to ``targets`` (module docstring).
 
@@ -119,7 +125,10 @@ def identify(motor: Motor, targets, free=None, *, workers: int | None = 1, store
     ``store``: a JSON-lines file recording every evaluation, so an interrupted identification
     resumes; ``method``: the global stage, ``differential_evolution`` (``population`` members
     per parameter, at most ``generations``) or ``multistart`` (``samples`` Sobol points,
-    default 8 per parameter); ``starts``: least-squares runs from the best distinct points.
+    default 8 per parameter); ``starts``: local runs from the best distinct points;
+    ``objective``: ``least_squares`` (½Σr², bounded least squares) or ``minimax`` (the largest
+    |r|, sequential linear programming: every target within its uncertainty when it ends
+    below 1).
     """
     from ..experiments.sweep import pool as sweep_pool
     from .sensitivity import TRAJECTORIES, morris
@@ -131,6 +140,8 @@ def identify(motor: Motor, targets, free=None, *, workers: int | None = 1, store
     check_problem(problem)
     if method not in GLOBAL_METHODS:
         raise unknown_name("global method", method, GLOBAL_METHODS)
+    if objective not in OBJECTIVES:
+        raise unknown_name("objective", objective, OBJECTIVES)
     if workers is not None and workers < 1:
         raise ConfigError(f"workers: must be >= 1, got {workers}")
     samples = SAMPLES_PER_PARAMETER * len(free) if samples is None else samples
@@ -142,14 +153,15 @@ def identify(motor: Motor, targets, free=None, *, workers: int | None = 1, store
         evaluate = Evaluator(problem, store=store, backend=backend, workers=workers,
                              progress=progress)
         start = problem.start()
-        ranked = (evolution_stage(evaluate, start, population, generations, seed)
+        ranked = (evolution_stage(evaluate, start, population, generations, seed, objective)
                   if method == "differential_evolution"
-                  else global_stage(evaluate, start, samples, seed))
+                  else global_stage(evaluate, start, samples, seed, objective))
         ranked[0].name, ranked[0].evaluations = method, evaluate.requested
         stages = [ranked[0]]
+        local = minimax_stage if objective == "minimax" else local_stage
         for candidate in distinct_starts(ranked, max(1, starts)):
-            stages.append(local_stage(evaluate, candidate, max_iterations))
-        best = min(stages, key=lambda s: s.cost)
+            stages.append(local(evaluate, candidate, max_iterations))
+        best = min(stages, key=lambda s: s.score(objective))
         J = jacobian(evaluate, best.u, best.residual)
         stats = statistics(problem, best.u, best.residual, J)
         analysis = (morris(evaluate, trajectories or TRAJECTORIES, seed)
@@ -168,7 +180,8 @@ def identify(motor: Motor, targets, free=None, *, workers: int | None = 1, store
         residual=best.residual, model_values=final["model"],
         start_values=problem.values(start), values=values, stats=stats, stages=stages,
         sensitivity=analysis, evaluations=evaluate.requested,
-        evaluation_seconds=evaluate.seconds, seconds=time.perf_counter() - began)
+        evaluation_seconds=evaluate.seconds, seconds=time.perf_counter() - began,
+        objective=objective)
 
 
 __all__ = ["FreeParameter", "Identification", "Target", "Targets", "identify", "load_targets"]

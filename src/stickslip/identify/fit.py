@@ -12,6 +12,12 @@ scale (:class:`~stickslip.identify.targets.FreeParameter`). The residual of a ta
    a central-difference Jacobian whose 2n points are evaluated together, its step (FD_STEP)
    wider than the kinks of a stick-slip speed.
 
+The objective is the cost ½Σr² (``least_squares``), or the largest |r| (``minimax``, a
+Chebyshev fit): with each uncertainty the band a target must be met within, a minimax fit
+below 1 meets every band, which a least-squares fit may not do where the targets pull against
+each other (it trades one large residual against several small ones). Its local stage is
+sequential linear programming in a trust region (:func:`minimax_stage`).
+
 Every evaluation goes through the sweep engine (:func:`stickslip.experiments.sweep.run_cases`):
 in parallel on local processes, with a progress bar, and recorded in a JSON-lines store, so an
 interrupted identification rerun with the same store recomputes nothing it had finished (the
@@ -57,6 +63,10 @@ CORRELATION_LIMIT = 0.95
 RANK_TOLERANCE = 1e-4  # smallest/largest singular value of the column-normalised Jacobian
 NULL_SHARE = 0.2  # a parameter with this share of the null vector belongs to the combination
 DISTINCT = 0.05  # start points of the local stage at least this far apart (max norm in u)
+OBJECTIVES = ("least_squares", "minimax")
+# minimax trust region in u (max norm): first radius, growth on a step that reduces the worst
+# residual, its largest value, and the radius below which the stage stops
+MINIMAX_RADIUS, MINIMAX_GROWTH, MINIMAX_LARGEST, MINIMAX_SMALLEST = FD_STEP, 2.0, 0.25, 1e-4
 
 
 @dataclass(frozen=True)
@@ -251,11 +261,28 @@ class Stage:
     @property
     def cost(self) -> float:
         """½·Σr² of the stage's residuals."""
-        return 0.5 * float(self.residual @ self.residual)
+        return score(self.residual, "least_squares")
+
+    @property
+    def worst(self) -> float:
+        """max |r| of the stage's residuals."""
+        return score(self.residual, "minimax")
+
+    def score(self, objective: str) -> float:
+        """What ``objective`` minimises at the stage's point."""
+        return score(self.residual, objective)
 
 
-def global_stage(evaluate: Evaluator, start: np.ndarray, samples: int, seed: int) -> list[Stage]:
-    """The start point and a scrambled Sobol sample of the box, sorted by cost."""
+def score(residual: np.ndarray, objective: str) -> float:
+    """The cost ½Σr² (``least_squares``) or the worst residual max |r| (``minimax``)."""
+    if objective == "minimax":
+        return float(np.max(np.abs(residual)))
+    return 0.5 * float(residual @ residual)
+
+
+def global_stage(evaluate: Evaluator, start: np.ndarray, samples: int, seed: int,
+                 objective: str = "least_squares") -> list[Stage]:
+    """The start point and a scrambled Sobol sample of the box, best ``objective`` first."""
     from scipy.stats import qmc
 
     points = [start]
@@ -264,11 +291,11 @@ def global_stage(evaluate: Evaluator, start: np.ndarray, samples: int, seed: int
         points += list(sobol.random_base2(max(0, math.ceil(math.log2(samples)))))
     residuals = evaluate.residuals(points, "global stage")
     stages = [Stage("global", np.asarray(p), r, 1) for p, r in zip(points, residuals)]
-    return sorted(stages, key=lambda s: s.cost)
+    return sorted(stages, key=lambda s: s.score(objective))
 
 
 def evolution_stage(evaluate: Evaluator, start: np.ndarray, population: int, generations: int,
-                    seed: int) -> list[Stage]:
+                    seed: int, objective: str = "least_squares") -> list[Stage]:
     """Differential evolution (scipy, Storn & Price 1997) over the box, each generation one
     batch of the sweep engine; the start point seeds the initial Sobol population. Returns the
     final population, best first."""
@@ -286,13 +313,13 @@ def evolution_stage(evaluate: Evaluator, start: np.ndarray, population: int, gen
         residuals = evaluate.residuals(points, "differential evolution")
         for p, r in zip(points, residuals):
             seen[tuple(p)] = r
-        return np.array([0.5 * float(r @ r) for r in residuals])
+        return np.array([score(r, objective) for r in residuals])
 
     differential_evolution(costs, [(0.0, 1.0)] * start.size, init=initial, maxiter=generations,
                            vectorized=True, updating="deferred", polish=False, seed=seed,
                            tol=1e-3, mutation=(0.5, 1.0), recombination=0.7)
     stages = [Stage("global", np.asarray(p), r, 1) for p, r in seen.items()]
-    return sorted(stages, key=lambda s: s.cost)
+    return sorted(stages, key=lambda s: s.score(objective))
 
 
 def local_stage(evaluate: Evaluator, start: Stage, max_iterations: int) -> Stage:
@@ -312,6 +339,38 @@ def local_stage(evaluate: Evaluator, start: Stage, max_iterations: int) -> Stage
                              max_nfev=max_iterations)
     u = np.clip(solution.x, 0.0, 1.0)
     return Stage("least squares", u, fun(u), evaluate.requested - before)
+
+
+def minimax_stage(evaluate: Evaluator, start: Stage, max_iterations: int) -> Stage:
+    """Minimise max |r| from ``start`` by sequential linear programming: at u with residuals r
+    and Jacobian J, the step d of the linear program min t subject to −t ≤ r + J·d ≤ t within
+    the box and the trust region |d|∞ ≤ ρ (scipy's HiGHS); a step that lowers the worst
+    residual is kept and ρ grows, else ρ halves. Stops after ``max_iterations`` trial points
+    (Jacobians excluded, as in :func:`local_stage`), or when ρ < MINIMAX_SMALLEST."""
+    from scipy.optimize import linprog
+
+    before = evaluate.requested
+    u, residual = np.asarray(start.u, dtype=float), start.residual
+    radius, n, m = MINIMAX_RADIUS, start.u.size, start.residual.size
+    objective = np.r_[np.zeros(n), 1.0]  # variables (d, t)
+    for _ in range(max_iterations):
+        if radius < MINIMAX_SMALLEST:
+            break
+        J = jacobian(evaluate, u, residual)
+        rows = np.r_[np.c_[J, -np.ones(m)], np.c_[-J, -np.ones(m)]]
+        bounds = [(max(-u[i], -radius), min(1.0 - u[i], radius)) for i in range(n)]
+        plan = linprog(objective, A_ub=rows, b_ub=np.r_[-residual, residual],
+                       bounds=bounds + [(0.0, None)], method="highs")
+        if plan.status != 0:  # the program is always feasible (t large): numerical trouble
+            break
+        trial = np.clip(u + plan.x[:n], 0.0, 1.0)
+        got = evaluate.residuals([trial], "minimax")[0]
+        if np.max(np.abs(got)) < np.max(np.abs(residual)):
+            u, residual = trial, got
+            radius = min(radius * MINIMAX_GROWTH, MINIMAX_LARGEST)
+        else:
+            radius /= 2.0
+    return Stage("minimax", u, residual, evaluate.requested - before)
 
 
 def distinct_starts(stages: list[Stage], count: int) -> list[Stage]:

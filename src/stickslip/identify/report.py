@@ -99,7 +99,8 @@ def fitted_motor_text(fit, motor_text: str) -> str:
         for part in section.split("."):
             node = node.setdefault(part, {})
         node[key] = {"value": _quantity_text(value, unit) if unit else float(value),
-                     "source": f"identified: {name} (least squares, {detail})"}
+                     "source": f"identified: {name} ({fit.objective.replace('_', ' ')}, "
+                               f"{detail})"}
     data["reference"] = (str(data.get("reference", "")) + f"; parameters identified against "
                          f"{name}").lstrip("; ")
     return dump_motor_file(data)
@@ -272,12 +273,14 @@ def summary(fit, residuals, parameters, files) -> dict:
     return {
         "motor": fit.problem.motor.name, "targets": fit.targets.name,
         "parameters": parameters, "residuals": residuals,
-        "cost": fit.cost, "residual_variance": fit.stats.residual_variance,
+        "objective": fit.objective, "cost": fit.cost, "worst_residual": fit.worst,
+        "residual_variance": fit.stats.residual_variance,
         "correlation": {"parameters": [f.path for f in fit.problem.free],
                         "matrix": fit.correlation},
         "singular_values": fit.stats.singular_values,
         "rank_deficient": fit.stats.rank_deficient, "warnings": fit.warnings,
-        "stages": [{"stage": st.name, "cost": st.cost, "evaluations": st.evaluations}
+        "stages": [{"stage": st.name, "cost": st.cost, "worst_residual": st.worst,
+                    "evaluations": st.evaluations}
                    for st in fit.stages],
         "evaluations": fit.evaluations, "seconds": fit.seconds,
         "evaluations_per_second": fit.evaluations / fit.evaluation_seconds
@@ -292,7 +295,8 @@ def summary(fit, residuals, parameters, files) -> dict:
 def markdown_report(fit, residuals, parameters) -> str:
     """The identification report in Markdown."""
     parts = [f"# Identification of {fit.problem.motor.name} against {fit.targets.name}", "",
-             f"Cost ½Σr² = {fit.cost:.4g}, residual variance s² = "
+             f"Objective {fit.objective.replace('_', ' ')}: cost ½Σr² = {fit.cost:.4g}, worst "
+             f"residual max |r| = {fit.worst:.4g}, residual variance s² = "
              f"{fit.stats.residual_variance:.4g}, {fit.evaluations} model evaluations in "
              f"{fit.seconds:.1f} s.", "", "## Parameters", "",
              _markdown(parameters, ["path", "unit", "start", "fitted", "standard_error",
