@@ -3,8 +3,9 @@
 Hanging mode (Fig.2.13 a, Fig.6.12; Hunstig et al. 2014): the moving mass starts from rest at the
 free end of a soft spring and runs into it until it stalls. The speed of each period (from the
 moving-mass position at the period boundaries) against the period-mean spring force k·|x| is the
-load curve (Fig.2.15, Fig.6.13): the no-load speed at zero force, the blocked force where the
-speed reaches zero, and the mechanical power P = F·v in between. The result does not depend on
+load curve (Fig.2.15, Fig.6.13): the no-load speed at zero force (the free run's, as the bench
+reads it before the moving mass meets the spring), the blocked force where the speed reaches
+zero, and the mechanical power P = F·v in between. The result does not depend on
 the spring as long as it is soft: k times the travel of the moving mass within one period must be
 small against the thrust (:func:`default_spring_stiffness`, :func:`spring_independence`).
 
@@ -36,7 +37,7 @@ STEP_FORCE_SHARE = 0.005
 PILOT_STEP_SHARE = 0.05  # the same for the stiffer spring of the run-length estimate
 PILOT_MARGIN = 1.3  # on the blocked force that stiffer spring gives (it stalls early)
 STALL_SPEED_SHARE = 0.02  # a run lasts until the speed has fallen to this share of v0
-NO_LOAD_FIT_SHARE = 0.15  # points below this share of the blocked force fit the no-load speed
+LOW_FORCE_SHARE = 0.15  # the curve needs two periods below this share of the blocked force
 BLOCKED_FIT_SHARE = 0.2  # points below this share of the no-load speed fit the blocked force
 SAMPLES_PER_PERIOD = 64  # stored samples per drive period on long runs
 CAPACITY_POINTS = 9  # loads of the coarse capacity sweep
@@ -258,12 +259,15 @@ def _curve(unloaded: Unloaded, force, speed, blocked, k, periods) -> LoadCurve:
     end = stalled[0] if stalled.size else speed.size
     start = int(np.argmax(force[:end] > 0))
     force, speed = force[start:end], speed[start:end]
-    low = force <= NO_LOAD_FIT_SHARE * blocked
-    if np.count_nonzero(low) < 2:
+    if np.count_nonzero(force <= LOW_FORCE_SHARE * blocked) < 2:
         raise SimulationError(
             f"{unloaded.motor.name}: the {k:.3g} N/m spring is too stiff to resolve the load "
             f"curve near zero force; give a softer spring")
-    no_load = _intercept(force[low], speed[low])  # speed at zero force
+    # The no-load speed is the free run's, as the bench reads it "as long as the moving mass is
+    # not in contact with spring" (Fig.6.12). A line through the first loaded periods would
+    # extrapolate a curve that bends at small loads: QST-2f on SPA-noise runs at 1.11 mm/s
+    # free and at 0.85 mm/s from 5 % of its blocked force on, a line through 0-15 % gave 0.91.
+    no_load = unloaded.speed
     force = np.concatenate([[0.0], force, [blocked]])
     speed = np.concatenate([[no_load], speed, [0.0]])
     power = force * speed  # P = F·v (Fig.2.15, red)
