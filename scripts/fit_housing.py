@@ -52,8 +52,9 @@ RADIUS = 0.02  # [m] equivalent radius of a housing of about 4 cm
 # searched on a log scale: a few-centimetre housing's first modes lie between 1 and 20 kHz;
 # Q 5-50 (bolted aluminium); modal mass 1 % to 10 times the rigid mass.
 BOUNDS = [(1000.0, 20000.0), (5.0, 50.0), (0.01, 10.0)] * 2
-# A mode the search leaves at its highest frequency and heaviest modal mass radiates nothing the
-# other numbers need: it is dropped from the written housing.
+# A mode whose removal leaves every fit and check number within UNSEEN dB radiates nothing they
+# need: it is dropped from the written housing.
+UNSEEN = 0.01  # [dB]
 # Each mode radiates as a monopole, dipole or quadrupole (its parity, housing.multipole_efficiency)
 ORDERS = [(first, second) for first in (0, 1, 2) for second in (0, 1, 2) if first <= second]
 
@@ -103,12 +104,18 @@ def describe(label, parameters, values, orders=()) -> None:
           f"{values['qst2']:.1f} dBA (61 +-4), QST-3f {values['qst3']:.1f} dBA (64 +-4)")
 
 
-def written(parameters, orders, source: str):
-    """The housing of a search result, without the modes it left at its highest frequency and
-    heaviest modal mass (they radiate nothing the numbers need), with ``source``."""
-    kept = [index for index in range(len(orders))
-            if not (np.isclose(parameters[3 * index], BOUNDS[0][1], rtol=1e-3)
-                    and np.isclose(parameters[3 * index + 2], BOUNDS[2][1], rtol=1e-3))]
+def written(lines, parameters, orders, source: str):
+    """The housing of a search result with ``source``, without the modes whose removal changes
+    no number by more than UNSEEN dB (they radiate nothing the numbers need)."""
+    kept = list(range(len(orders)))
+    full = numbers(lines, housing_of(parameters, orders))
+    for index in reversed(range(len(orders))):
+        others = [i for i in kept if i != index]
+        trial = numbers(lines, housing_of(
+            np.concatenate([parameters[3 * i:3 * i + 3] for i in others]) if others else (),
+            [orders[i] for i in others]))
+        if all(abs(trial[key] - full[key]) <= UNSEEN for key in full):
+            kept = others
     kept_parameters = np.concatenate([parameters[3 * i:3 * i + 3] for i in kept]) if kept else ()
     kept_orders = [orders[i] for i in kept]
     housing = housing_of(kept_parameters, kept_orders)
@@ -122,8 +129,11 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
     lines = force_lines(load_preset("SPA-noise"))
-    x2 = lines["x2", 800.0][1]
-    bound = {name: largest_level_difference(x2["solid"], lines[name, 800.0][1]["solid"])
+    frequencies, x2 = lines["x2", 800.0]
+    harmonics = np.isclose(np.mod(frequencies, 800.0), 0.0)  # the lines of the periodic drive
+    x2 = {path: force[harmonics] for path, force in x2.items()}
+    bound = {name: largest_level_difference(x2["solid"],
+                                            lines[name, 800.0][1]["solid"][harmonics])
              for name in ("qst2", "qst3")}
     print(f"bounds over every linear housing (largest line ratio, 800 Hz): x2 - QST-2f "
           f"{bound['qst2']:.1f} dB (19 needed), x2 - QST-3f {bound['qst3']:.1f} dB (16), x2 solid "
@@ -138,7 +148,7 @@ def main() -> None:
         _, fitted, orders = search(lines, objective, args.seed)
         describe(label, fitted, numbers(lines, housing_of(fitted, orders)), orders)
         if path:
-            housing, kept, kept_orders = written(fitted, orders, source)
+            housing, kept, kept_orders = written(lines, fitted, orders, source)
             describe(f"written to {path}", kept, numbers(lines, housing), kept_orders)
             with open(path, "w", encoding="utf-8") as file:
                 file.write(housing.to_toml())
