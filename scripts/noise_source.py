@@ -3,7 +3,7 @@
     python scripts/noise_source.py
 
 The noise model (stickslip.noise) filters the force the motor puts into its mounting, the
-preset's mount spring ``ground_stiffness``. SPA-noise's fitted ``casing_mass`` (5.48 g) is
+preset's mount spring ``ground_stiffness``. SPA-noise's fitted ``casing_mass`` (6 g) is
 Table 5.1's 1 g casing *plus the housing's effective mass at the mount*, so its casing DOF
 carries the housing, and the mount spring is the housing's support. Then the radiating
 surface moves with the casing, and the force that accelerates it is m_c·a_c, not the mount

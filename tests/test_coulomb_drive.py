@@ -12,7 +12,8 @@ from stickslip.experiments import coulomb_drive as cd
 from stickslip.signals import make_signal
 from stickslip.validation.blocked_force import DRIVE, kinematic_motor, spa_noise_x2
 
-# SPA-noise's reduction: S 30.04 µm, T 1.25 ms, a 118 µs slewed drop, m 2.487 g, F_N 8.066 N.
+# A drive of SPA-noise's kind (its earlier least-squares values): S 30.04 µm, T 1.25 ms, a 118 µs
+# slewed drop, m 2.487 g, F_N 8.066 N.
 SLOW = cd.KinematicDrive(30.04e-6, 1.25e-3, 117.9e-6, 2.487e-3, 8.066, 0.4, 0.3)
 
 

@@ -98,7 +98,7 @@ def test_the_shipped_spa_noise_housing_and_bench_load():
     housing = preset_housing("SPA-noise")
     assert len(housing.modes) == 1 and housing.source.startswith("scripts/fit_housing.py")
     bench = preset_housing("SPA-noise-bench")
-    assert len(bench.modes) == 2 and "Fig.6.13" in bench.source
+    assert len(bench.modes) == 1 and "Fig.6.13" in bench.source
     with pytest.raises(StickslipError, match="unknown preset housing 'nope'"):
         preset_housing("nope")
 

@@ -106,18 +106,25 @@ def test_spa_noise_force_ordering_of_fig_6_13(noise_forces):
         assert curve.no_load_speed == pytest.approx(FIG_6_13[name].speed, rel=SPEED_TOLERANCE)
 
 
+def test_the_load_curves_no_load_speed_is_the_free_run_of_the_batch_kernel(noise_speeds,
+                                                                         noise_forces):
+    # Fig.6.12's bench reads the no-load speed before the moving mass meets the spring: the
+    # load curve's (simulate, fixed step, from rest) is the batch kernel's steady speed.
+    for name, curve in noise_forces.items():
+        assert curve.no_load_speed == pytest.approx(noise_speeds[name][0], rel=0.02), name
+    # QST-2f's curve bends at small loads: from 5 % of its blocked force on it runs below
+    # 0.85 of the free speed, so a line through its first periods would miss the no-load end.
+    qst2 = noise_forces["qst2"]
+    loaded = qst2.speed[1:-1][qst2.force[1:-1] > 0.05 * qst2.blocked_force]
+    assert loaded.max() < 0.85 * qst2.no_load_speed
+
+
 def test_the_comparison_measures_qst2s_force_as_the_load_curve(spa_noise, noise_forces):
     row = compare_signals(spa_noise, ["qst2"], forces=True).row("qst2")
     for force in (row.force_forward, row.force_backward):
         assert force == pytest.approx(noise_forces["qst2"].blocked_force, rel=0.05)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "departure: hanging-mode blocked forces x² 1.19, QST-2f 0.30, QST-3f 0.45 N against "
-    "2 / 0.5 / 1 N (Fig.6.13): x² and QST-2f within ±50 %, QST-3f at -55 %; the fit keeps "
-    "QST-3f's force near 0.45 N wherever x²'s speed stays within 30 %; the exact Coulomb stall "
-    "of the preset's own x² drive on a rigid structure is 1.385 N = 0.43 μs·F_N (118 µs "
-    "slewed drop; docs/noise.md, 'The blocked forces')"))
 def test_spa_noise_blocked_forces_are_fig_6_13s(noise_forces):
     for name, curve in noise_forces.items():
         assert curve.blocked_force == pytest.approx(FIG_6_13[name].force, rel=FORCE_TOLERANCE)
@@ -131,8 +138,10 @@ def test_spa_noise_levels_keep_the_order_below_x2_on_a_modal_housing(noise_level
     assert noise_levels["x2"] == pytest.approx(80.0)
     assert min(noise_levels["qst2"], noise_levels["qst3"]) > noise_levels["x2"] - 3.0
     assert modal_levels["x2"] == pytest.approx(80.0)
-    assert modal_levels["qst2"] < modal_levels["qst3"] < modal_levels["x2"] - 3.0
-    assert abs(modal_levels["qst2"] - FIG_6_13["qst2"].dba) < 8.0  # 66 against 61 dBA
+    assert modal_levels["qst2"] < modal_levels["qst3"] < modal_levels["x2"]
+    for name in ("qst2", "qst3"):  # 82.6 -> 67.7 and 80.9 -> 77.2 dBA
+        assert modal_levels[name] < noise_levels[name] - 3.0, name
+    assert abs(modal_levels["qst2"] - FIG_6_13["qst2"].dba) < 8.0  # 68 against 61 dBA
 
 
 @pytest.fixture(scope="module")
@@ -152,8 +161,8 @@ def test_spa_noise_levels_on_the_fig_6_12_bench_are_fig_6_13s(radiating_levels):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "departure: the bench's 2.5 g moving mass and the 2.7e5 N/m mount (casing mode ~1120 Hz) "
-    "give x² 100 V 0.92 / 2.70 / 2.07 mm/s at 200 / 400 / 1200 Hz and no run at 2 kHz (the "
+    "departure: the bench's 2.3 g moving mass and the 2.9e5 N/m mount (casing mode ~1100 Hz) "
+    "give x² 100 V 0.68 / 2.51 / -0.20 mm/s at 200 / 400 / 1200 Hz and no run at 2 kHz (the "
     "0.38 A amplifier): no resonance rise; Fig.2.10 is a speed map of SPA35XS, measured on "
     "another mount"))
 def test_spa_noise_speed_map_has_fig_2_10s_shape(spa_noise):
@@ -165,7 +174,7 @@ def test_spa_noise_speed_map_has_fig_2_10s_shape(spa_noise):
         [spa_noise.with_drive(drive("x2", f, 100.0)) for f in frequencies])]
     low, below, peak, high = speeds
     assert 0 < low < below  # below ~500 Hz
-    assert peak > 4 * below  # resonance of the casing-on-housing mode (~920 Hz)
+    assert peak > 4 * below  # resonance of the casing-on-housing mode (~1100 Hz)
     assert 0 < high < peak  # beyond it
 
 

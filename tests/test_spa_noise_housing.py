@@ -29,23 +29,27 @@ def test_the_amplifier_limits_the_fig_6_10_sweep(lines):
 def test_the_identified_housing_meets_fig_6_10s_flat_delay_level(lines):
     numbers = housing_numbers(lines, preset_housing("SPA-noise"))
     rigid = housing_numbers(lines, RadiatingHousing(0.05, 0.02))
-    assert numbers["spread"] <= FIG_6_10_SPREAD < rigid["spread"]  # 5.7 against 10.4 dB
-    # it moves Fig.6.5's path difference 9.7 dB towards the thesis (-6.1 -> 3.6 dB of 10)
+    assert numbers["spread"] <= FIG_6_10_SPREAD < rigid["spread"]  # 5.1 against 9.2 dB
+    # it moves Fig.6.5's path difference 9.3 dB towards the thesis (-5.3 -> 4.0 dB of 10)
     assert rigid["fig6.5"] < numbers["fig6.5"] < FIG_6_5_DIFFERENCE
     assert numbers["fig6.10"] > 0  # x²+delay above QST-2f over the sweep (12 dB in Fig.6.10)
 
 
 def test_no_housing_reaches_fig_6_5s_ten_decibels(lines):
-    # Σg²a²/Σg²b² <= max (a/b)²: the friction path is within 9 dB of the solid one on every line
+    # Σg²a²/Σg²b² <= max (a/b)²: the friction path is within 8.1 dB of the solid one on every
+    # line of the drive's harmonics (the bins between them hold what is left of the run's
+    # transient, 100 dB below the 800 Hz line)
     frequencies, forces = lines["x2", 800.0]
-    assert largest_level_difference(forces["solid"], forces["friction"]) < FIG_6_5_DIFFERENCE
+    harmonics = np.isclose(np.mod(frequencies, 800.0), 0.0)
+    assert largest_level_difference(forces["solid"][harmonics],
+                                    forces["friction"][harmonics]) < FIG_6_5_DIFFERENCE
 
 
 def test_the_bench_meets_fig_6_13_and_is_not_the_housing_of_fig_6_10(lines):
-    # data/housing-SPA-noise-bench.toml: two quadrupole modes at 7.2 and 10.9 kHz with Q 50
-    # bring QST-2f and QST-3f within 4 dB of 61 / 64 dBA (x² calibrated to 80 dBA) ...
+    # data/housing-SPA-noise-bench.toml: a quadrupole mode at 7.2 kHz (x²'s ninth line) with
+    # Q 50 brings QST-2f and QST-3f within 4 dB of 61 / 64 dBA (x² calibrated to 80 dBA) ...
     bench = preset_housing("SPA-noise-bench")
-    assert [(round(m.frequency, -2), m.order) for m in bench.modes] == [(7200.0, 2), (10900.0, 2)]
+    assert [(round(m.frequency, -2), m.order) for m in bench.modes] == [(7200.0, 2)]
     numbers = housing_numbers(lines, bench)
     assert abs(numbers["qst2"] - 61.0) <= 4 and abs(numbers["qst3"] - 64.0) <= 4
     # ... and, as the housing of Fig.6.10, would make x²+delay 30 dB louder than QST-2f (12),
@@ -54,11 +58,13 @@ def test_the_bench_meets_fig_6_13_and_is_not_the_housing_of_fig_6_10(lines):
     assert numbers["fig6.10"] > FIG_6_10_DIFFERENCE + 10
     assert numbers["spread"] > 2 * FIG_6_10_SPREAD
     assert numbers["fig6.5"] < 0
-    # the quadrupoles leave QST's 800-2400 Hz lines at the rigid body's gain (within 4 dB) and
-    # radiate 60 dB more than it at the light 7.2 kHz mode, where x²'s drop puts its lines
+    # the quadrupole leaves QST's 800 and 1600 Hz lines at the rigid body's gain (within 2 dB,
+    # 7 dB at 2.4 kHz) and radiates 60 dB more than it at the light 7.2 kHz mode, where x²'s
+    # drop puts its lines
     rigid = RadiatingHousing(bench.mass, bench.radius)
-    low = np.array([800.0, 1600.0, 2400.0])
-    assert np.all(bench.gain(low) < rigid.gain(low) * 10 ** (4 / 20))
+    low = np.array([800.0, 1600.0])
+    assert np.all(bench.gain(low) < rigid.gain(low) * 10 ** (2 / 20))
+    assert bench.gain(np.array([2400.0]))[0] < rigid.gain(np.array([2400.0]))[0] * 10 ** (7 / 20)
     assert bench.gain(np.array([7201.0]))[0] > 1000 * rigid.gain(np.array([7201.0]))[0]
 
 

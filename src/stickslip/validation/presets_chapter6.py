@@ -33,33 +33,24 @@ FIG_6_10_SPREAD = 6.0  # [dB] assumption: x²+delay "quite constant" read as wit
 # (8.2e4 N/m, F_N 2.6 N) met the speeds with forces 0.10 / 0.015 / 0.08 N -- the slider rode the
 # mount's resonance, F_b/v0 15 N·s/m against the thesis' 270; F_N 5-10 N alone kept x² at
 # 0.13 N and stopped QST; σ0 1e6-3e8 N/m, a Stribeck velocity 1-10 mm/s, σ1 ×0.1-×10 changed
-# the forces by < 25 %. The Fig.6.12 bench's moving mass (2.5 g) with F_N 8 N and a stiffer mount
-# gives 1.19 / 0.30 / 0.45 N; with it at 0.72 g QST stands still and x² runs backwards.
-# Where the deficit comes from (docs/noise.md, "The blocked forces"; validation/blocked_force.py):
-# not the spring test (the same 1.19 N on springs of 161-1610 N/m and under a constant load; the
-# zero-speed fit over 5-40 % of v0 moves it by ±0.6 %), not the friction law at stall (Coulomb
-# 1.30 N). The exact Coulomb solution of the preset's own x² drive on a rigid structure gives
-# 1.385 N = 0.43 μs·F_N (its model reduction: 1.367 N): the 118 µs slewed drop lets the moving
-# mass run ahead, turn and slide back after it, and at stall the period-mean friction is the
-# load, so the stall lies below μd·F_N (2.42 N). The thesis' pair, 7.5 mm/s and 2 N, is that of
-# a rigid drive with a 10 µm stroke and a 40 µs drop (closed form: 7.65 mm/s, 1.98 N); the
-# preset's contact swings 51 µm peak to peak (the casing 27 µm on its mount).
-QST3_FORCE_DEPARTURE = (
-    "QST-3f's force stays near 0.45 N wherever the fit keeps x²'s speed within 30 % (x² 1.19 N, "
-    "QST-2f 0.30 N meet ±50 %). The load curve is not the cause: spring-independent (1.19 N on "
-    "161-1610 N/m springs, also under a constant load) and exact against the closed-form "
-    "Coulomb stall on a rigid reduction (1.3 %); that closed form puts the preset's own x² "
-    "drive at 0.43 μs·F_N (118 µs slewed drop, slip back after it). A solid mount (1e7 N/m) or "
-    "Coulomb friction lift QST-3f (0.63, 0.77 N) but take x² to 0.66 N or stop QST-2f; a "
-    "direction-dependent preload (x1.10 sliding backwards, F_N 8.3 N) meets all six bands "
-    "forwards (1.21 / 0.29 / 0.60 N at 9.58 / 1.12 / 8.91 mm/s) but runs QST-2f at 0.09 mm/s "
-    "backwards, where Fig.6.13's curves are measured both ways")
+# the forces by < 25 %. The Fig.6.12 bench's moving mass (2.5 g) with F_N 8-9.5 N and a stiffer
+# mount gives the forces; with it at 0.72 g QST stands still and x² runs backwards. Least
+# squares on the six targets stopped at 1.19 / 0.30 / 0.45 N (QST-3f at -55 %), the minimax fit
+# the preset has (data/targets/SPA-noise.toml) at 1.20 / 0.29 / 0.60 N, every band met.
+# What bounds the forces (docs/noise.md, "The blocked forces"; validation/blocked_force.py),
+# measured on the least-squares values: not the spring test (the same 1.19 N on springs of
+# 161-1610 N/m and under a constant load), not the friction law at stall (Coulomb 1.30 N). The
+# exact Coulomb solution of that x² drive on a rigid structure gives 1.385 N = 0.43 μs·F_N (its
+# model reduction: 1.367 N): the 118 µs slewed drop lets the moving mass run ahead, turn and
+# slide back after it, and at stall the period-mean friction is the load, so the stall lies
+# below μd·F_N. The thesis' pair, 7.5 mm/s and 2 N, is that of a rigid drive with a 10 µm
+# stroke and a 40 µs drop (closed form: 7.65 mm/s, 1.98 N).
 FIG_6_5_DEPARTURE = (
-    "no housing reaches it: every line of the friction force into the housing is within 9.0 dB "
-    "of the solid path's (the largest line ratio bounds any linear filter)")
+    "no housing reaches it: on every harmonic of the drive the friction force into the housing "
+    "is within 8.1 dB of the solid path's (the largest line ratio bounds any linear filter)")
 FIG_6_10_DEPARTURE = (
-    "the fit trades it against Fig.6.5 (unreachable: 3.6 of 10 dB) and the spread; the rigid "
-    "body alone gives 14.5 dB with a 10.4 dB spread")
+    "the fit trades it against Fig.6.5 (unreachable: 4.0 of 10 dB) and the spread; the rigid "
+    "body alone gives 14.8 dB with a 9.2 dB spread")
 
 
 def _driven(name: str, frequency: float = FREQUENCY):
@@ -173,7 +164,7 @@ for _name, _label in (("x2", "x²"), ("qst2", "QST-2f"), ("qst3", "QST-3f")):
           rel_tol=0.30)(lambda name=_name: _speeds()[name])
     check(f"fig6.13-spa-noise-force-{_name}", quantity=f"SPA-noise blocked force, {_label} 800 Hz",
           source="thesis Fig.6.13", reference=FIG_6_13[_name].force, unit="N", rel_tol=0.50,
-          quick=False, departure=QST3_FORCE_DEPARTURE if _name == "qst3" else "")(
+          quick=False)(
               lambda name=_name: _blocked_force(name))
 
 # Fit targets: the bench's radiator is identified on these two levels (its file says why).
