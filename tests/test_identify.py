@@ -237,6 +237,40 @@ def test_minimax_recovers_parameters_perturbed_by_a_factor_two(spa35xs):
     assert fit.worst < 1e-3
 
 
+class _LinearResiduals:
+    """An evaluator of r(u) = A·u − b (the interface minimax_stage and jacobian use)."""
+
+    def __init__(self, A, b):
+        self.A, self.b, self.requested = A, b, 0
+
+    def residuals(self, points, description=""):
+        self.requested += len(points)
+        return [self.A @ np.asarray(p) - self.b for p in points]
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 4), st.integers(1, 6), st.integers(0, 2**32 - 1))
+def test_minimax_stage_reaches_the_chebyshev_solution_of_linear_residuals(n, extra, seed):
+    """On residuals linear in u the linear program is exact: the stage ends at the box's
+    Chebyshev optimum (one linear program over the whole box), never above its start."""
+    from scipy.optimize import linprog
+
+    from stickslip.identify.fit import Stage, minimax_stage
+
+    rng = np.random.default_rng(seed)
+    m = n + extra
+    A, b = rng.normal(size=(m, n)), rng.normal(size=m)
+    evaluate = _LinearResiduals(A, b)
+    start = np.full(n, 0.5)
+    stage = minimax_stage(evaluate, Stage("start", start, A @ start - b, 1), 40)
+    rows = np.r_[np.c_[A, -np.ones(m)], np.c_[-A, -np.ones(m)]]
+    best = linprog(np.r_[np.zeros(n), 1.0], A_ub=rows, b_ub=np.r_[b, -b],
+                   bounds=[(0.0, 1.0)] * n + [(0.0, None)], method="highs").fun
+    assert stage.worst <= np.max(np.abs(A @ start - b)) + 1e-12
+    assert np.all((0.0 <= stage.u) & (stage.u <= 1.0))
+    assert stage.worst == pytest.approx(best, abs=1e-7)
+
+
 def test_an_unknown_objective_is_a_config_error(spa35xs):
     targets = [Target(kind="antiresonance", value=3000.0, uncertainty=10.0)]
     with pytest.raises(ConfigError, match="objective.*minimax"):
