@@ -157,7 +157,16 @@ _FORCE_DEPARTURE = (
     "3.91 N; the speeds, which the preload and offset were sized to, agree. No preload and "
     "offset meet all four (25-80 N, 1-4 mm): the forward force peaks near 4.0 N at 35 N, where "
     "the speeds are 11.6 / -13.3 mm/s, and the offset makes speed and force asymmetric alike "
-    "(1.78 / 1.88 at 35 N, 4 mm) where Fig.8.2/8.3 have 1.43 and 1.75")
+    "(1.78 / 1.88 at 35 N, 4 mm) where Fig.8.2/8.3 have 1.43 and 1.75. A minimax fit of the "
+    "four (stickslip identify --objective minimax, ±20 % bands) over preload and offset ends at "
+    "1.42 (44 N, 2.6 mm: forces -28 %); with the tribometer's casing mass free as well (an "
+    "assumption, plausible 2-15 g) it runs to its 2 g bound, where, the oscillating mass and "
+    "stroke re-identified on Table 3.1 (21.23 g, 49.86 µm), 57.4 N and 2.33 mm meet all four "
+    "within 18.4 % (6.89 / -10.87 mm/s, 3.27 / -5.71 N); freeing the actuator and hinge damping "
+    "too runs them to their bounds, Q 2 and 1.5 (worst 0.44). Neither is adopted: values at "
+    "their bounds, and the "
+    "M-SPA presets built on the tribometer's values move with it (MSPA-force's default spring "
+    "no longer resolves its load curve, the 3-DoF platform's calibrated 1 µm step lands at 0.76)")
 for _key, _reference, _figure, _kind in (
         ("speed_forward", 7e-3, "Fig.8.2", "speed"), ("speed_backward", -10e-3, "Fig.8.2", "speed"),
         ("force_forward", 4.0, "Fig.8.3", "force"), ("force_backward", -7.0, "Fig.8.3", "force")):
