@@ -107,17 +107,18 @@ def describe(label, parameters, values, orders=()) -> None:
 def written(lines, parameters, orders, source: str):
     """The housing of a search result with ``source``, without the modes whose removal changes
     no number by more than UNSEEN dB (they radiate nothing the numbers need)."""
+    def modes(indices):  # (parameters, orders) of the modes ``indices``
+        return (np.concatenate([parameters[3 * i:3 * i + 3] for i in indices]) if indices
+                else (), [orders[i] for i in indices])
+
     kept = list(range(len(orders)))
     full = numbers(lines, housing_of(parameters, orders))
     for index in reversed(range(len(orders))):
         others = [i for i in kept if i != index]
-        trial = numbers(lines, housing_of(
-            np.concatenate([parameters[3 * i:3 * i + 3] for i in others]) if others else (),
-            [orders[i] for i in others]))
+        trial = numbers(lines, housing_of(*modes(others)))
         if all(abs(trial[key] - full[key]) <= UNSEEN for key in full):
             kept = others
-    kept_parameters = np.concatenate([parameters[3 * i:3 * i + 3] for i in kept]) if kept else ()
-    kept_orders = [orders[i] for i in kept]
+    kept_parameters, kept_orders = modes(kept)
     housing = housing_of(kept_parameters, kept_orders)
     return dataclasses.replace(housing, source=source), kept_parameters, kept_orders
 

@@ -24,7 +24,7 @@ import numpy as np
 from ..errors import ConfigError, SimulationError, unknown_name
 from ..motor import Motor
 from .fit import OBJECTIVES, Evaluator, Problem, Statistics, check_problem, distinct_starts, \
-    evolution_stage, global_stage, jacobian, local_stage, minimax_stage, statistics
+    evolution_stage, global_stage, jacobian, local_stage, minimax_stage, score, statistics
 from .targets import FreeParameter, Target, Targets, load_targets, parse_free, targets_from_dict
 
 GLOBAL_METHODS = ("differential_evolution", "multistart")
@@ -73,12 +73,12 @@ class Identification:
     @property
     def cost(self) -> float:
         """½·Σr² of the scaled residuals at the fit."""
-        return 0.5 * float(self.residual @ self.residual)
+        return score(self.residual, "least_squares")
 
     @property
     def worst(self) -> float:
         """The largest |scaled residual| at the fit (what ``minimax`` minimises)."""
-        return float(np.max(np.abs(self.residual)))
+        return score(self.residual, "minimax")
 
     def write(self, folder, overwrite: bool = False, motor_text: str | None = None,
               motor_file=None) -> dict:

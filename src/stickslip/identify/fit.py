@@ -353,10 +353,10 @@ def minimax_stage(evaluate: Evaluator, start: Stage, max_iterations: int) -> Sta
     u, residual = np.asarray(start.u, dtype=float), start.residual
     radius, n, m = MINIMAX_RADIUS, start.u.size, start.residual.size
     objective = np.r_[np.zeros(n), 1.0]  # variables (d, t)
+    J = jacobian(evaluate, u, residual)
     for _ in range(max_iterations):
         if radius < MINIMAX_SMALLEST:
             break
-        J = jacobian(evaluate, u, residual)
         rows = np.r_[np.c_[J, -np.ones(m)], np.c_[-J, -np.ones(m)]]
         bounds = [(max(-u[i], -radius), min(1.0 - u[i], radius)) for i in range(n)]
         plan = linprog(objective, A_ub=rows, b_ub=np.r_[-residual, residual],
@@ -365,9 +365,10 @@ def minimax_stage(evaluate: Evaluator, start: Stage, max_iterations: int) -> Sta
             break
         trial = np.clip(u + plan.x[:n], 0.0, 1.0)
         got = evaluate.residuals([trial], "minimax")[0]
-        if np.max(np.abs(got)) < np.max(np.abs(residual)):
+        if score(got, "minimax") < score(residual, "minimax"):
             u, residual = trial, got
             radius = min(radius * MINIMAX_GROWTH, MINIMAX_LARGEST)
+            J = jacobian(evaluate, u, residual)
         else:
             radius /= 2.0
     return Stage("minimax", u, residual, evaluate.requested - before)
