@@ -27,8 +27,6 @@ from stickslip.identify import FreeParameter, Target, identify, model, paths  # 
 
 REPEATS = 3
 RECOVERY = 0.02  # issue 9 acceptance: each parameter within 2 % (noise-free targets)
-TRUE = {"actuator.free_stroke": 40e-6, "structure.ground_stiffness": 7.4e5,
-        "actuator.stiffness": 4.9e5, "structure.casing_mass": 1e-3}
 FREE = [FreeParameter("actuator.free_stroke", 10e-6, 100e-6),
         FreeParameter("structure.ground_stiffness", 1e5, 3e6),
         FreeParameter("actuator.stiffness", 1e5, 2e6),
@@ -41,6 +39,8 @@ OPTIONS = {"method": "multistart", "starts": 2, "sensitivity": False}
 
 def main() -> None:
     motor = load_preset("SPA35XS")
+    # the true values are the preset's own: the targets are synthesised from it
+    TRUE = {f.path: paths.get_value(motor, f.path) for f in FREE}
     targets = [Target(t.kind, float(v[0]), frequency=t.frequency, mode=t.mode, label=t.kind)
                for t, v in zip(KINDS, model.evaluate(motor, KINDS))]
     start = paths.with_values(motor, {k: 2 * v for k, v in TRUE.items()})
